@@ -1,7 +1,11 @@
 include(GoogleTest)
 # One folder of tests per module; each defines its own executables and ctest entries.
+set(CONIFER_ONLY_TESTS "" CACHE STRING "Build only these tests/ folders (empty: all)")
 file(GLOB test_dirs LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(dir ${test_dirs})
+    if(CONIFER_ONLY_TESTS AND NOT dir IN_LIST CONIFER_ONLY_TESTS)
+        continue()
+    endif()
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
         add_subdirectory(${dir})
     endif()

@@ -1,0 +1,81 @@
+#pragma once
+// Move-only RAII owners for GL objects (after Magnum): copy deleted, move noexcept, the
+// destructor deletes, and a default-constructed handle is the explicit empty state.
+// Requires a current context for construction and destruction.
+#include <glad/gl.h>
+#include <utility>
+
+namespace conifer::gl {
+
+template <class Traits> class Handle {
+public:
+    Handle() = default;
+    // Takes ownership of an existing name.
+    explicit Handle(GLuint id) noexcept : id_(id) {}
+    static Handle create() { return Handle(Traits::create()); }
+    ~Handle() { reset(); }
+    Handle(const Handle&) = delete;
+    Handle& operator=(const Handle&) = delete;
+    Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, 0)) {}
+    Handle& operator=(Handle&& other) noexcept {
+        if (this != &other) {
+            reset();
+            id_ = std::exchange(other.id_, 0);
+        }
+        return *this;
+    }
+    GLuint id() const noexcept { return id_; }
+    explicit operator bool() const noexcept { return id_ != 0; }
+    void reset() noexcept {
+        if (id_ != 0) Traits::destroy(id_);
+        id_ = 0;
+    }
+
+private:
+    GLuint id_ = 0;
+};
+
+struct BufferTraits {
+    static GLuint create() { GLuint id = 0; glCreateBuffers(1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteBuffers(1, &id); }
+};
+struct VertexArrayTraits {
+    static GLuint create() { GLuint id = 0; glCreateVertexArrays(1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteVertexArrays(1, &id); }
+};
+struct FramebufferTraits {
+    static GLuint create() { GLuint id = 0; glCreateFramebuffers(1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteFramebuffers(1, &id); }
+};
+struct RenderbufferTraits {
+    static GLuint create() { GLuint id = 0; glCreateRenderbuffers(1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteRenderbuffers(1, &id); }
+};
+struct ProgramTraits {
+    static GLuint create() { return glCreateProgram(); }
+    static void destroy(GLuint id) { glDeleteProgram(id); }
+};
+struct ShaderTraits {
+    static GLuint create() { return 0; } // shaders are created with a stage: see makeShader
+    static void destroy(GLuint id) { glDeleteShader(id); }
+};
+struct Texture2DTraits {
+    static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_2D, 1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteTextures(1, &id); }
+};
+template <GLenum Target> struct QueryTraits {
+    static GLuint create() { GLuint id = 0; glCreateQueries(Target, 1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteQueries(1, &id); }
+};
+
+using Buffer = Handle<BufferTraits>;
+using VertexArray = Handle<VertexArrayTraits>;
+using Framebuffer = Handle<FramebufferTraits>;
+using Renderbuffer = Handle<RenderbufferTraits>;
+using Program = Handle<ProgramTraits>;
+using Shader = Handle<ShaderTraits>;
+using Texture2D = Handle<Texture2DTraits>;
+using TimerQuery = Handle<QueryTraits<GL_TIME_ELAPSED>>;
+using FragmentQuery = Handle<QueryTraits<GL_FRAGMENT_SHADER_INVOCATIONS_ARB>>;
+
+} // namespace conifer::gl
