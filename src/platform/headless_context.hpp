@@ -1,0 +1,3 @@
+#pragma once
+// createHeadlessContext() and the GlContext it returns (see gl_context.hpp).
+#include "platform/gl_context.hpp"
