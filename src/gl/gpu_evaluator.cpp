@@ -14,7 +14,7 @@ constexpr size_t kChunk = 1024 * 1024;    // samples per draw: bounds memory for
 GpuEvaluator::GpuEvaluator(const ShaderLibrary& shaders, const std::string& probeFile,
                            int inputCount, int outputCount,
                            const std::map<std::string, std::string>& defines)
-    : program_(shaders.program({"probe/fullscreen.vert", probeFile}, defines)),
+    : program_(shaders.program({"fullscreen.vert", probeFile}, defines)),
       emptyVao_(VertexArray::create()), inputCount_(inputCount), outputCount_(outputCount) {
     if (inputCount < 0 || inputCount > kMaxSlots || outputCount < 1 || outputCount > kMaxSlots) {
         throw std::invalid_argument("GpuEvaluator: 0..4 inputs and 1..4 outputs");

@@ -76,6 +76,7 @@ using Program = Handle<ProgramTraits>;
 using Shader = Handle<ShaderTraits>;
 using Texture2D = Handle<Texture2DTraits>;
 using TimerQuery = Handle<QueryTraits<GL_TIME_ELAPSED>>;
+using TimestampQuery = Handle<QueryTraits<GL_TIMESTAMP>>;
 using FragmentQuery = Handle<QueryTraits<GL_FRAGMENT_SHADER_INVOCATIONS_ARB>>;
 
 } // namespace conifer::gl

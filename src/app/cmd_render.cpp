@@ -1,0 +1,124 @@
+// `conifer render`: one frame offscreen, to PNG (8-bit sRGB) or EXR (linear half float),
+// with the scene hash, camera, backend and renderer in the image metadata.
+#include "app/cli_util.hpp"
+#include "gl/shader_library.hpp"
+#include "image/image_file.hpp"
+#include "platform/gl_context.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace conifer::app {
+
+namespace {
+
+struct RenderOptions {
+    std::string scene;
+    std::string output;
+    std::string size;
+    int spp = 0;
+    std::string backend = "auto";
+    std::string eye, target;
+    double fov = 0;
+    bool stats = false;
+};
+
+std::string formatVec3(glm::vec3 v) {
+    std::ostringstream s;
+    s << v.x << "," << v.y << "," << v.z;
+    return s.str();
+}
+
+int runRender(const RenderOptions& o) {
+    const auto start = std::chrono::steady_clock::now();
+    scene::Scene scene = o.scene.empty() ? scene::loadDefaultScene() : scene::loadScene(o.scene);
+    if (!o.eye.empty()) scene.camera.eye = parseVec3("--eye", o.eye);
+    if (!o.target.empty()) scene.camera.target = parseVec3("--target", o.target);
+    if (o.fov != 0) {
+        if (!(o.fov >= 1 && o.fov <= 170)) throw InputError("--fov", "must be in [1, 170] degrees");
+        scene.camera.fovDegrees = o.fov;
+    }
+    if (scene.camera.eye == scene.camera.target) throw InputError("--eye/--target", "eye and target must differ");
+    if (!o.size.empty()) std::tie(scene.image.width, scene.image.height) = parseSize("--size", o.size);
+    if (o.spp != 0) {
+        if (o.spp < 1 || o.spp > 4096) throw InputError("--spp", "must be in 1..4096");
+        scene.image.samplesPerPixel = o.spp;
+    }
+    // Check the output path before any work: a typo must not cost a long render.
+    const std::filesystem::path out(o.output);
+    const std::string ext = out.extension().string();
+    if (ext != ".png" && ext != ".exr") throw InputError(o.output, "output must end in .png or .exr");
+    std::error_code ec;
+    const auto dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
+    if (!std::filesystem::is_directory(dir, ec)) throw InputError(o.output, "directory '" + dir.string() + "' does not exist");
+
+    auto context = platform::createHeadlessContext(platform::parseBackend(o.backend));
+    gl::ShaderLibrary shaders{gl::defaultGlslRoot()};
+    render::FrameRenderer renderer(shaders, scene);
+    render::Supersampler supersampler(shaders);
+    ProgressBar progress("render");
+    const render::CameraView camera = render::sceneCamera(scene);
+    image::LinearImage image = supersampler.render(renderer, camera, scene.image.width, scene.image.height,
+                                                   scene.image.samplesPerPixel,
+                                                   [&](int d, int t) { progress.update(d, t); });
+    const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+    const auto& info = context->info();
+    image::Metadata meta{
+        {"Software", "conifer 0.1.0"},
+        {"conifer:scene", scene.file},
+        {"conifer:scene_hash", scene.contentHash},
+        {"conifer:camera", "eye=" + formatVec3(scene.camera.eye) + " target=" + formatVec3(scene.camera.target) +
+                               " fov=" + std::to_string(scene.camera.fovDegrees)},
+        {"conifer:spp", std::to_string(scene.image.samplesPerPixel)},
+        {"conifer:backend", info.backend},
+        {"conifer:renderer", info.renderer},
+    };
+    image::writeImage(o.output, image, meta);
+    for (const std::string& e : context->takeErrors()) std::cerr << "conifer: warning: " << e << "\n";
+
+    if (o.stats) {
+        const auto& s = renderer.stats();
+        nlohmann::json j = {
+            {"output", o.output},
+            {"width", scene.image.width},
+            {"height", scene.image.height},
+            {"spp", scene.image.samplesPerPixel},
+            {"backend", info.backend},
+            {"renderer", info.renderer},
+            {"terrain_triangles", s.terrainTriangles},
+            {"terrain_mountains", scene.terrain.mountains},
+            {"draw_calls", s.drawCalls},
+            {"geometry_bytes", s.geometryBytes},
+            {"frame_cpu_ms", s.cpuMs},
+            {"frame_gpu_ms", s.gpuMs},
+            {"time_to_image_ms", totalMs},
+        };
+        std::cout << j.dump(2) << "\n";
+    }
+    return 0;
+}
+
+} // namespace
+
+void addRenderCommand(CLI::App& app, Action& action) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand("render", "Render one frame offscreen to PNG or EXR");
+    cmd->add_option("scene", o->scene, "Scene file (JSON); default: assets/scenes/default.json");
+    cmd->add_option("-o,--output", o->output, "Output image, .png (8-bit sRGB) or .exr (linear)")->required();
+    cmd->add_option("--size", o->size, "Image size WxH (overrides the scene)");
+    cmd->add_option("--spp", o->spp, "Jittered samples per pixel, averaged in linear float");
+    cmd->add_option("--backend", o->backend, "Headless GL backend: auto, egl or osmesa")->capture_default_str();
+    cmd->add_option("--eye", o->eye, "Camera position x,y,z (overrides the scene)");
+    cmd->add_option("--target", o->target, "Camera target x,y,z (overrides the scene)");
+    cmd->add_option("--fov", o->fov, "Vertical field of view in degrees (overrides the scene)");
+    cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
+    cmd->callback([&action, o] { action = [o] { return runRender(*o); }; });
+}
+
+} // namespace conifer::app

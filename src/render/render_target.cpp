@@ -1,0 +1,57 @@
+#include "render/render_target.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace conifer::render {
+
+RenderTarget::RenderTarget(int width, int height) { resize(width, height); }
+
+void RenderTarget::resize(int width, int height) {
+    if (width == width_ && height == height_ && fbo_) return;
+    if (width < 0 || height < 0 || width > 16384 || height > 16384) {
+        throw InputError("--size", "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                       " outside 1x1 .. 16384x16384");
+    }
+    width_ = width;
+    height_ = height;
+    fbo_ = gl::Framebuffer::create();
+    if (width == 0 || height == 0) { // minimised window: keep an empty, unused target
+        color_.reset();
+        depth_.reset();
+        return;
+    }
+    color_ = gl::Texture2D::create();
+    glTextureStorage2D(color_.id(), 1, GL_RGBA32F, width, height);
+    glTextureParameteri(color_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(color_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    depth_ = gl::Renderbuffer::create();
+    glNamedRenderbufferStorage(depth_.id(), GL_DEPTH_COMPONENT24, width, height);
+    glNamedFramebufferTexture(fbo_.id(), GL_COLOR_ATTACHMENT0, color_.id(), 0);
+    glNamedFramebufferRenderbuffer(fbo_.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_.id());
+    if (glCheckNamedFramebufferStatus(fbo_.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        throw std::runtime_error("render target: incomplete RGBA32F + depth framebuffer");
+    }
+}
+
+void RenderTarget::bindForDrawing() const {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+    glViewport(0, 0, width_, height_);
+}
+
+image::LinearImage RenderTarget::read() const {
+    image::LinearImage image{width_, height_, std::vector<float>(static_cast<size_t>(width_) * height_ * 4)};
+    if (width_ == 0 || height_ == 0) return image;
+    std::vector<float> rows(image.rgba.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTextureImage(color_.id(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(rows.size() * sizeof(float)), rows.data());
+    const size_t stride = static_cast<size_t>(width_) * 4;
+    for (int y = 0; y < height_; ++y) { // GL rows go bottom to top
+        std::copy_n(&rows[static_cast<size_t>(height_ - 1 - y) * stride], stride, &image.rgba[static_cast<size_t>(y) * stride]);
+    }
+    return image;
+}
+
+} // namespace conifer::render

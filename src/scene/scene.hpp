@@ -1,0 +1,114 @@
+#pragma once
+// The scene file: JSON, validated strictly (unknown keys, wrong types, out-of-range or
+// non-finite values are rejected with the file, the key path and the reason).
+// The format is documented in README.md, "Scene files".
+#include "terrain/fractal_terrain.hpp"
+
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace conifer::scene {
+
+struct Camera {
+    glm::vec3 eye{0, 60, 260};
+    glm::vec3 target{0, 20, 0};
+    double fovDegrees = 45.0; // vertical
+    double nearWorld = 0.1;
+    double farWorld = 5000.0;
+};
+
+struct ImageSettings {
+    int width = 960;
+    int height = 540;
+    int samplesPerPixel = 1;
+};
+
+struct SunLight {
+    glm::vec3 dirToLight{0.4f, 0.8f, 0.3f}; // unit, world space, towards the light
+    glm::vec3 color{1.0f, 0.96f, 0.9f};
+    float intensity = 2.6f;
+};
+
+struct Lights {
+    std::vector<SunLight> suns{SunLight{}};
+    glm::vec3 skyColor{0.55f, 0.68f, 0.9f}; // ambient sky radiance (uniform hemisphere)
+    float skyIntensity = 0.45f;
+    glm::vec3 skyZenith{0.30f, 0.48f, 0.80f}; // background gradient, linear
+    glm::vec3 skyHorizon{0.75f, 0.83f, 0.92f};
+};
+
+struct Material {
+    glm::vec3 diffuse{0.18f, 0.30f, 0.10f};
+    glm::vec3 specular{0.08f, 0.08f, 0.08f};
+    float shininess = 20.0f;
+};
+
+struct TreePrototype {
+    std::string name = "pine";
+    std::filesystem::path grammar;          // resolved path of the .lsys file
+    int steps = -1;                         // -1: the grammar's own
+    std::map<std::string, double> defines;  // overrides of the grammar's #define constants
+    int needlesPerCone = 16;
+    double needleLengthWorld = 0.12;
+    double needleRadiusWorld = 0.0012;
+    double needleAngleDegrees = 45.0;
+    double coneSpacingWorld = 0.0;          // 0: dh = 2 pi R / N (seed §4.2)
+    double heightWorld = 0.0;               // 0: as the grammar grows it
+    Material needle{};
+    Material bark{{0.22f, 0.15f, 0.10f}, {0.02f, 0.02f, 0.02f}, 8.0f};
+};
+
+struct ExplicitTree {
+    std::string prototype;
+    glm::vec2 positionXZ{0, 0};
+    float rotationDegrees = 0;
+    float scale = 1;
+};
+
+struct ForestSettings {
+    int count = 0;
+    double minSpacingWorld = 6.0;
+    glm::vec2 altitudeRange{-1e9f, 1e9f};
+    double maxSlopeDegrees = 35.0;
+    glm::vec2 scaleRange{0.8f, 1.2f};
+    std::vector<std::string> prototypes; // empty: all
+    std::vector<ExplicitTree> trees;
+};
+
+struct LodSettings {
+    std::string level = "auto"; // "auto" or "0".."3"
+    double lim1World = 0;       // 0: derived from the primitives' projected size
+    double lim2World = 0;
+    double fadeBand = 0.15;     // fraction of the limit over which two levels blend
+};
+
+struct Scene {
+    std::string file;        // path given, or "<default>"
+    std::string contentHash; // FNV-1a 64 of the file bytes, hex
+    std::uint64_t seed = 1;
+    Camera camera;
+    ImageSettings image;
+    terrain::TerrainParams terrain;
+    Lights lights;
+    std::vector<TreePrototype> prototypes;
+    ForestSettings forest;
+    LodSettings lod;
+};
+
+// Directory of the built-in assets (scenes/, grammars/): $CONIFER_ASSETS_DIR, installed
+// share/conifer/assets, or the source tree.
+std::filesystem::path defaultAssetsRoot();
+
+Scene parseScene(const std::string& jsonText, const std::string& fileName,
+                 const std::filesystem::path& baseDir);
+Scene loadScene(const std::filesystem::path& file);
+// The default scene, assets/scenes/default.json.
+Scene loadDefaultScene();
+
+std::string fnv1aHex(const std::string& bytes);
+
+} // namespace conifer::scene
