@@ -1,0 +1,300 @@
+// Parallel rewriting of an L-system string (ABOP §1.2), with brackets, parameters
+// (§1.10), stochastic rules (§1.7) and contexts (§1.8). The string is held compactly
+// (a symbol id per module, parameters in one flat array) while deriving, and only the
+// final string is expanded into a ModuleString.
+#include "lsystem/derive.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace conifer::lsystem {
+
+namespace {
+
+constexpr SymbolId kNoSymbol = std::numeric_limits<SymbolId>::max();
+
+struct CompactString {
+    std::vector<SymbolId> symbols;
+    std::vector<std::uint32_t> firstParam; // index into params of each module's first one
+    std::vector<double> params;
+
+    std::size_t size() const { return symbols.size(); }
+    std::size_t paramCount(std::size_t i) const {
+        const std::size_t end = i + 1 < size() ? firstParam[i + 1] : params.size();
+        return end - firstParam[i];
+    }
+    const double* paramsOf(std::size_t i) const { return params.data() + firstParam[i]; }
+};
+
+std::string formatNumber(double v) {
+    char buf[64];
+    auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, ec == std::errc() ? end : buf);
+}
+
+// Grows a vector geometrically but never past `limit` elements of capacity, so that the
+// limit check made before each append also bounds the memory actually allocated.
+template <class T>
+void reserveFor(std::vector<T>& v, std::size_t needed, std::size_t limit) {
+    if (needed <= v.capacity()) return;
+    v.reserve(std::min(std::max(needed, 2 * v.capacity()), std::max(limit, needed)));
+}
+
+class Deriver {
+public:
+    Deriver(const Grammar& g, const DeriveLimits& limits, std::uint64_t seed)
+        : g_(g), limits_(limits), rng_(seed) {
+        open_ = lookup("[");
+        close_ = lookup("]");
+    }
+
+    CompactString axiom() {
+        CompactString s;
+        int depth = 0;
+        step_ = 0;
+        for (std::size_t i = 0; i < g_.axiomSymbols.size(); ++i) {
+            checkModuleLimit(s.size() + 1);
+            checkParamLimit(s.params.size() + g_.axiomParams[i].size());
+            s.symbols.push_back(g_.axiomSymbols[i]);
+            s.firstParam.push_back(static_cast<std::uint32_t>(s.params.size()));
+            s.params.insert(s.params.end(), g_.axiomParams[i].begin(), g_.axiomParams[i].end());
+            trackDepth(g_.axiomSymbols[i], depth);
+        }
+        return s;
+    }
+
+    // One parallel rewriting step; returns false when no rule applied (a fixed point).
+    bool step(const CompactString& cur, CompactString& next, int stepNumber) {
+        step_ = stepNumber;
+        next.symbols.clear();
+        next.firstParam.clear();
+        next.params.clear();
+        if (g_.hasContextRules) computeBracketMatches(cur);
+        int depth = 0;
+        bool anyApplied = false;
+        for (std::size_t i = 0; i < cur.size(); ++i) {
+            const Successor* succ = chooseSuccessor(cur, i);
+            if (!succ) {
+                append(next, cur.symbols[i], cur.paramsOf(i), cur.paramCount(i), depth);
+                continue;
+            }
+            anyApplied = true;
+            reserveFor(next.symbols, next.size() + succ->modules.size(), limits_.maxModules);
+            reserveFor(next.firstParam, next.size() + succ->modules.size(), limits_.maxModules);
+            for (const SuccessorModule& m : succ->modules) {
+                checkModuleLimit(next.size() + 1);
+                checkParamLimit(next.params.size() + m.params.size());
+                reserveFor(next.params, next.params.size() + m.params.size(),
+                           limits_.maxParameters);
+                next.symbols.push_back(m.symbol);
+                next.firstParam.push_back(static_cast<std::uint32_t>(next.params.size()));
+                for (const Expression& e : m.params) {
+                    const double v = e.evaluate(bound_);
+                    if (!std::isfinite(v))
+                        throw InputError(where(m.at), "a parameter of '" + g_.symbols[m.symbol] +
+                                                          "' evaluates to " + formatNumber(v) +
+                                                          " at derivation step " +
+                                                          std::to_string(step_));
+                    next.params.push_back(v);
+                }
+                trackDepth(m.symbol, depth);
+            }
+        }
+        return anyApplied;
+    }
+
+private:
+    SymbolId lookup(const char* name) const {
+        auto it = g_.symbolIds.find(name);
+        return it == g_.symbolIds.end() ? kNoSymbol : it->second;
+    }
+
+    std::string where(SourceLocation at) const {
+        return g_.sourceName + ":" + std::to_string(at.line) + ":" + std::to_string(at.column);
+    }
+
+    void checkModuleLimit(std::size_t count) const {
+        if (count > limits_.maxModules)
+            throw InputError(g_.sourceName,
+                             "derivation step " + std::to_string(step_) + " makes more than " +
+                                 std::to_string(limits_.maxModules) +
+                                 " modules (module limit " + std::to_string(limits_.maxModules) +
+                                 "; derive fewer steps or raise the limit)");
+    }
+    void checkParamLimit(std::size_t count) const {
+        if (count > limits_.maxParameters)
+            throw InputError(g_.sourceName,
+                             "derivation step " + std::to_string(step_) + " makes more than " +
+                                 std::to_string(limits_.maxParameters) +
+                                 " parameters (parameter limit " +
+                                 std::to_string(limits_.maxParameters) + ")");
+    }
+    void trackDepth(SymbolId s, int& depth) const {
+        if (s == open_ && ++depth > limits_.maxDepth)
+            throw InputError(g_.sourceName, "derivation step " + std::to_string(step_) +
+                                                " nests brackets " + std::to_string(depth) +
+                                                " deep, over the depth limit of " +
+                                                std::to_string(limits_.maxDepth));
+        if (s == close_) --depth;
+    }
+
+    void append(CompactString& next, SymbolId s, const double* params, std::size_t count,
+                int& depth) {
+        checkModuleLimit(next.size() + 1);
+        checkParamLimit(next.params.size() + count);
+        reserveFor(next.symbols, next.size() + 1, limits_.maxModules);
+        reserveFor(next.firstParam, next.size() + 1, limits_.maxModules);
+        reserveFor(next.params, next.params.size() + count, limits_.maxParameters);
+        next.symbols.push_back(s);
+        next.firstParam.push_back(static_cast<std::uint32_t>(next.params.size()));
+        next.params.insert(next.params.end(), params, params + count);
+        trackDepth(s, depth);
+    }
+
+    void computeBracketMatches(const CompactString& s) {
+        match_.assign(s.size(), 0);
+        stack_.clear();
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            if (s.symbols[i] == open_) stack_.push_back(i);
+            else if (s.symbols[i] == close_ && !stack_.empty()) {
+                match_[i] = stack_.back();
+                match_[stack_.back()] = i;
+                stack_.pop_back();
+            }
+        }
+    }
+
+    // ABOP §1.8 with brackets: the left context is looked for along the path to the
+    // root (skipping whole branches before the module and stepping out of the branch the
+    // module is in); the right context along the same branch, skipping side branches.
+    // #ignore symbols are skipped in both.
+    bool matchLeft(const CompactString& s, std::size_t i, const Production& p) {
+        std::ptrdiff_t j = static_cast<std::ptrdiff_t>(i) - 1;
+        for (std::size_t k = p.leftContext.size(); k-- > 0;) {
+            for (;;) {
+                if (j < 0) return false;
+                const SymbolId sym = s.symbols[j];
+                if (sym == close_) j = static_cast<std::ptrdiff_t>(match_[j]) - 1;
+                else if (sym == open_ || g_.ignoredInContext[sym]) --j;
+                else break;
+            }
+            const PatternModule& want = p.leftContext[k];
+            if (s.symbols[j] != want.symbol ||
+                s.paramCount(static_cast<std::size_t>(j)) != std::size_t(want.arity))
+                return false;
+            contextIndex_[k] = static_cast<std::size_t>(j);
+            --j;
+        }
+        return true;
+    }
+    bool matchRight(const CompactString& s, std::size_t i, const Production& p) {
+        std::size_t j = i + 1;
+        for (std::size_t k = 0; k < p.rightContext.size(); ++k) {
+            for (;;) {
+                if (j >= s.size()) return false;
+                const SymbolId sym = s.symbols[j];
+                if (sym == open_) j = match_[j] + 1;
+                else if (sym == close_) return false; // end of this branch
+                else if (g_.ignoredInContext[sym]) ++j;
+                else break;
+            }
+            const PatternModule& want = p.rightContext[k];
+            if (s.symbols[j] != want.symbol || s.paramCount(j) != std::size_t(want.arity))
+                return false;
+            contextIndex_[p.leftContext.size() + 1 + k] = j;
+            ++j;
+        }
+        return true;
+    }
+
+    // The first production (in file order) whose predecessor, contexts and condition
+    // match module i; binds its formal parameters into bound_.
+    const Successor* chooseSuccessor(const CompactString& s, std::size_t i) {
+        const SymbolId sym = s.symbols[i];
+        if (sym >= g_.productionsBySymbol.size()) return nullptr;
+        for (std::size_t index : g_.productionsBySymbol[sym]) {
+            const Production& p = g_.productions[index];
+            if (s.paramCount(i) != std::size_t(p.predecessor.arity)) continue;
+            contextIndex_.resize(p.leftContext.size() + 1 + p.rightContext.size());
+            if (!p.leftContext.empty() && !matchLeft(s, i, p)) continue;
+            if (!p.rightContext.empty() && !matchRight(s, i, p)) continue;
+            contextIndex_[p.leftContext.size()] = i;
+            bound_.clear();
+            for (std::size_t idx : contextIndex_)
+                bound_.insert(bound_.end(), s.paramsOf(idx), s.paramsOf(idx) + s.paramCount(idx));
+            if (p.condition && p.condition->evaluate(bound_) == 0.0) continue;
+            if (!p.stochastic) return &p.successors.front();
+            // ABOP §1.7: choose an alternative with its probability.
+            const double r = rng_.uniform();
+            double cumulative = 0.0;
+            for (const Successor& alt : p.successors) {
+                cumulative += alt.probability;
+                if (r < cumulative) return &alt;
+            }
+            return &p.successors.back(); // rounding: the probabilities sum to 1 +- 1e-9
+        }
+        return nullptr;
+    }
+
+    const Grammar& g_;
+    const DeriveLimits& limits_;
+    Rng rng_;
+    SymbolId open_ = kNoSymbol, close_ = kNoSymbol;
+    int step_ = 0;
+    std::vector<double> bound_;
+    std::vector<std::size_t> contextIndex_;
+    std::vector<std::size_t> match_;
+    std::vector<std::size_t> stack_;
+};
+
+} // namespace
+
+ModuleString derive(const Grammar& grammar, int steps, std::uint64_t seed,
+                    const DeriveLimits& limits) {
+    if (steps < 0) steps = grammar.steps;
+    if (steps > limits.maxSteps)
+        throw InputError(grammar.sourceName, std::to_string(steps) +
+                                                 " derivation steps, over the limit of " +
+                                                 std::to_string(limits.maxSteps));
+    Deriver deriver(grammar, limits, seed);
+    CompactString cur = deriver.axiom(), next;
+    for (int step = 1; step <= steps; ++step) {
+        const bool changed = deriver.step(cur, next, step);
+        std::swap(cur, next);
+        if (!changed) break; // no rule applies to any module: later steps change nothing
+    }
+    ModuleString out;
+    out.reserve(cur.size());
+    for (std::size_t i = 0; i < cur.size(); ++i)
+        out.push_back({grammar.symbols[cur.symbols[i]],
+                       std::vector<double>(cur.paramsOf(i), cur.paramsOf(i) + cur.paramCount(i))});
+    return out;
+}
+
+std::string toString(const ModuleString& modules) {
+    std::string out;
+    for (const Module& m : modules) {
+        out += m.symbol;
+        if (m.params.empty()) continue;
+        out += '(';
+        for (std::size_t k = 0; k < m.params.size(); ++k) {
+            if (k) out += ',';
+            out += formatNumber(m.params[k]);
+        }
+        out += ')';
+    }
+    return out;
+}
+
+std::map<std::string, std::size_t> countModules(const ModuleString& modules) {
+    std::map<std::string, std::size_t> counts;
+    for (const Module& m : modules) ++counts[m.symbol];
+    return counts;
+}
+
+} // namespace conifer::lsystem
