@@ -1,5 +1,5 @@
-add_executable(conifer main.cpp cli_util.cpp cmd_info.cpp cmd_render.cpp cmd_diff.cpp cmd_view.cpp)
+add_executable(conifer main.cpp cli_util.cpp cmd_info.cpp cmd_render.cpp cmd_diff.cpp cmd_view.cpp cmd_lsystem.cpp)
 target_link_libraries(conifer PRIVATE conifer_core conifer_render conifer_platform conifer_image
-                      conifer_scene CLI11::CLI11 nlohmann_json::nlohmann_json conifer_warnings)
+                      conifer_scene conifer_lsystem CLI11::CLI11 nlohmann_json::nlohmann_json conifer_warnings)
 # `make build` leaves the executable at build/conifer.
 set_target_properties(conifer PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")

@@ -37,5 +37,6 @@ void addInfoCommand(CLI::App& app, Action& action);
 void addRenderCommand(CLI::App& app, Action& action);
 void addDiffCommand(CLI::App& app, Action& action);
 void addViewCommand(CLI::App& app, Action& action);
+void addLsystemCommand(CLI::App& app, Action& action);
 
 } // namespace conifer::app

@@ -17,11 +17,13 @@ namespace conifer::app {
 
 namespace {
 
+constexpr int kNotGiven = -2147483647;
+
 struct RenderOptions {
     std::string scene;
     std::string output;
     std::string size;
-    int spp = 0;
+    int spp = kNotGiven;
     std::string backend = "auto";
     std::string eye, target;
     double fov = 0;
@@ -45,7 +47,7 @@ int runRender(const RenderOptions& o) {
     }
     if (scene.camera.eye == scene.camera.target) throw InputError("--eye/--target", "eye and target must differ");
     if (!o.size.empty()) std::tie(scene.image.width, scene.image.height) = parseSize("--size", o.size);
-    if (o.spp != 0) {
+    if (o.spp != kNotGiven) {
         if (o.spp < 1 || o.spp > 4096) throw InputError("--spp", "must be in 1..4096");
         scene.image.samplesPerPixel = o.spp;
     }

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     app::addRenderCommand(app, action);
     app::addDiffCommand(app, action);
     app::addViewCommand(app, action);
+    app::addLsystemCommand(app, action);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
