@@ -31,7 +31,6 @@ function(conifer_add_golden)
                      -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/${G_NAME}.png
                      -DDIFF=${CONIFER_GOLDEN_OUT}/${G_NAME}.${backend}.diff.png
                      -DFAIL=${G_FAIL} -DFAIL_PERCENT=${G_FAIL_PERCENT} -DHARD_FAIL=${G_HARD_FAIL}
-                     -DUPDATE=$ENV{CONIFER_UPDATE_GOLDEN}
                      -P ${CMAKE_SOURCE_DIR}/cmake/GoldenTest.cmake)
         set_tests_properties(golden.${G_NAME}.${backend} PROPERTIES LABELS golden TIMEOUT 300)
     endforeach()
@@ -40,7 +39,7 @@ endfunction()
 # The terrain from two cameras (issue: platform).
 conifer_add_golden(NAME terrain_default SCENE assets/scenes/default.json ARGS "--size 320x180")
 conifer_add_golden(NAME terrain_paper_relief SCENE assets/scenes/paper_relief_1024.json
-                   ARGS "--size 320x180 --eye 160,90,160 --target 0,10,0 --fov 50")
+                   ARGS "--size 320x180 --eye 160,120,160 --target 0,20,0 --fov 50")
 
 # Every tests/golden/*.cmake adds goldens of its own part (trees, levels).
 file(GLOB golden_parts "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake")
