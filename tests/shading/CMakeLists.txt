@@ -1,0 +1,9 @@
+add_executable(test_shading test_shading.cpp)
+target_link_libraries(test_shading PRIVATE conifer_gl conifer_platform conifer_core GTest::gtest_main)
+gtest_discover_tests(test_shading DISCOVERY_TIMEOUT 60)
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+    add_executable(bench_shading bench_shading.cpp)
+    target_link_libraries(bench_shading PRIVATE conifer_gl conifer_platform conifer_core benchmark::benchmark)
+endif()
