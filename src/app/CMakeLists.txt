@@ -1,4 +1,8 @@
 add_executable(conifer main.cpp cli_util.cpp cmd_info.cpp cmd_render.cpp cmd_diff.cpp cmd_view.cpp cmd_lsystem.cpp)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_probe.cpp")
+    target_sources(conifer PRIVATE cmd_probe.cpp)
+    target_compile_definitions(conifer PRIVATE CONIFER_HAVE_PROBE=1)
+endif()
 target_link_libraries(conifer PRIVATE conifer_core conifer_render conifer_platform conifer_image
                       conifer_scene conifer_lsystem CLI11::CLI11 nlohmann_json::nlohmann_json conifer_warnings)
 # `make build` leaves the executable at build/conifer.

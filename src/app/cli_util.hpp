@@ -38,5 +38,6 @@ void addRenderCommand(CLI::App& app, Action& action);
 void addDiffCommand(CLI::App& app, Action& action);
 void addViewCommand(CLI::App& app, Action& action);
 void addLsystemCommand(CLI::App& app, Action& action);
+void addProbeCommand(CLI::App& app, Action& action);
 
 } // namespace conifer::app

@@ -6,7 +6,9 @@
 #include "platform/gl_context.hpp"
 #include "render/offscreen.hpp"
 #include "scene/scene.hpp"
+#include "world/world.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -28,7 +30,14 @@ struct RenderOptions {
     std::string eye, target;
     double fov = 0;
     bool stats = false;
+    std::string level;
 };
+
+// Seed §5.1 counts as JSON.
+nlohmann::json countsJson(const forest::TreeCounts& c) {
+    return {{"branches", c.twigs}, {"cones", c.cones}, {"needles", c.needles},
+            {"wood_segments", c.segments()}};
+}
 
 std::string formatVec3(glm::vec3 v) {
     std::ostringstream s;
@@ -50,6 +59,11 @@ int runRender(const RenderOptions& o) {
     if (o.spp != kNotGiven) {
         if (o.spp < 1 || o.spp > 4096) throw InputError("--spp", "must be in 1..4096");
         scene.image.samplesPerPixel = o.spp;
+    }
+    if (!o.level.empty()) {
+        // The LOD levels 1..3 and "auto" come with the LOD issue; level 0 is what is drawn now.
+        if (o.level != "0") throw InputError("--level", "only level 0 (explicit needles) is implemented so far, got '" + o.level + "'");
+        scene.lod.level = o.level;
     }
     // Check the output path before any work: a typo must not cost a long render.
     const std::filesystem::path out(o.output);
@@ -100,7 +114,34 @@ int runRender(const RenderOptions& o) {
             {"frame_cpu_ms", s.cpuMs},
             {"frame_gpu_ms", s.gpuMs},
             {"time_to_image_ms", totalMs},
+            {"level", 0},
+            {"trees_requested", renderer.world().treesRequested},
+            {"trees_placed", renderer.world().instances.size()},
+            {"trees_random_requested", renderer.world().placement.requested},
+            {"trees_random_placed", renderer.world().placement.placed},
+            {"placement_message", renderer.world().placement.message},
+            {"landscape", countsJson(renderer.world().landscapeCounts)},
+            {"tree_geometry_bytes", s.treeGeometryBytes},
+            {"tree_instance_bytes", s.instanceBytes},
+            {"tree_draw_calls", s.treeDrawCalls},
+            {"needles_drawn", s.needlesDrawn},
+            {"segments_drawn", s.segmentsDrawn},
+            {"tree_triangles", s.treeTriangles},
         };
+        nlohmann::json prototypes = nlohmann::json::array();
+        for (const world::Prototype& p : renderer.world().prototypes) {
+            nlohmann::json pj = countsJson(p.counts);
+            pj["name"] = p.name;
+            pj["height_m"] = p.woodHeightWorld;
+            pj["segment_bytes_cpu"] = p.bytes.segmentBytes;
+            pj["twig_bytes_cpu"] = p.bytes.twigBytes;
+            pj["instances"] = std::count_if(renderer.world().instances.begin(), renderer.world().instances.end(),
+                                            [&](const forest::TreeInstance& t) {
+                                                return &renderer.world().prototypes[t.prototype] == &p;
+                                            });
+            prototypes.push_back(pj);
+        }
+        j["prototypes"] = prototypes;
         std::cout << j.dump(2) << "\n";
     }
     return 0;
@@ -119,6 +160,7 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--eye", o->eye, "Camera position x,y,z (overrides the scene)");
     cmd->add_option("--target", o->target, "Camera target x,y,z (overrides the scene)");
     cmd->add_option("--fov", o->fov, "Vertical field of view in degrees (overrides the scene)");
+    cmd->add_option("--level", o->level, "Level of detail: 0 = explicit needles (the only level so far)");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     cmd->callback([&action, o] { action = [o] { return runRender(*o); }; });
 }

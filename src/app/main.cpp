@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
     app::addDiffCommand(app, action);
     app::addViewCommand(app, action);
     app::addLsystemCommand(app, action);
+#ifdef CONIFER_HAVE_PROBE
+    app::addProbeCommand(app, action);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
