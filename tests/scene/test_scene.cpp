@@ -1,0 +1,63 @@
+// Scene files: defaults, every shipped scene parses, and each kind of bad value names the
+// file, the key path and the reason. CPU only.
+#include "core/error.hpp"
+#include "scene/scene.hpp"
+
+#include <filesystem>
+#include <gtest/gtest.h>
+
+using namespace conifer;
+
+namespace {
+std::string errorOf(const std::string& json) {
+    try {
+        scene::parseScene(json, "s.json", scene::defaultAssetsRoot() / "scenes");
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+} // namespace
+
+TEST(SceneCpu, EmptyObjectGivesDefaults) {
+    const scene::Scene s = scene::parseScene("{}", "s.json", ".");
+    EXPECT_EQ(s.image.width, 960);
+    EXPECT_EQ(s.terrain.subdivisions, 9);
+    EXPECT_EQ(s.lights.suns.size(), 1u);
+    EXPECT_EQ(s.lod.level, "auto");
+    EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
+}
+
+TEST(SceneCpu, EveryShippedSceneParses) {
+    int scenes = 0;
+    for (const auto& e : std::filesystem::directory_iterator(scene::defaultAssetsRoot() / "scenes")) {
+        if (e.path().extension() != ".json") continue;
+        EXPECT_NO_THROW(scene::loadScene(e.path())) << e.path();
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 2);
+}
+
+TEST(SceneCpu, ErrorsNameFileKeyPathAndReason) {
+    EXPECT_EQ(errorOf(R"({"camera": {"fov": 400}})"), "s.json: camera.fov: must be in [1, 170], got 400");
+    EXPECT_EQ(errorOf(R"({"camera": {"fov": "x"}})"), "s.json: camera.fov: expected a number, got string");
+    EXPECT_EQ(errorOf(R"({"terrain": {"mountain": 2}})"), "s.json: terrain.mountain: unknown key");
+    EXPECT_EQ(errorOf(R"({"lights": {"suns": [{}, {"color": [1, 2]}]}})"),
+              "s.json: lights.suns[1].color: expected an array of 3 numbers");
+    EXPECT_EQ(errorOf(R"({"image": {"width": 2.5}})"), "s.json: image.width: expected an integer, got a fraction");
+    EXPECT_NE(errorOf("{\"seed\": 1,}").find("s.json: invalid JSON: parse error at line 1"), std::string::npos);
+    EXPECT_NE(errorOf(R"({"camera": {"fov": 1e999}})").find("number overflow"), std::string::npos);
+    EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a", "grammar": "nope.lsys"}]})").rfind("s.json: prototypes[0].grammar: file 'nope.lsys' not found", 0), 0u);
+    EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a"}, {"name": "a"}]})"), "s.json: prototypes[1].name: duplicate prototype name 'a'");
+    EXPECT_EQ(errorOf(R"({"forest": {"count": 3}})"), "s.json: forest.count: the forest has trees but the scene defines no prototypes");
+}
+
+TEST(SceneCpu, GrammarResolvesNextToSceneThenAssets) {
+    const scene::Scene s = scene::parseScene(R"({"prototypes": [{"name": "p", "grammar": "simple_pine.lsys",
+        "defines": {"BRANCHES": 12}, "needles": {"per_cone": 20, "angle": 30}}]})", "s.json", "/nonexistent");
+    ASSERT_EQ(s.prototypes.size(), 1u);
+    EXPECT_TRUE(std::filesystem::exists(s.prototypes[0].grammar));
+    EXPECT_EQ(s.prototypes[0].defines.at("BRANCHES"), 12.0);
+    EXPECT_EQ(s.prototypes[0].needlesPerCone, 20);
+    EXPECT_DOUBLE_EQ(s.prototypes[0].needleAngleDegrees, 30.0);
+}
