@@ -2,6 +2,7 @@
 
 #include "render/frame_uniforms.hpp"
 #include "render/terrain_pass.hpp"
+#include "render/tree_pass.hpp"
 
 #include <chrono>
 #include <glm/gtc/matrix_inverse.hpp>
@@ -14,14 +15,26 @@ CameraView sceneCamera(const scene::Scene& scene) {
 }
 
 FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene)
-    : scene_(scene), terrain_(scene.terrain), frameUniforms_(gl::Buffer::create()),
+    : FrameRenderer(shaders, scene, world::buildWorld(scene)) {}
+
+FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene, world::World world)
+    : scene_(scene), world_(std::move(world)), frameUniforms_(gl::Buffer::create()),
       skyProgram_(shaders.program({"fullscreen.vert", "sky.frag"})),
       emptyVao_(gl::VertexArray::create()),
-      terrainPass_(std::make_unique<TerrainPass>(shaders, terrain_)),
+      terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
+      treePass_(std::make_unique<TreePass>(shaders, world_)),
       timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()) {
     glNamedBufferStorage(frameUniforms_.id(), sizeof(FrameUniforms), nullptr, GL_DYNAMIC_STORAGE_BIT);
     stats_.terrainTriangles = terrainPass_->triangleCount();
-    stats_.geometryBytes = terrainPass_->geometryBytes();
+    const TreePassStats& t = treePass_->stats();
+    stats_.geometryBytes = terrainPass_->geometryBytes() + static_cast<std::size_t>(t.geometryBytes);
+    stats_.treeGeometryBytes = static_cast<std::size_t>(t.geometryBytes);
+    stats_.instanceBytes = static_cast<std::size_t>(t.instanceBytes);
+    stats_.trees = world_.instances.size();
+    stats_.needlesDrawn = static_cast<std::size_t>(t.needlesDrawn);
+    stats_.segmentsDrawn = static_cast<std::size_t>(t.segmentsDrawn);
+    stats_.treeTriangles = static_cast<std::size_t>(t.trianglesDrawn);
+    stats_.treeDrawCalls = static_cast<std::size_t>(t.drawCalls);
 }
 
 FrameRenderer::~FrameRenderer() = default;
@@ -71,6 +84,11 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     glDepthFunc(GL_LESS);
     terrainPass_->draw();
     ++stats_.drawCalls;
+
+    // Trees after the terrain, same depth test; needles are closed cylinders, so no culling
+    // is needed (and none is on: thin geometry of either winding must show).
+    treePass_->draw();
+    stats_.drawCalls += stats_.treeDrawCalls;
 
     glQueryCounter(timerEnd_.id(), GL_TIMESTAMP);
     GLuint64 t0 = 0, t1 = 0;

@@ -1,0 +1,19 @@
+#version 450 core
+// Per-pixel Phong of a tree surface (needles or wood), lib/phong.glsl; the tree's tint
+// multiplies the diffuse colour.
+#include "lib/phong.glsl"
+
+in vec3 vPositionWorld;
+in vec3 vNormalWorld;
+flat in vec3 vTint;
+layout(location = 0) out vec4 outColor;
+
+uniform vec3 uDiffuse;   // kd
+uniform vec3 uSpecular;  // ks
+uniform float uShininess; // n
+
+void main() {
+    vec3 N = normalize(vNormalWorld);
+    vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
+    outColor = vec4(phongRadiance(N, V, uDiffuse * vTint, uSpecular, uShininess), 1.0);
+}
