@@ -5,16 +5,18 @@
 in vec3 vPositionWorld;
 in vec3 vNormalWorld;
 layout(location = 0) out vec4 outColor;
-uniform vec2 uHeightRange; // min, max height of the terrain
+uniform vec2 uHeightRange;   // min, max height of the terrain
+uniform float uSnowlineWorld; // snow above this altitude (metres)
 
-vec3 terrainAlbedo(float altitude01, float slope) {
+vec3 terrainAlbedo(float altitude01, float heightWorld, float slope) {
     vec3 grass = vec3(0.16, 0.24, 0.07);
     vec3 meadow = vec3(0.30, 0.32, 0.12);
     vec3 rock = vec3(0.28, 0.26, 0.24);
     vec3 snow = vec3(0.85, 0.87, 0.90);
     vec3 c = mix(grass, meadow, smoothstep(0.2, 0.6, altitude01));
     c = mix(c, rock, smoothstep(0.45, 0.75, slope));
-    return mix(c, snow, smoothstep(0.78, 0.9, altitude01) * (1.0 - smoothstep(0.6, 0.85, slope)));
+    float snowCover = smoothstep(uSnowlineWorld - 4.0, uSnowlineWorld + 4.0, heightWorld);
+    return mix(c, snow, snowCover * (1.0 - smoothstep(0.6, 0.85, slope)));
 }
 
 void main() {
@@ -22,7 +24,7 @@ void main() {
     float range = max(uHeightRange.y - uHeightRange.x, 1e-3);
     float altitude01 = clamp((vPositionWorld.y - uHeightRange.x) / range, 0.0, 1.0);
     float slope = 1.0 - n.y; // 0 flat, 1 vertical
-    vec3 albedo = terrainAlbedo(altitude01, slope);
+    vec3 albedo = terrainAlbedo(altitude01, vPositionWorld.y, slope);
     // Uniform sky over the upper hemisphere: irradiance pi * L * (1 + n.y) / 2; albedo / pi.
     vec3 radiance = albedo * frame.skyAmbient.rgb * (0.5 + 0.5 * n.y);
     for (int i = 0; i < frame.counts.x; ++i) {

@@ -1,6 +1,7 @@
 #include "render/terrain_pass.hpp"
 
 #include <glm/vec3.hpp>
+#include <algorithm>
 #include <vector>
 
 namespace conifer::render {
@@ -33,6 +34,9 @@ TerrainPass::TerrainPass(const gl::ShaderLibrary& shaders, const terrain::Fracta
 
     glProgramUniform2f(program_.id(), glGetUniformLocation(program_.id(), "uHeightRange"),
                        terrain.minHeight(), terrain.maxHeight());
+    // Snow only on real mountains: the top fifth of a relief that rises over 50 m.
+    const float snowline = std::max(0.8f * terrain.maxHeight(), 50.0f);
+    glProgramUniform1f(program_.id(), glGetUniformLocation(program_.id(), "uSnowlineWorld"), snowline);
 }
 
 void TerrainPass::draw() const {
