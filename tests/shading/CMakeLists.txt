@@ -7,3 +7,8 @@ if(benchmark_FOUND)
     add_executable(bench_shading bench_shading.cpp)
     target_link_libraries(bench_shading PRIVATE conifer_gl conifer_platform conifer_core benchmark::benchmark)
 endif()
+
+# Level 2 against explicit needles: ray casting through capped cylinders on a cone (probe).
+add_executable(test_cone_explicit test_cone_explicit.cpp)
+target_link_libraries(test_cone_explicit PRIVATE conifer_gl conifer_platform conifer_core GTest::gtest_main)
+gtest_discover_tests(test_cone_explicit DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
