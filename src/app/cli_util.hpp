@@ -39,5 +39,6 @@ void addDiffCommand(CLI::App& app, Action& action);
 void addViewCommand(CLI::App& app, Action& action);
 void addLsystemCommand(CLI::App& app, Action& action);
 void addProbeCommand(CLI::App& app, Action& action);
+void addBenchCommand(CLI::App& app, Action& action);
 
 } // namespace conifer::app

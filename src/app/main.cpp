@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
 #ifdef CONIFER_HAVE_PROBE
     app::addProbeCommand(app, action);
 #endif
+#ifdef CONIFER_HAVE_BENCH
+    app::addBenchCommand(app, action);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
