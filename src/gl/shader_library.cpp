@@ -1,5 +1,7 @@
 #include "gl/shader_library.hpp"
 
+#include "core/data_dir.hpp"
+
 #include <fstream>
 #include <regex>
 #include <set>
@@ -11,14 +13,7 @@ namespace conifer::gl {
 namespace fs = std::filesystem;
 
 fs::path defaultGlslRoot() {
-    if (const char* env = std::getenv("CONIFER_GLSL_DIR"); env && *env) return env;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share/conifer/glsl";
-        if (fs::exists(installed / "lib", ec)) return installed;
-    }
-    return CONIFER_GLSL_SOURCE_DIR;
+    return findDataDir("CONIFER_GLSL_DIR", "glsl", "lib", CONIFER_GLSL_SOURCE_DIR);
 }
 
 ShaderLibrary::ShaderLibrary(fs::path root) : root_(std::move(root)) {}

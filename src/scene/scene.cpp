@@ -1,5 +1,6 @@
 #include "scene/scene.hpp"
 
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "scene/json_reader.hpp"
 
@@ -13,14 +14,7 @@ namespace conifer::scene {
 namespace fs = std::filesystem;
 
 fs::path defaultAssetsRoot() {
-    if (const char* env = std::getenv("CONIFER_ASSETS_DIR"); env && *env) return env;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share/conifer/assets";
-        if (fs::exists(installed / "scenes", ec)) return installed;
-    }
-    return CONIFER_ASSETS_SOURCE_DIR;
+    return findDataDir("CONIFER_ASSETS_DIR", "assets", "scenes", CONIFER_ASSETS_SOURCE_DIR);
 }
 
 std::string fnv1aHex(const std::string& bytes) {
