@@ -18,11 +18,22 @@ option(CONIFER_WITH_OSMESA "Build the OSMesa headless backend (gone from Mesa 25
 option(CONIFER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CONIFER_BUILD_TESTS "Build the test suite" ON)
 option(CONIFER_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# libFuzzer targets of the parsers (tests/fuzz/, `make fuzz`): clang only, in a build of
+# its own; every library is instrumented for coverage, ASan and UBSan.
+option(CONIFER_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 
 add_library(conifer_warnings INTERFACE)
 target_compile_options(conifer_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(CONIFER_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+if(CONIFER_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        message(FATAL_ERROR "CONIFER_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+    endif()
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=undefined)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -57,6 +68,9 @@ if(CONIFER_BUILD_TESTS)
     enable_testing()
     find_package(GTest REQUIRED)
     add_subdirectory(tests)
+endif()
+if(CONIFER_FUZZ AND NOT TARGET conifer_fuzz_targets)
+    add_subdirectory(tests/fuzz) # tests off, or CONIFER_ONLY_TESTS left it out
 endif()
 
 install(TARGETS conifer RUNTIME DESTINATION bin)

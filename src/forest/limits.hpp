@@ -16,6 +16,10 @@ struct ForestLimits {
     int maxNeedlesPerCone = 4096;                       // N
     int maxBranchDepth = 4096;                          // nesting of [ ]
     int maxPlacementAttemptsPerTree = 1000;             // dart-throwing budget per tree
+    // Largest length, radius or width one turtle module may give (metres): with at most
+    // maxSegmentsPerTree segments, every coordinate and the bounding sphere stay finite
+    // (F(1e308) made them infinite; see docs/robustness.md).
+    double maxLengthWorld = 1e6;
 };
 
 } // namespace conifer::forest

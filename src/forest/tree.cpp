@@ -71,7 +71,7 @@ struct Where {
 
 // Checks the parameters of one module that the turtle interprets.
 void checkModule(const lsystem::Module& m, const SymbolInfo& info, std::size_t index,
-                 const Where& where) {
+                 const Where& where, double maxLengthWorld) {
     if (m.params.size() > info.maxParams)
         throw InputError(where(index, m), "has " + std::to_string(m.params.size()) +
                                               " parameters, expected at most " +
@@ -90,6 +90,16 @@ void checkModule(const lsystem::Module& m, const SymbolInfo& info, std::size_t i
             throw InputError(where(index, m), "needs a width, e.g. !(0.1)");
         if (m.params[0] <= 0)
             throw InputError(where(index, m), "width " + num(m.params[0]) + " is not > 0");
+    }
+    // Lengths, radii and widths (the first two parameters of F f N M, the width of !, the
+    // length of L(n, N, length)) are bounded, so that the tree's coordinates stay finite.
+    const bool lengthLike = hasLength || info.kind == Kind::Width || info.kind == Kind::Twig;
+    for (std::size_t k = 0; lengthLike && k < m.params.size(); ++k) {
+        if (info.kind == Kind::Twig && k < 2) continue; // a count, not a length
+        if (m.params[k] > maxLengthWorld)
+            throw InputError(where(index, m), "length " + num(m.params[k]) +
+                                                  " m is over the limit of " +
+                                                  num(maxLengthWorld) + " m");
     }
 }
 
@@ -170,7 +180,7 @@ TreeModel interpretTree(const lsystem::ModuleString& modules, const TurtleParams
         const lsystem::Module& m = modules[i];
         const SymbolInfo info = classify(m.symbol);
         if (info.kind == Kind::Ignored) continue;
-        checkModule(m, info, i, where);
+        checkModule(m, info, i, where, params.limits.maxLengthWorld);
         switch (info.kind) {
         case Kind::Draw:
         case Kind::Segment: ++segments; break;

@@ -17,6 +17,8 @@ namespace conifer::lsystem {
 namespace {
 
 constexpr SymbolId kNoSymbol = std::numeric_limits<SymbolId>::max();
+constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();      // no position
+constexpr std::size_t kUnmatched = std::numeric_limits<std::size_t>::max(); // bracket
 
 struct CompactString {
     std::vector<SymbolId> symbols;
@@ -156,15 +158,55 @@ private:
         trackDepth(s, depth);
     }
 
+    // Bracket matches, then for every position the nearest module a context may match
+    // there (ABOP §1.8: whole branches skipped, #ignore symbols and '[' skipped on the
+    // left; side branches and #ignore symbols skipped on the right, and ']' ends the
+    // branch). Precomputed once per step, in O(n), so that matching a context costs one
+    // look-up per context module: walking over the skipped modules for every module of the
+    // string made a step quadratic (a string of 2^16 ignored modules took seconds, 2^21
+    // hours; see tests/fuzz/test_fuzz_findings.cpp).
     void computeBracketMatches(const CompactString& s) {
-        match_.assign(s.size(), 0);
+        const std::size_t n = s.size();
+        match_.assign(n, kUnmatched);
         stack_.clear();
-        for (std::size_t i = 0; i < s.size(); ++i) {
+        for (std::size_t i = 0; i < n; ++i) {
             if (s.symbols[i] == open_) stack_.push_back(i);
             else if (s.symbols[i] == close_ && !stack_.empty()) {
                 match_[i] = stack_.back();
                 match_[stack_.back()] = i;
                 stack_.pop_back();
+            }
+        }
+        // leftCandidate_[j]: the last position <= j a left context may match, or kNone.
+        leftCandidate_.assign(n, kNone);
+        for (std::size_t j = 0; j < n; ++j) {
+            const SymbolId sym = s.symbols[j];
+            if (sym == close_) {
+                // Skip the whole branch [ ... ] that ends here (an unmatched ']' ends the
+                // search, as nothing before it is on the path to the root).
+                leftCandidate_[j] = match_[j] == kUnmatched || match_[j] == 0
+                                        ? kNone
+                                        : leftCandidate_[match_[j] - 1];
+            } else if (sym == open_ || g_.ignoredInContext[sym]) {
+                leftCandidate_[j] = j == 0 ? kNone : leftCandidate_[j - 1];
+            } else {
+                leftCandidate_[j] = j;
+            }
+        }
+        // rightCandidate_[j]: the first position >= j a right context may match, or kNone
+        // at the end of the string or of the branch.
+        rightCandidate_.assign(n, kNone);
+        for (std::size_t j = n; j-- > 0;) {
+            const SymbolId sym = s.symbols[j];
+            if (sym == open_) {
+                const std::size_t after = match_[j] == kUnmatched ? n : match_[j] + 1;
+                rightCandidate_[j] = after < n ? rightCandidate_[after] : kNone;
+            } else if (sym == close_) {
+                rightCandidate_[j] = kNone; // end of this branch
+            } else if (g_.ignoredInContext[sym]) {
+                rightCandidate_[j] = j + 1 < n ? rightCandidate_[j + 1] : kNone;
+            } else {
+                rightCandidate_[j] = j;
             }
         }
     }
@@ -174,40 +216,26 @@ private:
     // module is in); the right context along the same branch, skipping side branches.
     // #ignore symbols are skipped in both.
     bool matchLeft(const CompactString& s, std::size_t i, const Production& p) {
-        std::ptrdiff_t j = static_cast<std::ptrdiff_t>(i) - 1;
+        std::size_t j = i == 0 ? kNone : leftCandidate_[i - 1];
         for (std::size_t k = p.leftContext.size(); k-- > 0;) {
-            for (;;) {
-                if (j < 0) return false;
-                const SymbolId sym = s.symbols[j];
-                if (sym == close_) j = static_cast<std::ptrdiff_t>(match_[j]) - 1;
-                else if (sym == open_ || g_.ignoredInContext[sym]) --j;
-                else break;
-            }
+            if (j == kNone) return false;
             const PatternModule& want = p.leftContext[k];
-            if (s.symbols[j] != want.symbol ||
-                s.paramCount(static_cast<std::size_t>(j)) != std::size_t(want.arity))
+            if (s.symbols[j] != want.symbol || s.paramCount(j) != std::size_t(want.arity))
                 return false;
-            contextIndex_[k] = static_cast<std::size_t>(j);
-            --j;
+            contextIndex_[k] = j;
+            j = j == 0 ? kNone : leftCandidate_[j - 1];
         }
         return true;
     }
     bool matchRight(const CompactString& s, std::size_t i, const Production& p) {
-        std::size_t j = i + 1;
+        std::size_t j = i + 1 < s.size() ? rightCandidate_[i + 1] : kNone;
         for (std::size_t k = 0; k < p.rightContext.size(); ++k) {
-            for (;;) {
-                if (j >= s.size()) return false;
-                const SymbolId sym = s.symbols[j];
-                if (sym == open_) j = match_[j] + 1;
-                else if (sym == close_) return false; // end of this branch
-                else if (g_.ignoredInContext[sym]) ++j;
-                else break;
-            }
+            if (j == kNone) return false;
             const PatternModule& want = p.rightContext[k];
             if (s.symbols[j] != want.symbol || s.paramCount(j) != std::size_t(want.arity))
                 return false;
             contextIndex_[p.leftContext.size() + 1 + k] = j;
-            ++j;
+            j = j + 1 < s.size() ? rightCandidate_[j + 1] : kNone;
         }
         return true;
     }
@@ -250,6 +278,7 @@ private:
     std::vector<std::size_t> contextIndex_;
     std::vector<std::size_t> match_;
     std::vector<std::size_t> stack_;
+    std::vector<std::size_t> leftCandidate_, rightCandidate_;
 };
 
 } // namespace

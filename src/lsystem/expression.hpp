@@ -50,7 +50,7 @@ public:
 
 private:
     std::vector<Instr> code_;
-    int maxStack_ = 0;
+    [[maybe_unused]] int maxStack_ = 0; // checked by an assert only (unused under NDEBUG)
 };
 
 } // namespace conifer::lsystem
