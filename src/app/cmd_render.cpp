@@ -4,6 +4,7 @@
 #include "gl/shader_library.hpp"
 #include "image/image_file.hpp"
 #include "platform/gl_context.hpp"
+#include "render/lod.hpp"
 #include "render/offscreen.hpp"
 #include "scene/scene.hpp"
 #include "world/world.hpp"
@@ -31,6 +32,7 @@ struct RenderOptions {
     double fov = 0;
     bool stats = false;
     std::string level;
+    double lim1 = -1, lim2 = -1;
 };
 
 // Seed §5.1 counts as JSON.
@@ -61,10 +63,20 @@ int runRender(const RenderOptions& o) {
         scene.image.samplesPerPixel = o.spp;
     }
     if (!o.level.empty()) {
-        // The LOD levels 1..3 and "auto" come with the LOD issue; level 0 is what is drawn now.
-        if (o.level != "0") throw InputError("--level", "only level 0 (explicit needles) is implemented so far, got '" + o.level + "'");
+        render::parseLodLevel(o.level, "--level"); // 0 = explicit needles, 1..3, auto
         scene.lod.level = o.level;
     }
+    // Limits in metres of eye distance (seed §4.1.4); 0 = the default rule (render/lod.hpp).
+    if (o.lim1 != -1) {
+        if (!(o.lim1 >= 0 && o.lim1 <= 1e6)) throw InputError("--lim1", "must be in [0, 1e6] metres");
+        scene.lod.lim1World = o.lim1;
+    }
+    if (o.lim2 != -1) {
+        if (!(o.lim2 >= 0 && o.lim2 <= 1e6)) throw InputError("--lim2", "must be in [0, 1e6] metres");
+        scene.lod.lim2World = o.lim2;
+    }
+    if (scene.lod.lim1World > 0 && scene.lod.lim2World > 0 && scene.lod.lim2World < scene.lod.lim1World)
+        throw InputError("--lim2", "must not be less than lim1");
     // Check the output path before any work: a typo must not cost a long render.
     const std::filesystem::path out(o.output);
     const std::string ext = out.extension().string();
@@ -76,6 +88,7 @@ int runRender(const RenderOptions& o) {
     auto context = platform::createHeadlessContext(platform::parseBackend(o.backend));
     gl::ShaderLibrary shaders{gl::defaultGlslRoot()};
     render::FrameRenderer renderer(shaders, scene);
+    renderer.setLod(scene.lod);
     render::Supersampler supersampler(shaders);
     ProgressBar progress("render");
     const render::CameraView camera = render::sceneCamera(scene);
@@ -114,7 +127,12 @@ int runRender(const RenderOptions& o) {
             {"frame_cpu_ms", s.cpuMs},
             {"frame_gpu_ms", s.gpuMs},
             {"time_to_image_ms", totalMs},
-            {"level", 0},
+            {"level", s.level < 0 ? nlohmann::json("auto") : nlohmann::json(s.level)},
+            {"lod", {{"lim1_m", s.lim1World}, {"lim2_m", s.lim2World}, {"fade_band", scene.lod.fadeBand},
+                     {"trees_level", {s.treesPerLevel[0], s.treesPerLevel[1], s.treesPerLevel[2], s.treesPerLevel[3]}},
+                     {"trees_fading", s.treesFading}, {"trees_culled", s.treesCulled},
+                     {"proxies_drawn", s.proxiesDrawn}, {"needle_strips", s.needleStrips},
+                     {"cone_points", s.conePoints}, {"twig_strips", s.twigStrips}, {"wood_strips", s.woodStrips}}},
             {"trees_requested", renderer.world().treesRequested},
             {"trees_placed", renderer.world().instances.size()},
             {"trees_random_requested", renderer.world().placement.requested},
@@ -160,7 +178,10 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--eye", o->eye, "Camera position x,y,z (overrides the scene)");
     cmd->add_option("--target", o->target, "Camera target x,y,z (overrides the scene)");
     cmd->add_option("--fov", o->fov, "Vertical field of view in degrees (overrides the scene)");
-    cmd->add_option("--level", o->level, "Level of detail: 0 = explicit needles (the only level so far)");
+    cmd->add_option("--level", o->level,
+                    "Level of detail: auto (by distance), 0 explicit needles, 1 needle strips, 2 needle cones, 3 twigs");
+    cmd->add_option("--lim1", o->lim1, "Eye distance (m) from which level 2 replaces level 1; 0 = derived");
+    cmd->add_option("--lim2", o->lim2, "Eye distance (m) from which level 3 replaces level 2; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     cmd->callback([&action, o] { action = [o] { return runRender(*o); }; });
 }

@@ -1,6 +1,8 @@
 #include "render/frame_renderer.hpp"
 
 #include "render/frame_uniforms.hpp"
+#include "render/lod.hpp"
+#include "render/lod_pass.hpp"
 #include "render/terrain_pass.hpp"
 #include "render/tree_pass.hpp"
 
@@ -23,7 +25,14 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
       emptyVao_(gl::VertexArray::create()),
       terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
       treePass_(std::make_unique<TreePass>(shaders, world_)),
-      timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()) {
+      shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()) {
+    // Level 0 until setLod(): callers that predate the levels (conifer view, tests/render)
+    // keep the explicit-needle reference; `conifer render` applies the scene's lod.
+    scene::LodSettings lod = scene.lod;
+    lod.level = "0";
+    setLod(lod);
+    visible_.reserve(world_.instances.size());
+    draws_.reserve(2 * world_.instances.size());
     glNamedBufferStorage(frameUniforms_.id(), sizeof(FrameUniforms), nullptr, GL_DYNAMIC_STORAGE_BIT);
     stats_.terrainTriangles = terrainPass_->triangleCount();
     const TreePassStats& t = treePass_->stats();
@@ -87,7 +96,16 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 
     // Trees after the terrain, same depth test; needles are closed cylinders, so no culling
     // is needed (and none is on: thin geometry of either winding must show).
-    treePass_->draw();
+    stats_.level = level_;
+    if (level_ == 0) {
+        treePass_->draw();
+        for (auto& n : stats_.treesPerLevel) n = 0;
+        stats_.treesCulled = stats_.treesFading = stats_.proxiesDrawn = 0;
+        stats_.treesPerLevel[0] = world_.instances.size();
+        stats_.treeDrawCalls = static_cast<std::size_t>(treePass_->stats().drawCalls);
+    } else {
+        drawTreesLod(camera, m.viewProjection, m.pixelAngle);
+    }
     stats_.drawCalls += stats_.treeDrawCalls;
 
     glQueryCounter(timerEnd_.id(), GL_TIMESTAMP);
@@ -96,6 +114,83 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     glGetQueryObjectui64v(timerEnd_.id(), GL_QUERY_RESULT, &t1);
     stats_.gpuMs = t1 >= t0 ? static_cast<double>(t1 - t0) * 1e-6 : -1.0;
     stats_.cpuMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void FrameRenderer::setLod(const scene::LodSettings& lod) {
+    level_ = parseLodLevel(lod.level, "lod.level");
+    lod_ = lod;
+}
+
+void FrameRenderer::setExactOrder(bool exact) {
+    exactOrder_ = exact;
+    if (lodPass_) lodPass_->setExactOrder(exact);
+}
+
+void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
+    if (!lodPass_) {
+        lodPass_ = std::make_unique<LodPass>(shaders_, world_);
+        lodPass_->setExactOrder(exactOrder_);
+    }
+    const Frustum frustum = frustumOf(viewProjection);
+    for (auto& n : stats_.treesPerLevel) n = 0;
+    stats_.treesCulled = stats_.treesFading = 0;
+    visible_.clear();
+    for (std::uint32_t i = 0; i < world_.instances.size(); ++i) {
+        const forest::TreeInstance& t = world_.instances[i];
+        const forest::TreeModel& model = world_.prototypes[t.prototype].model;
+        const glm::vec3 c(model.sphereCentre);
+        const float cs = std::cos(t.rotationY), sn = std::sin(t.rotationY);
+        const glm::vec3 centre = t.position + t.scale * glm::vec3(cs * c.x + sn * c.z, c.y, -sn * c.x + cs * c.z);
+        const float radius = t.scale * static_cast<float>(model.sphereRadiusWorld);
+        if (!sphereInFrustum(frustum, centre, radius)) {
+            ++stats_.treesCulled;
+            continue;
+        }
+        visible_.push_back({glm::length(centre - camera.eye), i});
+    }
+    // Back to front between trees (farthest first); within a tree, the prototype's bucket order.
+    std::sort(visible_.begin(), visible_.end(), [](const TreeKey& a, const TreeKey& b) {
+        return a.distance != b.distance ? a.distance > b.distance : a.instance < b.instance;
+    });
+    draws_.clear();
+    for (const TreeKey& k : visible_) {
+        const forest::TreeInstance& t = world_.instances[k.instance];
+        if (level_ > 0) {
+            draws_.push_back({k.instance, level_, 1.0f, true});
+            ++stats_.treesPerLevel[level_];
+            continue;
+        }
+        // The limits scale with the tree: its needles, cones and twigs are scaled alike.
+        LodLimits lim = resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle);
+        if (!(lod_.lim1World > 0)) lim.lim1World *= t.scale;
+        if (!(lod_.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
+        const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
+        ++stats_.treesPerLevel[choice.nearLevel];
+        if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
+            ++stats_.treesFading;
+            draws_.push_back({k.instance, choice.farLevel, choice.weightFar, true});
+            draws_.push_back({k.instance, choice.nearLevel, 1.0f - choice.weightFar, false});
+        } else {
+            draws_.push_back({k.instance, choice.nearLevel, 1.0f, true});
+        }
+    }
+    if (!world_.prototypes.empty()) {
+        const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
+        stats_.lim1World = lim.lim1World;
+        stats_.lim2World = lim.lim2World;
+    }
+    lodPass_->draw(draws_, camera.eye);
+    const LodPassFrameStats& f = lodPass_->frameStats();
+    stats_.needleStrips = static_cast<std::size_t>(f.needleStrips);
+    stats_.conePoints = static_cast<std::size_t>(f.conePoints);
+    stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
+    stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
+    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips;
+    stats_.treeDrawCalls = static_cast<std::size_t>(f.drawCalls);
+    stats_.trees = visible_.size();
+    stats_.needlesDrawn = 0;
+    stats_.segmentsDrawn = 0;
+    stats_.treeTriangles = 2 * (stats_.needleStrips + stats_.twigStrips + stats_.woodStrips);
 }
 
 } // namespace conifer::render

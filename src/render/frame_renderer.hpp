@@ -1,10 +1,13 @@
 #pragma once
-// Renders one frame of a scene into a RenderTarget: sky, terrain, then the trees (level 0:
-// wood and explicit needles, render/tree_pass.hpp). Built once per scene (geometry,
-// programs, instances); per frame only the uniform buffer changes.
+// Renders one frame of a scene into a RenderTarget: sky, terrain, then the trees, either all
+// at level 0 (wood and explicit needles, render/tree_pass.hpp) or each at the level of
+// detail its distance asks for (render/lod.hpp, render/lod_pass.hpp): frustum-culled, sorted
+// back to front, cross-faded over the fade band. Built once per scene (geometry, programs,
+// instances); per frame only the uniform buffer and the small per-tree slot buffer change.
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/camera.hpp"
+#include "render/lod_pass.hpp"
 #include "render/render_target.hpp"
 #include "scene/scene.hpp"
 #include "terrain/fractal_terrain.hpp"
@@ -16,6 +19,7 @@ namespace conifer::render {
 
 class TerrainPass;
 class TreePass;
+class LodPass;
 
 struct FrameStats {
     std::size_t terrainTriangles = 0;
@@ -30,6 +34,14 @@ struct FrameStats {
     std::size_t treeDrawCalls = 0;
     double cpuMs = 0;
     double gpuMs = -1; // -1 when timer queries are unavailable
+    // Level of detail (per frame; level 0 frames: all trees at level 0, none culled).
+    int level = 0;                   // the forced level, or -1 for auto
+    std::size_t treesPerLevel[4] = {0, 0, 0, 0}; // a fading tree counts at its nearer level
+    std::size_t treesFading = 0;     // trees drawn at two levels (cross-fade band)
+    std::size_t treesCulled = 0;     // outside the view frustum
+    std::size_t proxiesDrawn = 0;    // needle strips + cone points + twig strips + wood strips
+    std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
+    double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
 };
 
 class FrameRenderer {
@@ -45,8 +57,17 @@ public:
     const FrameStats& stats() const { return stats_; }
     const terrain::FractalTerrain& terrain() const { return world_.terrain; }
     const world::World& world() const { return world_; }
+    // Level of detail: level ("auto", "0".."3"), lim1/lim2 (0 = default rule), fade band.
+    // Initially the scene's limits and fade band at level 0 (the reference, as before the
+    // levels existed); setLod(scene.lod) follows the scene. Throws InputError for a bad level.
+    void setLod(const scene::LodSettings& lod);
+    const scene::LodSettings& lod() const { return lod_; }
+    // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
+    void setExactOrder(bool exact);
 
 private:
+    void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
+
     const scene::Scene& scene_;
     world::World world_;
     gl::Buffer frameUniforms_;
@@ -54,6 +75,14 @@ private:
     gl::VertexArray emptyVao_;
     std::unique_ptr<TerrainPass> terrainPass_;
     std::unique_ptr<TreePass> treePass_;
+    std::unique_ptr<LodPass> lodPass_; // built on the first frame that needs it
+    const gl::ShaderLibrary& shaders_;
+    scene::LodSettings lod_;
+    int level_ = 0;
+    bool exactOrder_ = false;
+    struct TreeKey { float distance; std::uint32_t instance; };
+    std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
+    std::vector<LodTreeDraw> draws_;
     gl::TimestampQuery timerStart_, timerEnd_;
     FrameStats stats_;
 };

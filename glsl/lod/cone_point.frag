@@ -1,0 +1,6 @@
+#version 450 core
+// Level 2: the cone's colour, shaded per cone in lod/cone_point.vert (premultiplied).
+flat in vec4 vColor;
+layout(location = 0) out vec4 outColor;
+
+void main() { outColor = vColor; }

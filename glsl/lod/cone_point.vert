@@ -1,0 +1,70 @@
+#version 450 core
+// Level 2: a needle cone (seed §4.2.2) drawn as one point sprite over its projected
+// footprint (a square of whole pixels around the cone's bounding sphere, at least one
+// pixel): the level is used where a cone is slightly below a pixel. The cone is shaded once
+// per vertex: front and back halves (needleConeHalfNodes, lib/cone.glsl) scaled to the
+// footprint's area (needleConeCoverageScale) and composited front over back
+// (needleConeComposite); the fragment stage only writes the premultiplied colour.
+#include "lib/frame.glsl"
+#include "lib/cone.glsl"
+#include "lib/lod_shading.glsl"
+#include "lod/lod_items.glsl"
+
+#ifndef CONE_NODES
+#define CONE_NODES 8
+#endif
+
+struct ConeGpu {
+    vec4 apex; // xyz apex on the twig axis (tree space)
+    vec4 axis; // xyz unit cone axis (the twig's)
+};
+layout(std430, binding = 2) readonly buffer Items { ConeGpu items[]; };
+
+uniform vec3 uDiffuse;
+uniform vec3 uSpecular;
+uniform float uShininess;
+uniform float uFade;
+uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+
+flat out vec4 vColor;
+
+void main() {
+    TreeInstanceGpu tree = lodTree();
+    ConeGpu c = items[lodItem()];
+    float s = tree.positionScale.w;
+    vec3 axis = treeDirToWorld(tree, c.axis.xyz);
+    float l = uNeedles.z * s, r = uNeedles.y * s, phi = uNeedles.w;
+    vec3 centre = treeToWorld(tree, c.apex.xyz) + axis * (0.5 * l * cos(phi));
+    float radius = length(vec2(0.5 * l * cos(phi), l * sin(phi)));
+    vec3 toEye = frame.eyeWorld.xyz - centre;
+    float pixelWorld = frame.viewport.z * length(toEye);
+    float sizePixels = max(1.0, ceil(2.0 * radius / max(pixelWorld, 1e-30)));
+    gl_PointSize = sizePixels;
+    float footprint = (sizePixels * pixelWorld) * (sizePixels * pixelWorld);
+    vec3 V = normalize(toEye);
+    float scale = needleConeCoverageScale(uNeedles.x, r, l, footprint);
+
+    vec3 kd = uDiffuse * tree.tintRotation.rgb;
+    vec3 radiance = vec3(0.0);
+    float opacity = 0.0;
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L = frame.sunDirToLight[i].xyz;
+        ConeShading f = needleConeHalfNodes(L, V, axis, phi, uShininess, true, CONE_NODES);
+        ConeShading b = needleConeHalfNodes(L, V, axis, phi, uShininess, false, CONE_NODES);
+        ConeShading m = needleConeComposite(f, b, scale);
+        opacity = m.opacity;
+        vec3 reflected = kd * ((1.0 / PI) * m.diffuse);
+#if LOD_SPECULAR
+        reflected += uSpecular * m.specular;
+#endif
+        radiance += frame.sunRadiance[i].rgb * reflected;
+    }
+    if (frame.counts.x == 0) {
+        ConeShading f = needleConeHalfNodes(V, V, axis, phi, uShininess, true, CONE_NODES);
+        ConeShading b = needleConeHalfNodes(V, V, axis, phi, uShininess, false, CONE_NODES);
+        opacity = needleConeComposite(f, b, scale).opacity;
+    }
+    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity;
+    vColor = uFade * vec4(radiance, opacity);
+    gl_Position = frame.viewProjection * vec4(centre, 1.0);
+}

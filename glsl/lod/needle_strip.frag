@@ -1,0 +1,66 @@
+#version 450 core
+// Level 1 needles, and the trunk and branches at levels 1-3 (glsl/lod/strip.vert).
+// A cylinder narrower than a pixel: the needle shader of seed §4.2.1 (lib/needle.glsl),
+//   radiance = sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>,
+//   alpha = projected area / strip area (seed Eq 5 with caps),
+// which is level 0's pixel average over the same cylinder (docs/lod.md measures it).
+// At least a pixel wide: level 0's per-pixel Phong on the cylinder's cross-section normal.
+// Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times uFade for cross-fades.
+// uWoodPass: 0 draw everything; 1 only the resolved (opaque) part; 2 only the thin part.
+#include "lib/phong.glsl"
+#include "lib/needle.glsl"
+#include "lib/lod_shading.glsl"
+
+in vec3 vPositionWorld;
+in float vAcross;
+in float vAlongWorld;
+in float vCoverage;
+flat in vec3 vAxisWorld;
+flat in float vLengthWorld;
+flat in float vResolved;
+flat in vec3 vTint;
+flat in float vScale;
+flat in float vConeSpacingWorld;
+layout(location = 0) out vec4 outColor;
+
+uniform vec3 uDiffuse;
+uniform vec3 uSpecular;
+uniform float uShininess;
+uniform float uFade;
+uniform int uWoodPass;
+
+void main() {
+    vec3 axis = normalize(vAxisWorld);
+    vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
+    vec3 kd = uDiffuse * vTint;
+    bool resolved = vResolved > 0.5;
+    if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
+    if (resolved) {
+        if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
+        // The point of the cylinder under this fragment, at offset t of the radius across.
+        vec3 across = cross(axis, V);
+        float sv = length(across);
+        vec3 N;
+        if (sv > 1e-4) {
+            across /= sv;
+            vec3 eV = normalize(V - dot(V, axis) * axis);
+            float t = clamp(vAcross, -1.0, 1.0);
+            N = t * across + sqrt(max(1.0 - t * t, 0.0)) * eV;
+        } else {
+            N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
+        }
+        outColor = uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess), 1.0);
+        return;
+    }
+    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis);
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L = frame.sunDirToLight[i].xyz;
+        vec3 reflected = kd * (PHONG_INV_PI * needleDiffuse(L, V, axis));
+#if LOD_SPECULAR
+        reflected += uSpecular * needleSpecular(L, V, axis, uShininess);
+#endif
+        radiance += frame.sunRadiance[i].rgb * reflected;
+    }
+    float alpha = clamp(vCoverage, 0.0, 1.0);
+    outColor = uFade * vec4(radiance * alpha, alpha);
+}

@@ -1,0 +1,113 @@
+#version 450 core
+// Levels 1-3: a cylinder (a needle, a wood segment or a twig's volume) drawn as a strip
+// facing the eye, over the cylinder's projected silhouette and never narrower than one
+// pixel. ITEM_KIND: 0 needle (NeedleGpu), 1 wood segment (SegmentGpu), 2 twig (TwigGpu).
+// Drawn with glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, items): corner c = gl_VertexID is
+// (end c >> 1, side c & 1). The fragment stage gets the fraction of the strip that the true
+// cylinder covers (vCoverage: projected area, seed Eq 5 with caps, over the strip's area), so
+// summed over the strip's pixels the coverage is the cylinder's own.
+#include "lib/frame.glsl"
+#include "lib/needle.glsl"
+#include "lod/lod_items.glsl"
+
+#ifndef ITEM_KIND
+#define ITEM_KIND 0
+#endif
+
+#if ITEM_KIND == 0
+struct NeedleGpu {
+    vec4 baseLength;      // xyz base (tree space, m), w length
+    vec4 directionRadius; // xyz unit direction, w radius
+};
+layout(std430, binding = 2) readonly buffer Items { NeedleGpu items[]; };
+#elif ITEM_KIND == 1
+struct SegmentGpu {
+    vec4 baseLength;     // xyz base, w length
+    vec4 axisRadiusBase; // xyz unit axis, w radius at the base
+    vec4 radiusTop;      // x radius at the top
+};
+layout(std430, binding = 2) readonly buffer Items { SegmentGpu items[]; };
+#else
+struct TwigGpu {
+    vec4 baseLength;  // xyz base of the twig axis, w axis length n dh
+    vec4 axisSpacing; // xyz unit axis, w cone spacing dh
+};
+layout(std430, binding = 2) readonly buffer Items { TwigGpu items[]; };
+uniform float uTwigRadius; // R = l sin(phi), tree space
+#endif
+
+out vec3 vPositionWorld;
+out float vAcross;            // -1 .. 1 across the strip, along cross(axis, V)
+out float vAlongWorld;        // position along the axis from the base (world units)
+out float vCoverage;          // cylinder area / strip area, <= 1
+flat out vec3 vAxisWorld;
+flat out float vLengthWorld;
+flat out float vResolved;     // 1: at least a pixel wide, drawn at its true width
+flat out vec3 vTint;
+flat out float vScale;        // instance scale
+flat out float vConeSpacingWorld;
+
+void main() {
+    TreeInstanceGpu tree = lodTree();
+    uint id = lodItem();
+#if ITEM_KIND == 0
+    vec3 baseTree = items[id].baseLength.xyz, axisTree = items[id].directionRadius.xyz;
+    float lenTree = items[id].baseLength.w;
+    float r0Tree = items[id].directionRadius.w, r1Tree = r0Tree;
+    vConeSpacingWorld = 0.0;
+#elif ITEM_KIND == 1
+    vec3 baseTree = items[id].baseLength.xyz, axisTree = items[id].axisRadiusBase.xyz;
+    float lenTree = items[id].baseLength.w;
+    float r0Tree = items[id].axisRadiusBase.w, r1Tree = items[id].radiusTop.x;
+    vConeSpacingWorld = 0.0;
+#else
+    vec3 baseTree = items[id].baseLength.xyz, axisTree = items[id].axisSpacing.xyz;
+    float lenTree = items[id].baseLength.w;
+    float r0Tree = uTwigRadius, r1Tree = uTwigRadius;
+    vConeSpacingWorld = items[id].axisSpacing.w * tree.positionScale.w;
+#endif
+    float s = tree.positionScale.w;
+    vec3 axis = treeDirToWorld(tree, axisTree);
+    vec3 p0 = treeToWorld(tree, baseTree);
+    float len = lenTree * s;
+    vec3 p1 = p0 + axis * len;
+    vec3 eye = frame.eyeWorld.xyz;
+    vec3 V = normalize(eye - 0.5 * (p0 + p1));
+
+    // Strip frame: `across` normal to the axis and to V, `along` the axis projected on the
+    // image plane. Seen along its axis a cylinder is a disc: any frame normal to V.
+    vec3 across = cross(axis, V);
+    float sv = length(across);
+    vec3 b2;
+    if (sv > 1e-4) across /= sv;
+    else orthonormalBasis(V, across, b2);
+    vec3 along = cross(V, across);
+
+    int corner = gl_VertexID & 3;
+    bool top = corner >= 2;
+    float side = (corner & 1) == 1 ? 1.0 : -1.0;
+    vec3 pe = top ? p1 : p0;
+    float re = (top ? r1Tree : r0Tree) * s;
+    float rMid = 0.5 * (r0Tree + r1Tree) * s;
+    float pixelWorld = frame.viewport.z * length(eye - pe);
+    float pixelWorldMid = frame.viewport.z * length(eye - 0.5 * (p0 + p1));
+    // Widened to half a pixel each side (one pixel across), and the ends dilated alike, so
+    // a cylinder seen end-on (sv -> 0) still covers its disc.
+    float hw = max(re, 0.5 * pixelWorld);
+    float ext = hw;
+    vec3 p = pe + side * hw * across + (top ? ext : -ext) * along;
+
+    float area = needleProjectedArea(V, axis, re, len);
+    float stripArea = 2.0 * hw * (len * sv + 2.0 * ext);
+    vCoverage = clamp(area / max(stripArea, 1e-30), 0.0, 1.0);
+    vResolved = (rMid >= 0.5 * pixelWorldMid) ? 1.0 : 0.0;
+    vAcross = side;
+    // A step d along `along` is a step d / s_v along the axis (in projection).
+    vAlongWorld = (top ? len : 0.0) + (top ? ext : -ext) / max(sv, 1e-4);
+    vAxisWorld = axis;
+    vLengthWorld = len;
+    vTint = tree.tintRotation.rgb;
+    vScale = s;
+    vPositionWorld = p;
+    gl_Position = frame.viewProjection * vec4(p, 1.0);
+}

@@ -1,0 +1,80 @@
+#pragma once
+// Level-of-detail choice per tree (seed §4.1.4) and frustum culling, without GL.
+//
+// Levels: 0 explicit needles (the reference), 1 needle strips (needle shader, seed §4.2.1),
+// 2 needle cones (seed §4.2.2), 3 twigs (seed §4.2.3). With the eye distance d of a tree:
+//   d < lim1 -> 1,   lim1 <= d < lim2 -> 2,   d >= lim2 -> 3,
+// and over a band of fadeBand * lim on the near side of each limit the two levels are
+// cross-faded (weight of the farther level rising linearly from 0 to 1), so nothing pops.
+//
+// Default limits (a scene's lod.lim1 / lim2 > 0 override them): each level is used where its
+// primitive is slightly below a pixel, a primitive of size s world units being one pixel at
+// d = s / pixelAngle:
+//   lim1 = 2R / pixelAngle  (beyond it a needle cone, diameter 2R = 2 l sin φ, is < 1 pixel),
+//   lim2 = Lt / pixelAngle  (beyond it a twig, of mean axis length Lt = n dh, is < 1 pixel),
+// both times the tree's instance scale (which scales needles too), so the limits follow the
+// image resolution and the field of view through pixelAngle.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "forest/tree.hpp"
+#include "scene/scene.hpp"
+
+namespace conifer::render {
+
+constexpr int kLodLevelAuto = -1;
+
+struct LodLimits {
+    double lim1World = 0; // level 1 below, level 2 from here
+    double lim2World = 0; // level 3 from here
+};
+
+// The two levels a tree is drawn at, and their weights (weightFar = 0: only `near`).
+struct LodChoice {
+    int nearLevel = 1;
+    int farLevel = 1;
+    float weightFar = 0; // in [0, 1]: the far level's share of the cross-fade
+};
+
+// Mean twig axis length of a tree (n dh averaged over its twigs), metres in tree space; 0
+// for a tree without twigs.
+double meanTwigLengthWorld(const forest::TreeModel& tree);
+
+// The default rule above for one prototype at instance scale 1.
+LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad);
+
+// The scene's limits where given (> 0), the default rule elsewhere; lim2 >= lim1 always.
+LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeModel& tree,
+                           double pixelAngleRad);
+
+// Level choice at eye distance `distanceWorld` (fadeBand in [0, 1], a fraction of each limit).
+LodChoice chooseLevel(double distanceWorld, const LodLimits& limits, double fadeBand);
+
+// "auto" -> kLodLevelAuto, "0".."3" -> the level; anything else throws InputError(where, ...).
+int parseLodLevel(const std::string& text, const std::string& where);
+
+// The six planes of a view-projection's frustum (Gribb & Hartmann), each (n, d) with n unit
+// and n.x + d >= 0 inside.
+struct Frustum {
+    std::array<glm::vec4, 6> planes;
+};
+Frustum frustumOf(const glm::mat4& viewProjection);
+// False only when the sphere lies entirely outside one plane (conservative).
+bool sphereInFrustum(const Frustum& f, glm::vec3 centreWorld, float radiusWorld);
+
+// Index of the view-direction bucket nearest to unit `dir`, and the bucket directions:
+// kOrderBuckets unit vectors (the 26 directions of a 3x3x3 cube's cells about its centre).
+constexpr int kOrderBuckets = 26;
+const std::array<glm::vec3, kOrderBuckets>& orderBucketDirections();
+int orderBucket(glm::vec3 dir);
+
+// Back-to-front order of points seen along view direction `dir` (from the eye into the
+// scene): indices sorted by decreasing dot(point, dir); ties by index (deterministic).
+std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir);
+
+} // namespace conifer::render

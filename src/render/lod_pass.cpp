@@ -1,0 +1,248 @@
+#include "render/lod_pass.hpp"
+
+#include "render/lod.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+
+namespace conifer::render {
+
+std::vector<ConeGpu> needleCones(const forest::TreeModel& tree) {
+    std::vector<ConeGpu> out;
+    for (const forest::TwigPlacement& t : tree.twigs) {
+        const double dh = forest::twigConeSpacingWorld(tree.cone, t);
+        for (int k = 0; k < t.coneCount; ++k) {
+            // Cone k's apex at (k + 1/2) dh along the twig (forest/twig.hpp).
+            const glm::dvec3 apex = t.base + t.axis * ((k + 0.5) * dh);
+            out.push_back({glm::vec4(glm::vec3(apex), 0), glm::vec4(glm::vec3(t.axis), 0)});
+        }
+    }
+    return out;
+}
+
+std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree) {
+    std::vector<TwigGpu> out;
+    for (const forest::TwigPlacement& t : tree.twigs) {
+        if (t.coneCount <= 0) continue;
+        const double dh = forest::twigConeSpacingWorld(tree.cone, t);
+        out.push_back({glm::vec4(glm::vec3(t.base), static_cast<float>(t.coneCount * dh)),
+                       glm::vec4(glm::vec3(t.axis), static_cast<float>(dh))});
+    }
+    return out;
+}
+
+namespace {
+
+template <class T> gl::Buffer uploadItems(const std::vector<T>& items, std::int64_t& bytes) {
+    gl::Buffer b = gl::Buffer::create();
+    const auto size = static_cast<GLsizeiptr>(std::max<std::size_t>(items.size(), 1) * sizeof(T));
+    glNamedBufferStorage(b.id(), size, items.empty() ? nullptr : items.data(), 0);
+    bytes += static_cast<std::int64_t>(items.size() * sizeof(T));
+    return b;
+}
+
+// The kind's items, and its back-to-front orders for every bucket direction.
+template <class T>
+void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, std::int64_t& bytes,
+               gl::Buffer& itemBuffer, gl::Buffer& orderBuffer, GLint& count, std::vector<glm::vec3>& keys) {
+    itemBuffer = uploadItems(items, bytes);
+    count = static_cast<GLint>(items.size());
+    std::vector<std::uint32_t> orders;
+    orders.reserve(items.size() * kOrderBuckets);
+    for (const glm::vec3& dir : orderBucketDirections()) {
+        const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, dir);
+        orders.insert(orders.end(), o.begin(), o.end());
+    }
+    orderBuffer = uploadItems(orders, bytes);
+    keys = std::move(keyPoints);
+}
+
+// Tree-space direction of world direction d under the instance's rotation about +Y
+// (the inverse of treeDirToWorld in glsl/tree/tree_instances.glsl).
+glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
+    const float c = std::cos(t.rotationY), s = std::sin(t.rotationY);
+    return {c * d.x - s * d.z, d.y, s * d.x + c * d.z};
+}
+
+glm::vec3 treeToWorld(const forest::TreeInstance& t, glm::vec3 p) {
+    const float c = std::cos(t.rotationY), s = std::sin(t.rotationY);
+    return t.position + t.scale * glm::vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
+}
+
+} // namespace
+
+LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : world_(world) {
+    bool specular = false;
+    for (const world::Prototype& p : world.prototypes)
+        specular = specular || glm::length(p.needle.specular) > 0 || glm::length(p.bark.specular) > 0;
+    // Shader variants: a scene without specular materials skips the R_s evaluations.
+    const std::string spec = specular ? "1" : "0";
+    needleProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}});
+    woodProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}});
+    twigProgram_ = shaders.program({"lod/strip.vert", "lod/twig_strip.frag"}, {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}});
+    // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
+    coneProgram_ = shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
+                                   {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}});
+    emptyVao_ = gl::VertexArray::create();
+
+    std::size_t maxItems = 1;
+    for (const world::Prototype& src : world.prototypes) {
+        const forest::TreeModel& m = src.model;
+        PrototypeGpu p;
+        const forest::NeedleParams& np = m.cone.params;
+        p.needleParams = glm::vec4(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
+                                   static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
+        p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
+        p.needle = src.needle;
+        p.bark = src.bark;
+
+        const std::vector<NeedleGpu> needles = explicitNeedles(m);
+        std::vector<glm::vec3> keys;
+        for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
+        buildKind(needles, keys, geometryBytes_, p.needles.items, p.needles.orders, p.needles.count, p.needles.keyPoints);
+
+        const std::vector<SegmentGpu> wood = branchSegments(m);
+        keys.clear();
+        for (const SegmentGpu& s : wood) keys.push_back(glm::vec3(s.baseLength) + glm::vec3(s.axisRadiusBase) * (0.5f * s.baseLength.w));
+        buildKind(wood, keys, geometryBytes_, p.wood.items, p.wood.orders, p.wood.count, p.wood.keyPoints);
+
+        const std::vector<ConeGpu> cones = needleCones(m);
+        keys.clear();
+        const float reach = static_cast<float>(0.5 * m.cone.axialReachWorld);
+        for (const ConeGpu& c : cones) keys.push_back(glm::vec3(c.apex) + glm::vec3(c.axis) * reach);
+        buildKind(cones, keys, geometryBytes_, p.cones.items, p.cones.orders, p.cones.count, p.cones.keyPoints);
+
+        const std::vector<TwigGpu> twigs = twigCylinders(m);
+        keys.clear();
+        for (const TwigGpu& t : twigs) keys.push_back(glm::vec3(t.baseLength) + glm::vec3(t.axisSpacing) * (0.5f * t.baseLength.w));
+        buildKind(twigs, keys, geometryBytes_, p.twigs.items, p.twigs.orders, p.twigs.count, p.twigs.keyPoints);
+
+        maxItems = std::max({maxItems, needles.size(), wood.size(), cones.size(), twigs.size()});
+        prototypes_.push_back(std::move(p));
+    }
+    // Two slots per tree: a tree in a fade band is drawn at two levels.
+    const std::size_t slots = 2 * world.instances.size() + 1;
+    slotData_.reserve(slots);
+    slots_ = gl::Buffer::create();
+    glNamedBufferStorage(slots_.id(), static_cast<GLsizeiptr>(slots * sizeof(TreeInstanceGpu)), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    exactOrder_Buffer_ = gl::Buffer::create();
+    glNamedBufferStorage(exactOrder_Buffer_.id(), static_cast<GLsizeiptr>(maxItems * sizeof(std::uint32_t)), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+}
+
+void LodPass::setMaterial(const gl::Program& program, const scene::Material& m, float weight) const {
+    const GLuint id = program.id();
+    glProgramUniform3fv(id, glGetUniformLocation(id, "uDiffuse"), 1, &m.diffuse.x);
+    glProgramUniform3fv(id, glGetUniformLocation(id, "uSpecular"), 1, &m.specular.x);
+    glProgramUniform1f(id, glGetUniformLocation(id, "uShininess"), m.shininess);
+    glProgramUniform1f(id, glGetUniformLocation(id, "uFade"), weight);
+}
+
+void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
+                       GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye) {
+    if (kind.count <= 0) return;
+    const GLuint id = program.id();
+    glUseProgram(id);
+    glProgramUniform1i(id, glGetUniformLocation(id, "uFirstTree"), slot);
+    glProgramUniform1i(id, glGetUniformLocation(id, "uItemsPerTree"), kind.count);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
+    if (exactOrder_) {
+        // Exact: the items' own distances to the eye, farthest first.
+        const float c = std::cos(tree.tintRotation.w), s = std::sin(tree.tintRotation.w);
+        std::vector<glm::vec3> world(kind.keyPoints.size());
+        for (std::size_t i = 0; i < world.size(); ++i) {
+            const glm::vec3 p = kind.keyPoints[i];
+            world[i] = glm::vec3(tree.positionScale) + tree.positionScale.w * glm::vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
+        }
+        std::vector<std::uint32_t> order(world.size());
+        for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::vector<float> d2(world.size());
+        for (std::size_t i = 0; i < world.size(); ++i) d2[i] = glm::dot(world[i] - eye, world[i] - eye);
+        std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return d2[a] > d2[b]; });
+        glNamedBufferSubData(exactOrder_Buffer_.id(), 0, static_cast<GLsizeiptr>(order.size() * sizeof(std::uint32_t)), order.data());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, exactOrder_Buffer_.id());
+        glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), 0);
+    } else {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
+        glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), bucket * kind.count);
+    }
+    glDrawArraysInstanced(mode, 0, vertices, kind.count);
+    ++frame_.drawCalls;
+}
+
+void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
+    frame_ = {};
+    if (draws.empty()) return;
+    slotData_.clear();
+    for (const LodTreeDraw& d : draws) {
+        const forest::TreeInstance& t = world_.instances[d.instance];
+        slotData_.push_back({glm::vec4(t.position, t.scale), glm::vec4(t.tint, t.rotationY)});
+    }
+    glNamedBufferSubData(slots_.id(), 0, static_cast<GLsizeiptr>(slotData_.size() * sizeof(TreeInstanceGpu)), slotData_.data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, slots_.id());
+    glBindVertexArray(emptyVao_.id());
+    glEnable(GL_PROGRAM_POINT_SIZE);
+
+    auto bucketOf = [&](const LodTreeDraw& d) {
+        const forest::TreeInstance& t = world_.instances[d.instance];
+        const PrototypeGpu& p = prototypes_[t.prototype];
+        (void)p;
+        const glm::vec3 centre = treeToWorld(t, glm::vec3(world_.prototypes[t.prototype].model.sphereCentre));
+        const glm::vec3 view = centre - eye;
+        const float len = glm::length(view);
+        return orderBucket(worldDirToTree(t, len > 0 ? view / len : glm::vec3(0, 0, -1)));
+    };
+
+    // Wood at least a pixel wide: opaque, with depth writes, so that whatever lies behind it
+    // (drawn later, blended) is hidden; the order does not matter here.
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+    glProgramUniform1i(woodProgram_.id(), glGetUniformLocation(woodProgram_.id(), "uWoodPass"), 1);
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+        if (!draws[i].drawWood) continue;
+        const PrototypeGpu& p = prototypes_[world_.instances[draws[i].instance].prototype];
+        setMaterial(woodProgram_, p.bark, 1.0f);
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+        frame_.woodStrips += p.wood.count;
+    }
+
+    // Everything else blended back to front (premultiplied), without depth writes.
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    glProgramUniform1i(woodProgram_.id(), glGetUniformLocation(woodProgram_.id(), "uWoodPass"), 2);
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+        const LodTreeDraw& d = draws[i];
+        const PrototypeGpu& p = prototypes_[world_.instances[d.instance].prototype];
+        const int slot = static_cast<int>(i);
+        const int bucket = bucketOf(d);
+        if (d.drawWood) {
+            setMaterial(woodProgram_, p.bark, 1.0f);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+        }
+        if (d.level == 1) {
+            setMaterial(needleProgram_, p.needle, d.weight);
+            glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+            frame_.needleStrips += p.needles.count;
+        } else if (d.level == 2) {
+            setMaterial(coneProgram_, p.needle, d.weight);
+            glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
+            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye);
+            frame_.conePoints += p.cones.count;
+        } else {
+            setMaterial(twigProgram_, p.needle, d.weight);
+            glProgramUniform4fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
+            glProgramUniform1f(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigRadius"), p.twigRadius);
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+            frame_.twigStrips += p.twigs.count;
+        }
+    }
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_PROGRAM_POINT_SIZE);
+}
+
+} // namespace conifer::render

@@ -1,0 +1,97 @@
+#pragma once
+// Levels 1-3 of the hierarchy (render/lod.hpp chooses them per tree), drawn tree by tree back
+// to front with premultiplied-alpha blending:
+//   level 1: every needle a strip facing the eye (glsl/lod/strip.vert + needle_strip.frag);
+//   level 2: every needle cone a point sprite over its footprint (glsl/lod/cone_point.*);
+//   level 3: every twig a strip over its cylinder (glsl/lod/strip.vert + twig_strip.frag);
+//   the trunk and branches at every level: strips; those at least a pixel wide are opaque and
+//   drawn first with depth writes, the thinner ones blended with their tree.
+// Built once per World: per prototype the needles, wood segments, cones and twigs (SSBOs),
+// and for each of kOrderBuckets view directions a back-to-front order of each kind (a uint
+// per item). Per frame only the per-draw tree slots (32 bytes per tree and level) change;
+// the CPU vectors are reserved at construction, so a steady frame allocates nothing.
+#include <cstdint>
+#include <vector>
+
+#include "gl/objects.hpp"
+#include "gl/shader_library.hpp"
+#include "render/tree_pass.hpp"
+#include "world/world.hpp"
+
+namespace conifer::render {
+
+constexpr unsigned kLodOrderBinding = 3; // glsl/lod/lod_items.glsl
+
+// One needle cone (tree space), glsl/lod/cone_point.vert.
+struct ConeGpu {
+    glm::vec4 apex; // xyz apex on the twig axis
+    glm::vec4 axis; // xyz unit axis
+};
+static_assert(sizeof(ConeGpu) == 32, "ConeGpu must match glsl/lod/cone_point.vert");
+
+// One twig (tree space), glsl/lod/strip.vert (ITEM_KIND 2).
+struct TwigGpu {
+    glm::vec4 baseLength;  // xyz base, w axis length n dh
+    glm::vec4 axisSpacing; // xyz unit axis, w cone spacing dh
+};
+static_assert(sizeof(TwigGpu) == 32, "TwigGpu must match glsl/lod/strip.vert");
+
+std::vector<ConeGpu> needleCones(const forest::TreeModel& tree);
+std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree);
+
+// One tree to draw at one level: instance index into World::instances.
+struct LodTreeDraw {
+    std::uint32_t instance = 0;
+    int level = 1;            // 1, 2 or 3
+    float weight = 1;         // cross-fade weight (premultiplied output scaled by it)
+    bool drawWood = true;     // the wood once per tree, with the first of its levels
+};
+
+struct LodPassFrameStats {
+    std::int64_t drawCalls = 0;
+    std::int64_t needleStrips = 0;
+    std::int64_t conePoints = 0;
+    std::int64_t twigStrips = 0;
+    std::int64_t woodStrips = 0;
+};
+
+class LodPass {
+public:
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world);
+    // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
+    // blending off and depth writes on. `eyeWorld` picks each tree's order bucket.
+    void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld);
+    // Tests: sort each tree's items by their exact distance to the eye every frame instead of
+    // using the bucket orders (slow, allocates; for measuring the ordering error).
+    void setExactOrder(bool exact) { exactOrder_ = exact; }
+    const LodPassFrameStats& frameStats() const { return frame_; }
+    std::int64_t geometryBytes() const { return geometryBytes_; }
+
+private:
+    struct Kind {
+        gl::Buffer items, orders; // orders: kOrderBuckets x count
+        GLint count = 0;
+        std::vector<glm::vec3> keyPoints; // tree space, for the exact order
+    };
+    struct PrototypeGpu {
+        Kind needles, wood, cones, twigs;
+        scene::Material needle, bark;
+        glm::vec4 needleParams; // N, r, l, phi
+        float twigRadius = 0;
+    };
+    void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
+                  GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye);
+    void setMaterial(const gl::Program& program, const scene::Material& m, float weight) const;
+
+    const world::World& world_;
+    gl::Program needleProgram_, woodProgram_, coneProgram_, twigProgram_;
+    gl::VertexArray emptyVao_;
+    gl::Buffer slots_, exactOrder_Buffer_;
+    std::vector<TreeInstanceGpu> slotData_;
+    std::vector<PrototypeGpu> prototypes_;
+    std::int64_t geometryBytes_ = 0;
+    bool exactOrder_ = false;
+    LodPassFrameStats frame_;
+};
+
+} // namespace conifer::render

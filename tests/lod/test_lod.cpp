@@ -1,0 +1,310 @@
+// Level of detail: the level rule and the culling on the CPU; through a headless GL context,
+// every level against the supersampled level-0 reference at a distance where it is used,
+// the image difference of the two levels at each switch distance, the bucket order against
+// the exact order, culling of a forest behind the camera, and no NaN/Inf in any render.
+// The measured figures are printed ("[lod] ...") and copied into docs/lod.md.
+#include "core/error.hpp"
+#include "gl/shader_library.hpp"
+#include "image/image_diff.hpp"
+#include "platform/gl_context.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/lod.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+using namespace conifer;
+
+// --- CPU ---------------------------------------------------------------------------------
+
+TEST(LodCpu, LevelsByDistanceWithFadeBands) {
+    const render::LodLimits lim{100, 300};
+    EXPECT_EQ(render::chooseLevel(10, lim, 0.1).nearLevel, 1);
+    EXPECT_EQ(render::chooseLevel(10, lim, 0.1).weightFar, 0.0f);
+    // Band of lim1: [90, 100): the far level's weight rises linearly from 0 to 1.
+    const render::LodChoice mid = render::chooseLevel(95, lim, 0.1);
+    EXPECT_EQ(mid.nearLevel, 1);
+    EXPECT_EQ(mid.farLevel, 2);
+    EXPECT_NEAR(mid.weightFar, 0.5, 1e-6);
+    EXPECT_NEAR(render::chooseLevel(99.999, lim, 0.1).weightFar, 0.9999, 1e-5);
+    EXPECT_EQ(render::chooseLevel(100, lim, 0.1).nearLevel, 2);
+    EXPECT_EQ(render::chooseLevel(100, lim, 0.1).weightFar, 0.0f);
+    EXPECT_EQ(render::chooseLevel(200, lim, 0.1).nearLevel, 2);
+    const render::LodChoice mid2 = render::chooseLevel(285, lim, 0.1);
+    EXPECT_EQ(mid2.farLevel, 3);
+    EXPECT_NEAR(mid2.weightFar, 0.5, 1e-6);
+    EXPECT_EQ(render::chooseLevel(300, lim, 0.1).nearLevel, 3);
+    EXPECT_EQ(render::chooseLevel(1e6, lim, 0.1).nearLevel, 3);
+    // No band: a hard switch.
+    EXPECT_EQ(render::chooseLevel(99.9, lim, 0).weightFar, 0.0f);
+    EXPECT_EQ(render::chooseLevel(99.9, lim, 0).nearLevel, 1);
+}
+
+TEST(LodCpu, DefaultLimitsPutEachPrimitiveAtOnePixel) {
+    forest::TreeModel tree;
+    tree.cone.rimRadiusWorld = 0.1;
+    tree.cone.coneSpacingWorld = 0.05;
+    forest::TwigPlacement t;
+    t.coneCount = 8;
+    tree.twigs = {t, t};
+    const double pixel = 1e-3;
+    const render::LodLimits l = render::defaultLodLimits(tree, pixel);
+    // At lim1 the cone (2R = 0.2 m) subtends exactly a pixel; at lim2 the twig (8 x 0.05 m).
+    EXPECT_NEAR(l.lim1World * pixel, 0.2, 1e-12);
+    EXPECT_NEAR(l.lim2World * pixel, 0.4, 1e-12);
+    // Twice the resolution (half the pixel angle): twice the distances.
+    EXPECT_NEAR(render::defaultLodLimits(tree, pixel / 2).lim1World, 2 * l.lim1World, 1e-9);
+    scene::LodSettings s;
+    s.lim1World = 50;
+    const render::LodLimits o = render::resolveLodLimits(s, tree, pixel);
+    EXPECT_EQ(o.lim1World, 50);
+    EXPECT_NEAR(o.lim2World, 400, 1e-9);
+    s.lim1World = 1000; // beyond the derived lim2: lim2 follows
+    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 1000);
+}
+
+TEST(LodCpu, ParseLevel) {
+    EXPECT_EQ(render::parseLodLevel("auto", "x"), render::kLodLevelAuto);
+    EXPECT_EQ(render::parseLodLevel("3", "x"), 3);
+    EXPECT_THROW(render::parseLodLevel("4", "--level"), InputError);
+    EXPECT_THROW(render::parseLodLevel("", "--level"), InputError);
+}
+
+TEST(LodCpu, FrustumCullsSpheresOutside) {
+    const render::CameraView cam{{0, 0, 10}, {0, 0, 0}, 60, 0.1f, 1000};
+    const render::CameraMatrices m = render::cameraMatrices(cam, 100, 100);
+    const render::Frustum f = render::frustumOf(m.viewProjection);
+    EXPECT_TRUE(render::sphereInFrustum(f, {0, 0, 0}, 1));
+    EXPECT_FALSE(render::sphereInFrustum(f, {0, 0, 20}, 1));   // behind the eye
+    EXPECT_TRUE(render::sphereInFrustum(f, {0, 0, 11}, 1.5f));  // straddles the eye plane
+    EXPECT_FALSE(render::sphereInFrustum(f, {100, 0, 0}, 1));  // far to the side
+    // Just beyond the edge of a 60° view at distance 10: tan 30° x 10 = 5.77.
+    EXPECT_FALSE(render::sphereInFrustum(f, {6.9f, 0, 0}, 0.5f));
+    EXPECT_TRUE(render::sphereInFrustum(f, {6.2f, 0, 0}, 0.5f));
+    EXPECT_FALSE(render::sphereInFrustum(f, {0, 0, -2000}, 1)); // beyond far
+}
+
+TEST(LodCpu, BucketOrderIsBackToFront) {
+    std::vector<glm::vec3> pts = {{0, 0, 0}, {0, 0, -5}, {0, 0, 3}, {1, 0, -5}};
+    const auto order = render::backToFrontOrder(pts, {0, 0, -1}); // looking down -Z
+    ASSERT_EQ(order.size(), 4u);
+    EXPECT_EQ(order[0], 1u); // z = -5 first (farthest), tie broken by index
+    EXPECT_EQ(order[1], 3u);
+    EXPECT_EQ(order[2], 0u);
+    EXPECT_EQ(order[3], 2u);
+    // Each bucket is its own nearest bucket.
+    const auto& dirs = render::orderBucketDirections();
+    for (int i = 0; i < render::kOrderBuckets; ++i) EXPECT_EQ(render::orderBucket(dirs[i]), i);
+}
+
+// --- GL ------------------------------------------------------------------------------------
+
+namespace {
+
+// One simple pine (the shipped single_simple_pine parameters) on a flat ground.
+std::string pineScene(const std::string& trees) {
+    return R"({ "seed": 11,
+      "terrain": { "mountains": 1, "subdivisions": 2, "extent": 4000, "height": 0 },
+      "lights": { "suns": [ { "direction": [0.5, 0.7, 0.6], "color": [1.0, 0.95, 0.88], "intensity": 2.8 } ],
+                  "sky": { "color": [0.55, 0.68, 0.9], "intensity": 0.5 } },
+      "prototypes": [ { "name": "simple_pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
+          "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
+          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } } ],
+      "forest": { "trees": [ )" + trees + R"( ] } })";
+}
+
+constexpr float kTreeHeight = 12.0f; // the pine's wood height (world reports it)
+
+class LodGl : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        context_ = platform::createHeadlessContext().release();
+        shaders_ = new gl::ShaderLibrary(gl::defaultGlslRoot());
+    }
+    static void TearDownTestSuite() {
+        delete shaders_;
+        delete context_;
+    }
+    void TearDown() override {
+        for (const auto& e : context_->takeErrors()) ADD_FAILURE() << "GL: " << e;
+    }
+
+    scene::Scene scene(const std::string& trees = R"({ "prototype": "simple_pine", "position": [0, 0], "rotation": 20 })") {
+        return scene::parseScene(pineScene(trees), "lod_test.json", CONIFER_TEST_SCENES "/../grammars");
+    }
+
+    // The tree seen horizontally from distance d, image w x h, vertical fov `fovDeg`.
+    static render::CameraView view(float d, float fovDeg) {
+        return {{0, 0.5f * kTreeHeight, d}, {0, 0.5f * kTreeHeight, 0}, fovDeg, 0.5f, 20000};
+    }
+
+    image::LinearImage render(render::FrameRenderer& r, const render::CameraView& cam, int w, int h, int spp) {
+        render::Supersampler ss(*shaders_);
+        return ss.render(r, cam, w, h, spp);
+    }
+
+    image::LinearImage renderLevel(const scene::Scene& s, const std::string& level, const render::CameraView& cam,
+                                   int w, int h, int spp, render::FrameStats* stats = nullptr, bool exact = false) {
+        render::FrameRenderer r(*shaders_, s);
+        scene::LodSettings lod = s.lod;
+        lod.level = level;
+        r.setLod(lod);
+        r.setExactOrder(exact);
+        image::LinearImage img = render(r, cam, w, h, spp);
+        if (stats) *stats = r.stats();
+        return img;
+    }
+
+    static platform::GlContext* context_;
+    static gl::ShaderLibrary* shaders_;
+};
+platform::GlContext* LodGl::context_ = nullptr;
+gl::ShaderLibrary* LodGl::shaders_ = nullptr;
+
+// The tree's own contribution: sum over pixels of |image - background| (luma), and the
+// relative error of `a`'s against `ref`'s: the error of the tree's integrated colour.
+double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double treeSignal(const image::LinearImage& img, const image::LinearImage& bg) {
+    double s = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) s += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
+    return s;
+}
+
+bool allFinite(const image::LinearImage& img) {
+    for (float v : img.rgba)
+        if (!std::isfinite(v)) return false;
+    return true;
+}
+
+image::DiffResult compare(const image::LinearImage& a, const image::LinearImage& b) {
+    return image::diffImages(a, b, image::DiffThresholds{1.0f, 100.0f, 1e30f});
+}
+
+} // namespace
+
+// Each level against the level-0 reference (64 jittered samples), both at 4 spp, at a pixel
+// footprint where that level is used: level 1 with cones 2.2 px wide (tree 56 px tall),
+// level 2 with cones 0.9 px (tree 22 px), level 3 with twigs 0.9 px (tree 5.6 px). The
+// distance is 60 m in all three; the field of view sets the footprint.
+TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
+    const scene::Scene s = scene();
+    const scene::Scene empty = scene::parseScene(pineScene(""), "lod_empty.json", CONIFER_TEST_SCENES "/../grammars");
+    struct Case { int level; int size; double maxRelSignal; double minPsnr; double minSsim; };
+    // Thresholds: the measured figures (docs/lod.md: +16 %, +54 %, +34 % tree signal; PSNR
+    // 29.7, 25.8, 30.9 dB; SSIM 0.985, 0.942, 0.982) with a margin for jitter and driver
+    // differences. They are loose because the levels' compositing of independent needles
+    // over-covers (docs/lod.md, "Known errors"): the test guards against regressions.
+    const Case cases[] = {{1, 64, 0.25, 27, 0.97}, {2, 24, 0.70, 23, 0.90}, {3, 8, 0.50, 27, 0.95}};
+    for (const Case& c : cases) {
+        const float d = 60;
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));
+        const render::CameraView cam = view(d, fov);
+        const image::LinearImage ref = renderLevel(s, "0", cam, c.size, c.size, 64);
+        const image::LinearImage bg = renderLevel(empty, "0", cam, c.size, c.size, 4);
+        render::FrameStats st;
+        const image::LinearImage img = renderLevel(s, std::to_string(c.level), cam, c.size, c.size, 4, &st);
+        const image::DiffResult diff = compare(ref, img);
+        const double rel = treeSignal(img, bg) / treeSignal(ref, bg) - 1.0;
+        std::printf("[lod] level %d (%dx%d, cone %.2f px): tree signal %+.1f %%, RMSE %.4f, PSNR %.1f dB, SSIM %.3f, "
+                    "proxies %zu, draws %zu\n", c.level, c.size, c.size,
+                    2 * 0.35 * std::sin(0.785398) / (d * 2 * std::tan(glm::radians(fov) / 2) / c.size),
+                    100 * rel, diff.rmse, diff.psnrDb, diff.ssim, st.proxiesDrawn, st.treeDrawCalls);
+        EXPECT_TRUE(allFinite(img));
+        EXPECT_LT(std::abs(rel), c.maxRelSignal) << "level " << c.level;
+        EXPECT_GT(diff.psnrDb, c.minPsnr) << "level " << c.level;
+        EXPECT_GT(diff.ssim, c.minSsim) << "level " << c.level;
+        EXPECT_EQ(st.treesPerLevel[c.level], 1u);
+    }
+}
+
+// At each switch distance (default limits) the two levels of the tree differ little, and
+// auto rendering is continuous across the limit (the fade ends on the far level).
+TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
+    const scene::Scene s = scene();
+    const int size = 32;
+    const float fov = 12.4f;
+    const float pixelAngle = 2.0f * std::tan(glm::radians(fov) / 2) / size;
+    const world::World w = world::buildWorld(s);
+    const render::LodLimits lim = render::defaultLodLimits(w.prototypes[0].model, pixelAngle);
+    struct Case { double d; const char* nearL; const char* farL; double maxRmse; };
+    // Thresholds: the measured RMSE (0.0245 at lim1, 0.0137 at lim2; docs/lod.md) plus 40 %:
+    // at 32x32 a difference of 0.025 is under 1/40 of the sky's radiance, and the fade band
+    // spreads it over 15 % of the distance.
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.035}, {lim.lim2World, "2", "3", 0.02}};
+    for (const Case& c : cases) {
+        const render::CameraView cam = view(static_cast<float>(c.d), fov);
+        const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);
+        const image::LinearImage b = renderLevel(s, c.farL, cam, size, size, 4);
+        const image::DiffResult levels = compare(a, b);
+        const image::LinearImage before = renderLevel(s, "auto", view(static_cast<float>(c.d * 0.9995), fov), size, size, 4);
+        const image::LinearImage after = renderLevel(s, "auto", view(static_cast<float>(c.d * 1.0005), fov), size, size, 4);
+        const image::DiffResult across = compare(before, after);
+        std::printf("[lod] switch %s->%s at %.1f m: levels differ RMSE %.4f (PSNR %.1f dB, SSIM %.3f, max %.3f); "
+                    "auto across the limit RMSE %.5f\n", c.nearL, c.farL, c.d, levels.rmse, levels.psnrDb,
+                    levels.ssim, levels.maxAbs, across.rmse);
+        EXPECT_LT(levels.rmse, c.maxRmse);
+        // Across the limit only the 0.1 % change of distance remains.
+        EXPECT_LT(across.rmse, 0.002);
+    }
+}
+
+// The per-view-direction bucket orders against the exact per-item order of this very view.
+TEST_F(LodGl, BucketOrderIsCloseToExactOrder) {
+    const scene::Scene s = scene();
+    const float d = 60;
+    const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));
+    // From above at 35°: no bucket axis points exactly along the view.
+    render::CameraView cam = view(d, fov);
+    cam.eye = {0.6f * d * 0.57f, 0.5f * kTreeHeight + 0.57f * d, 0.8f * d * 0.82f};
+    const struct { const char* level; int size; } cases[] = {{"1", 64}, {"2", 24}, {"3", 8}};
+    for (const auto& c : cases) {
+        const image::LinearImage bucket = renderLevel(s, c.level, cam, c.size, c.size, 1);
+        const image::LinearImage exact = renderLevel(s, c.level, cam, c.size, c.size, 1, nullptr, true);
+        const image::DiffResult diff = compare(bucket, exact);
+        std::printf("[lod] order level %s: bucket vs exact RMSE %.5f, max %.4f, PSNR %.1f dB\n", c.level, diff.rmse,
+                    diff.maxAbs, diff.psnrDb);
+        EXPECT_LT(diff.rmse, 0.01) << c.level;
+    }
+}
+
+// A camera that looks away from the forest draws no tree: all are culled and the image is
+// the same as without trees.
+TEST_F(LodGl, LookingAwayCullsEveryTree) {
+    scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/paper_5_2_36_trees.json");
+    render::FrameRenderer r(*shaders_, s);
+    r.setLod(s.lod); // the scene's: auto
+    const render::CameraView away{{0, 200, 400}, {0, 260, 900}, 45, 0.1f, 5000};
+    render::RenderTarget target(64, 36);
+    r.render(away, target);
+    EXPECT_EQ(r.stats().treesCulled, 36u);
+    EXPECT_EQ(r.stats().proxiesDrawn, 0u);
+    // And the default view culls none of the trees it shows, draws them all.
+    r.render(render::sceneCamera(s), target);
+    EXPECT_EQ(r.stats().treesCulled + r.stats().trees, 36u);
+    EXPECT_GT(r.stats().trees, 0u);
+}
+
+// Float renders of the golden scenes (tests/golden/lod.cmake) hold no NaN or Inf.
+TEST_F(LodGl, GoldenScenesRenderFinite) {
+    const char* files[] = {"single_simple_pine.json", "paper_5_2_36_trees.json", "paper_5_2_204_trees.json"};
+    for (const char* f : files) {
+        scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + f);
+        for (const char* level : {"1", "2", "3", "auto"}) {
+            if (std::string(f) != "single_simple_pine.json" && std::string(level) != "auto") continue;
+            render::FrameStats st;
+            const image::LinearImage img = renderLevel(s, level, render::sceneCamera(s), 80, 60, 1, &st);
+            EXPECT_TRUE(allFinite(img)) << f << " level " << level;
+            if (std::string(level) == "auto")
+                std::printf("[lod] %s auto 80x60: trees per level %zu/%zu/%zu, fading %zu, culled %zu\n", f,
+                            st.treesPerLevel[1], st.treesPerLevel[2], st.treesPerLevel[3], st.treesFading,
+                            st.treesCulled);
+        }
+    }
+}
