@@ -37,7 +37,7 @@ function(conifer_add_golden)
 endfunction()
 
 # The terrain from two cameras (issue: platform).
-conifer_add_golden(NAME terrain_default SCENE assets/scenes/default.json ARGS "--size 320x180")
+conifer_add_golden(NAME terrain_mountains SCENE assets/scenes/terrain_mountains.json ARGS "--size 320x180")
 conifer_add_golden(NAME terrain_paper_relief SCENE assets/scenes/paper_relief_1024.json
                    ARGS "--size 320x180 --eye 160,120,160 --target 0,20,0 --fov 50")
 
