@@ -3,8 +3,9 @@
 // footprint (a square of whole pixels around the cone's bounding sphere, at least one
 // pixel): the level is used where a cone is slightly below a pixel. The cone is shaded once
 // per vertex: front and back halves (needleConeHalfNodes, lib/cone.glsl) scaled to the
-// footprint's area (needleConeCoverageScale) and composited front over back
-// (needleConeComposite); the fragment stage only writes the premultiplied colour.
+// footprint's area (needleConeCoverageScale); the coverage is the needles' true union
+// (a per-prototype table, coneUnion) and the light is composited front over back within it
+// (coneCompositeUnion); the fragment stage only writes the premultiplied colour.
 #include "lib/frame.glsl"
 #include "lib/cone.glsl"
 #include "lib/lod_shading.glsl"
@@ -25,6 +26,44 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform float uFade;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+// The union of the cone's projected needles per unit N r l against cos(phi_V), entries at
+// -1 + 2 i / (CONE_UNION_ENTRIES - 1) (render::coneUnionTable, computed once per prototype).
+#define CONE_UNION_ENTRIES 33
+uniform float uConeUnion[CONE_UNION_ENTRIES];
+
+float coneUnion(float cosPhiV) {
+    float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(CONE_UNION_ENTRIES - 1);
+    int i = min(int(x), CONE_UNION_ENTRIES - 2);
+    return mix(uConeUnion[i], uConeUnion[i + 1], x - float(i));
+}
+
+// Front over back with the cone's true union (replaces needleConeComposite, which treats
+// the needles as independent over the sprite and so misses their own overlap: +92 % in side
+// views, measured in tests/lod/test_lod_isolated). unionHalfUnits is the union in the
+// halves' opacity unit (int s_v dtheta, caps included). The visible area is given to the front
+// needles first, the rest to the back ones; where the union exceeds the lateral sum (caps,
+// little overlap) the caps carry the mean lateral light.
+ConeShading coneCompositeUnion(ConeShading f, ConeShading b, float unionHalfUnits, float scale) {
+    float lateral = f.opacity + b.opacity;
+    float wf, wb;
+    if (unionHalfUnits >= lateral) {
+        wf = wb = unionHalfUnits / max(lateral, 1e-30);
+    } else if (unionHalfUnits >= f.opacity) {
+        wf = 1.0;
+        wb = (unionHalfUnits - f.opacity) / max(b.opacity, 1e-30);
+    } else {
+        wf = unionHalfUnits / max(f.opacity, 1e-30);
+        wb = 0.0;
+    }
+    float coverage = scale * unionHalfUnits;
+    // A cone larger than its sprite saturates: scale its light alike.
+    float fix = coverage > 1.0 ? 1.0 / coverage : 1.0;
+    ConeShading r;
+    r.diffuse = fix * scale * (wf * f.diffuse + wb * b.diffuse);
+    r.specular = fix * scale * (wf * f.specular + wb * b.specular);
+    r.opacity = min(coverage, 1.0);
+    return r;
+}
 
 flat out vec4 vColor;
 
@@ -43,6 +82,7 @@ void main() {
     float footprint = (sizePixels * pixelWorld) * (sizePixels * pixelWorld);
     vec3 V = normalize(toEye);
     float scale = needleConeCoverageScale(uNeedles.x, r, l, footprint);
+    float unionHalfUnits = PI * coneUnion(dot(V, axis));
 
     vec3 kd = uDiffuse * tree.tintRotation.rgb;
     vec3 radiance = vec3(0.0);
@@ -51,7 +91,7 @@ void main() {
         vec3 L = frame.sunDirToLight[i].xyz;
         ConeShading f = needleConeHalfNodes(L, V, axis, phi, uShininess, true, CONE_NODES);
         ConeShading b = needleConeHalfNodes(L, V, axis, phi, uShininess, false, CONE_NODES);
-        ConeShading m = needleConeComposite(f, b, scale);
+        ConeShading m = coneCompositeUnion(f, b, unionHalfUnits, scale);
         opacity = m.opacity;
         vec3 reflected = kd * ((1.0 / PI) * m.diffuse);
 #if LOD_SPECULAR
@@ -60,9 +100,7 @@ void main() {
         radiance += frame.sunRadiance[i].rgb * reflected;
     }
     if (frame.counts.x == 0) {
-        ConeShading f = needleConeHalfNodes(V, V, axis, phi, uShininess, true, CONE_NODES);
-        ConeShading b = needleConeHalfNodes(V, V, axis, phi, uShininess, false, CONE_NODES);
-        opacity = needleConeComposite(f, b, scale).opacity;
+        opacity = min(scale * unionHalfUnits, 1.0);
     }
     radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity;
     vColor = uFade * vec4(radiance, opacity);

@@ -2,7 +2,7 @@
 // Level 1 needles, and the trunk and branches at levels 1-3 (glsl/lod/strip.vert).
 // A cylinder narrower than a pixel: the needle shader of seed §4.2.1 (lib/needle.glsl),
 //   radiance = sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>,
-//   alpha = projected area / strip area (seed Eq 5 with caps),
+//   alpha = projected area / strip area (seed Eq 5 with caps), the caps shaded as discs,
 // which is level 0's pixel average over the same cylinder (docs/lod.md measures it).
 // At least a pixel wide: level 0's per-pixel Phong on the cylinder's cross-section normal.
 // Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times uFade for cross-fades.
@@ -17,6 +17,7 @@ in float vAlongWorld;
 in float vCoverage;
 flat in vec3 vAxisWorld;
 flat in float vLengthWorld;
+flat in float vRadiusWorld;
 flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;
@@ -60,6 +61,19 @@ void main() {
         reflected += uSpecular * needleSpecular(L, V, axis, uShininess);
 #endif
         radiance += frame.sunRadiance[i].rgb * reflected;
+    }
+    // The end caps (seed Eq 5 neglects them; needleProjectedArea has them): the cap facing
+    // the eye is a disc of normal +-axis and projected area pi r^2 |c_v|, shaded with level
+    // 0's Phong. Per unit projected area the pixel's radiance is the area-weighted mean of
+    // the lateral surface (Eq 1, 3) and the cap. At r/l = 0.01 the cap is 2 % of the area but,
+    // where the lateral surface faces away from the light and the cap towards it, up to 30 %
+    // of the diffuse light and all of the specular (tests/lod, test_lod_isolated).
+    float cv = dot(V, axis);
+    float lateralArea = 2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V));
+    float capArea = PI * vRadiusWorld * vRadiusWorld * abs(cv);
+    if (capArea > 0.0) {
+        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess);
+        radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
     outColor = uFade * vec4(radiance * alpha, alpha);

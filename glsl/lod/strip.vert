@@ -42,6 +42,7 @@ out float vAlongWorld;        // position along the axis from the base (world un
 out float vCoverage;          // cylinder area / strip area, <= 1
 flat out vec3 vAxisWorld;
 flat out float vLengthWorld;
+flat out float vRadiusWorld;  // mean radius (the caps' shading weight)
 flat out float vResolved;     // 1: at least a pixel wide, drawn at its true width
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
@@ -106,6 +107,7 @@ void main() {
     vAlongWorld = (top ? len : 0.0) + (top ? ext : -ext) / max(sv, 1e-4);
     vAxisWorld = axis;
     vLengthWorld = len;
+    vRadiusWorld = rMid;
     vTint = tree.tintRotation.rgb;
     vScale = s;
     vPositionWorld = p;

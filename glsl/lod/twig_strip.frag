@@ -17,6 +17,7 @@ in float vAlongWorld;
 in float vCoverage;
 flat in vec3 vAxisWorld;
 flat in float vLengthWorld;
+flat in float vRadiusWorld;
 flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <numbers>
 #include <numeric>
+#include <utility>
 
 namespace conifer::render {
 
@@ -108,6 +110,106 @@ int orderBucket(glm::vec3 dir) {
         }
     }
     return best;
+}
+
+double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll, int rows) {
+    const int n = np.needlesPerCone;
+    const double r = np.needleRadiusWorld, l = np.needleLengthWorld, phi = np.needleAngleRad;
+    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    // Cone frame: axis z, V = (s, 0, c). Screen basis: x = (0, 1, 0), y = (c, 0, -s).
+    const glm::dvec3 sx(0, 1, 0), sy(c, 0, -s);
+    // Points per cap ellipse; the polygon's radius is the mean of the inscribed and the
+    // circumscribed one, so its width is within 0.25 % of 2r in every direction.
+    constexpr int kOutline = 32;
+    const double rOutline = r * 2.0 / (1.0 + std::cos(std::numbers::pi / kOutline));
+    struct Outline { std::vector<glm::dvec2> pts; double yMin, yMax; };
+    std::vector<Outline> shapes;
+    double yLo = 1e30, yHi = -1e30;
+    for (int j = 0; j < n; ++j) {
+        const double theta = 2.0 * std::numbers::pi * j / n + roll;
+        const glm::dvec3 a(std::sin(phi) * std::cos(theta), std::sin(phi) * std::sin(theta), std::cos(phi));
+        // Cap ellipse: the cap disc (radius r, normal a) projected; any orthonormal u, w ⟂ a.
+        const glm::dvec3 h = std::abs(a.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        const glm::dvec3 u = glm::normalize(glm::cross(a, h)), w = glm::cross(a, u);
+        Outline o;
+        for (int end = 0; end < 2; ++end)
+            for (int k = 0; k < kOutline; ++k) {
+                const double t = 2.0 * std::numbers::pi * k / kOutline;
+                const glm::dvec3 p = (end ? l : 0.0) * a + rOutline * (std::cos(t) * u + std::sin(t) * w);
+                o.pts.push_back({glm::dot(p, sx), glm::dot(p, sy)});
+            }
+        // Convex hull (monotone chain) of the two ellipses: the projected capped cylinder.
+        std::sort(o.pts.begin(), o.pts.end(), [](const glm::dvec2& p, const glm::dvec2& q) {
+            return p.x != q.x ? p.x < q.x : p.y < q.y;
+        });
+        std::vector<glm::dvec2> hull(2 * o.pts.size());
+        std::size_t k = 0;
+        auto cross2 = [](glm::dvec2 o2, glm::dvec2 a2, glm::dvec2 b2) {
+            return (a2.x - o2.x) * (b2.y - o2.y) - (a2.y - o2.y) * (b2.x - o2.x);
+        };
+        for (std::size_t i = 0; i < o.pts.size(); ++i) {
+            while (k >= 2 && cross2(hull[k - 2], hull[k - 1], o.pts[i]) <= 0) --k;
+            hull[k++] = o.pts[i];
+        }
+        for (std::size_t i = o.pts.size() - 1, t = k + 1; i-- > 0;) {
+            while (k >= t && cross2(hull[k - 2], hull[k - 1], o.pts[i]) <= 0) --k;
+            hull[k++] = o.pts[i];
+        }
+        hull.resize(k - 1);
+        o.pts = hull;
+        o.yMin = 1e30;
+        o.yMax = -1e30;
+        for (const glm::dvec2& p : o.pts) {
+            o.yMin = std::min(o.yMin, p.y);
+            o.yMax = std::max(o.yMax, p.y);
+        }
+        yLo = std::min(yLo, o.yMin);
+        yHi = std::max(yHi, o.yMax);
+        shapes.push_back(std::move(o));
+    }
+    // Scanlines at row centres: each convex outline cuts a row in one interval; the union's
+    // length per row is the merged intervals' length.
+    const double dy = (yHi - yLo) / rows;
+    double area = 0;
+    std::vector<std::pair<double, double>> spans;
+    for (int row = 0; row < rows; ++row) {
+        const double y = yLo + (row + 0.5) * dy;
+        spans.clear();
+        for (const Outline& o : shapes) {
+            if (y < o.yMin || y > o.yMax) continue;
+            double x0 = 1e30, x1 = -1e30;
+            for (std::size_t i = 0; i < o.pts.size(); ++i) {
+                const glm::dvec2 p = o.pts[i], q = o.pts[(i + 1) % o.pts.size()];
+                if ((p.y - y) * (q.y - y) > 0 || p.y == q.y) continue;
+                const double x = p.x + (q.x - p.x) * (y - p.y) / (q.y - p.y);
+                x0 = std::min(x0, x);
+                x1 = std::max(x1, x);
+            }
+            if (x1 > x0) spans.emplace_back(x0, x1);
+        }
+        std::sort(spans.begin(), spans.end());
+        double end = -1e30;
+        for (const auto& [a, b] : spans) {
+            if (b <= end) continue;
+            area += (b - std::max(a, end)) * dy;
+            end = b;
+        }
+    }
+    return area;
+}
+
+std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& np, int rows, int rolls) {
+    std::array<float, kConeUnionEntries> t{};
+    const double unit = np.needlesPerCone * np.needleRadiusWorld * np.needleLengthWorld;
+    for (int i = 0; i < kConeUnionEntries; ++i) {
+        const double c = -1.0 + 2.0 * i / (kConeUnionEntries - 1);
+        double sum = 0;
+        // Rolls spread over one needle spacing: the cone repeats with period 2 pi / N.
+        for (int k = 0; k < rolls; ++k)
+            sum += coneUnionArea(np, c, (k + 0.5) / rolls * 2.0 * std::numbers::pi / np.needlesPerCone, rows);
+        t[i] = static_cast<float>(sum / rolls / unit);
+    }
+    return t;
 }
 
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir) {

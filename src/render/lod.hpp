@@ -73,6 +73,22 @@ constexpr int kOrderBuckets = 26;
 const std::array<glm::vec3, kOrderBuckets>& orderBucketDirections();
 int orderBucket(glm::vec3 dir);
 
+// The union of a needle cone's projected needles (seed §4.2.2), tabulated once per prototype
+// for the cone level: entry i is for cos(phi_V) = -1 + 2 i / (kConeUnionEntries - 1), phi_V
+// the angle between the cone axis and the direction to the eye, and holds
+//   (area of the union of the N capped needles projected along V) / (N r l),
+// averaged over the cone's roll. The sum of the needles' own areas in the same unit is
+// 2 <s_v> + (pi r / l) <|c_v|> (seed Eq 5 with caps); the union is smaller where needles
+// overlap: at the apex, and in side views, where needle theta and pi - theta project onto
+// the same line (measured: the union is ~60 % of the sum there for N = 16, phi = 45 deg).
+// Computed by exact scanlines through the projected needle outlines (each a convex hull of
+// its two cap ellipses, 32-gons): `rows` scanlines over the cone's image.
+constexpr int kConeUnionEntries = 33;
+std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& needles, int rows = 512,
+                                                    int rolls = 4);
+// The same quantity for one view, one roll (tests): cos(phi_V), roll in radians.
+double coneUnionArea(const forest::NeedleParams& needles, double cosPhiV, double rollRad, int rows);
+
 // Back-to-front order of points seen along view direction `dir` (from the eye into the
 // scene): indices sorted by decreasing dot(point, dir); ties by index (deterministic).
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir);

@@ -94,6 +94,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
         p.needleParams = glm::vec4(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
                                    static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
         p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
+        p.coneUnion = coneUnionTable(np);
         p.needle = src.needle;
         p.bark = src.bark;
 
@@ -230,6 +231,8 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         } else if (d.level == 2) {
             setMaterial(coneProgram_, p.needle, d.weight);
             glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
+            glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uConeUnion"), kConeUnionEntries,
+                                p.coneUnion.data());
             drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye);
             frame_.conePoints += p.cones.count;
         } else {

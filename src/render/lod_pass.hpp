@@ -10,11 +10,13 @@
 // and for each of kOrderBuckets view directions a back-to-front order of each kind (a uint
 // per item). Per frame only the per-draw tree slots (32 bytes per tree and level) change;
 // the CPU vectors are reserved at construction, so a steady frame allocates nothing.
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/lod.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -78,6 +80,7 @@ private:
         scene::Material needle, bark;
         glm::vec4 needleParams; // N, r, l, phi
         float twigRadius = 0;
+        std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
     };
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
                   GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye);

@@ -6,3 +6,10 @@ target_link_libraries(test_lod PRIVATE conifer_render conifer_world conifer_plat
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_lod PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
 gtest_discover_tests(test_lod TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Isolated needle, cone and twig at each level against level 0: coverage and radiance apart.
+add_executable(test_lod_isolated test_lod_isolated.cpp)
+target_link_libraries(test_lod_isolated PRIVATE conifer_render conifer_world conifer_platform conifer_image
+                      GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_lod_isolated PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
+gtest_discover_tests(test_lod_isolated TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <cstdio>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -101,6 +103,93 @@ TEST(LodCpu, BucketOrderIsBackToFront) {
     // Each bucket is its own nearest bucket.
     const auto& dirs = render::orderBucketDirections();
     for (int i = 0; i < render::kOrderBuckets; ++i) EXPECT_EQ(render::orderBucket(dirs[i]), i);
+}
+
+// The cone-union table against brute force: N = 1 is one needle's own area (Eq 5 with caps);
+// N = 16 against a grid of orthographic rays tested exactly against each capped cylinder.
+namespace {
+bool rayHitsCappedCylinder(glm::dvec3 origin, glm::dvec3 dir, glm::dvec3 axis, double r, double l) {
+    // Axial slab 0 <= a.x <= l and radial |x - (a.x) a| <= r along origin + t dir.
+    const double ca = glm::dot(dir, axis), oa = glm::dot(origin, axis);
+    const glm::dvec3 dp = dir - ca * axis, op = origin - oa * axis;
+    double t0 = -1e30, t1 = 1e30;
+    if (std::abs(ca) > 1e-12) {
+        double a0 = (0 - oa) / ca, a1 = (l - oa) / ca;
+        if (a0 > a1) std::swap(a0, a1);
+        t0 = a0;
+        t1 = a1;
+    } else if (oa < 0 || oa > l) {
+        return false;
+    }
+    const double A = glm::dot(dp, dp), B = 2 * glm::dot(dp, op), C = glm::dot(op, op) - r * r;
+    if (A < 1e-18) return C <= 0 && t0 <= t1;
+    const double disc = B * B - 4 * A * C;
+    if (disc < 0) return false;
+    const double q = std::sqrt(disc);
+    return std::max(t0, (-B - q) / (2 * A)) <= std::min(t1, (-B + q) / (2 * A));
+}
+} // namespace
+
+TEST(LodCpu, ConeUnionMatchesBruteForce) {
+    forest::NeedleParams np;
+    np.needlesPerCone = 1;
+    np.needleLengthWorld = 0.35;
+    np.needleRadiusWorld = 0.0035;
+    np.needleAngleRad = glm::radians(45.0);
+    for (double c : {-0.9, -0.3, 0.0, 0.5, 0.99}) {
+        // The needle a = (sin phi cos roll, sin phi sin roll, cos phi), V = (sqrt(1 - c^2), 0, c).
+        const double roll = 0.3, s = std::sqrt(1 - c * c);
+        const glm::dvec3 a(std::sin(np.needleAngleRad) * std::cos(roll), std::sin(np.needleAngleRad) * std::sin(roll),
+                           std::cos(np.needleAngleRad));
+        const glm::dvec3 V(s, 0, c);
+        const double exact = 2 * np.needleRadiusWorld * np.needleLengthWorld * glm::length(glm::cross(a, V)) +
+                             M_PI * np.needleRadiusWorld * np.needleRadiusWorld * std::abs(glm::dot(a, V));
+        // 32-gon outlines (width within 0.25 %) and 512 rows.
+        const double ratio = render::coneUnionArea(np, c, roll, 512) / exact;
+        std::printf("[lod] one needle, cos(phi_V) %.2f: scanline union / Eq 5 with caps %.5f\n", c, ratio);
+        EXPECT_NEAR(ratio, 1.0, 3e-3) << c;
+    }
+    np.needlesPerCone = 16;
+    for (double c : {0.0, 0.4, -0.7}) {
+        const double s = std::sqrt(1 - c * c), roll = 0.05;
+        const glm::dvec3 V(s, 0, c), sx(0, 1, 0), sy(c, 0, -s);
+        const double table = render::coneUnionArea(np, c, roll, 512);
+        // Brute force: a G x G grid of rays along -V over [-l, l]^2 on the screen plane.
+        const int G = 700;
+        const double L = np.needleLengthWorld, cell = 2 * L / G;
+        long hits = 0;
+        std::vector<glm::dvec3> axes;
+        for (int j = 0; j < 16; ++j) {
+            const double th = 2 * M_PI * j / 16 + roll;
+            axes.push_back({std::sin(np.needleAngleRad) * std::cos(th), std::sin(np.needleAngleRad) * std::sin(th),
+                            std::cos(np.needleAngleRad)});
+        }
+        for (int y = 0; y < G; ++y)
+            for (int x = 0; x < G; ++x) {
+                const glm::dvec3 o = (-L + (x + 0.5) * cell) * sx + (-L + (y + 0.5) * cell) * sy + 2.0 * V;
+                for (const glm::dvec3& a : axes)
+                    if (rayHitsCappedCylinder(o, -V, a, np.needleRadiusWorld, L)) {
+                        ++hits;
+                        break;
+                    }
+            }
+        const double brute = hits * cell * cell;
+        double sum = 0;
+        for (const glm::dvec3& a : axes)
+            sum += 2 * np.needleRadiusWorld * L * glm::length(glm::cross(a, V)) +
+                   M_PI * np.needleRadiusWorld * np.needleRadiusWorld * std::abs(glm::dot(a, V));
+        std::printf("[lod] cone union cos(phi_V) %.1f: scanline %.6f, brute force %.6f m^2 (%+.2f %%), sum of needles "
+                    "%.6f (union/sum %.3f)\n", c, table, brute, 100 * (table / brute - 1), sum, table / sum);
+        // Grid of 1 mm cells over 7 mm wide needles: the brute force's own error is ~0.5 %.
+        EXPECT_NEAR(table / brute, 1.0, 0.01) << c;
+        EXPECT_LT(table, sum);
+    }
+    // The table is the roll average per unit N r l, and within [0, sum].
+    const auto t = render::coneUnionTable(np, 256, 2);
+    for (float v : t) {
+        EXPECT_GT(v, 0.0f);
+        EXPECT_LT(v, 2.0f + M_PI * 0.01f + 1e-3f);
+    }
 }
 
 // --- GL ------------------------------------------------------------------------------------
@@ -197,11 +286,12 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     const scene::Scene s = scene();
     const scene::Scene empty = scene::parseScene(pineScene(""), "lod_empty.json", CONIFER_TEST_SCENES "/../grammars");
     struct Case { int level; int size; double maxRelSignal; double minPsnr; double minSsim; };
-    // Thresholds: the measured figures (docs/lod.md: +16 %, +54 %, +34 % tree signal; PSNR
-    // 29.7, 25.8, 30.9 dB; SSIM 0.985, 0.942, 0.982) with a margin for jitter and driver
-    // differences. They are loose because the levels' compositing of independent needles
-    // over-covers (docs/lod.md, "Known errors"): the test guards against regressions.
-    const Case cases[] = {{1, 64, 0.25, 27, 0.97}, {2, 24, 0.70, 23, 0.90}, {3, 8, 0.50, 27, 0.95}};
+    // Thresholds: the measured figures (docs/lod.md: +15.9 %, +45.7 %, +34.4 % tree signal;
+    // PSNR 29.8, 26.2, 30.9 dB; SSIM 0.985, 0.944, 0.982) with a margin for jitter and
+    // driver differences (llvmpipe). Still loose: the remaining over-cover of the whole tree
+    // is not explained by the isolated needle, cone or twig (test_lod_isolated), see
+    // docs/lod.md "Known errors"; the test guards against regressions.
+    const Case cases[] = {{1, 64, 0.20, 28.5, 0.98}, {2, 24, 0.52, 25, 0.93}, {3, 8, 0.40, 29.5, 0.975}};
     for (const Case& c : cases) {
         const float d = 60;
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));
@@ -234,10 +324,10 @@ TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
     const world::World w = world::buildWorld(s);
     const render::LodLimits lim = render::defaultLodLimits(w.prototypes[0].model, pixelAngle);
     struct Case { double d; const char* nearL; const char* farL; double maxRmse; };
-    // Thresholds: the measured RMSE (0.0245 at lim1, 0.0137 at lim2; docs/lod.md) plus 40 %:
+    // Thresholds: the measured RMSE (0.0235 at lim1, 0.0114 at lim2; docs/lod.md) plus ~30 %:
     // at 32x32 a difference of 0.025 is under 1/40 of the sky's radiance, and the fade band
     // spreads it over 15 % of the distance.
-    const Case cases[] = {{lim.lim1World, "1", "2", 0.035}, {lim.lim2World, "2", "3", 0.02}};
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.03}, {lim.lim2World, "2", "3", 0.015}};
     for (const Case& c : cases) {
         const render::CameraView cam = view(static_cast<float>(c.d), fov);
         const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);

@@ -1,0 +1,300 @@
+// Levels 1-3 against level 0 on isolated elements: one needle, one needle cone, one twig,
+// each alone in the sky, seen at the distance where the level is used. Coverage and
+// radiance are measured separately: every view is rendered twice, over a black and over a
+// white background (the sky gradient set to 0 and to 1; the sky's ambient light unchanged),
+// so that with premultiplied output C + (1 - alpha) B per pixel
+//   alpha = 1 - (I_white - I_black),   premultiplied radiance = I_black.
+// Summed over the image, alpha is the element's projected area in pixels and I_black its
+// radiance times area: level 1 is exact by construction (seed Eq 1, 3, 5), the cone and
+// twig levels must reproduce it. The figures are printed ("[lod-iso] ...") and copied into
+// docs/lod.md and docs/accuracy.md.
+#include "core/error.hpp"
+#include "forest/needle_cone.hpp"
+#include "forest/twig.hpp"
+#include "gl/shader_library.hpp"
+#include "platform/gl_context.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+#include "world/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+using namespace conifer;
+
+namespace {
+
+// An empty flat world with the lights of tests/lod's pine scene.
+std::string emptyScene() {
+    return R"({ "seed": 11,
+      "terrain": { "mountains": 1, "subdivisions": 2, "extent": 4000, "height": 0 },
+      "lights": { "suns": [ { "direction": [0.5, 0.7, 0.6], "color": [1.0, 0.95, 0.88], "intensity": 2.8 } ],
+                  "sky": { "color": [0.55, 0.68, 0.9], "intensity": 0.5 } },
+      "prototypes": [ { "name": "simple_pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
+          "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
+          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } } ],
+      "forest": { "trees": [ ] } })";
+}
+
+// Where the element floats: high above the flat ground, which a horizontal view with a
+// small field of view never shows.
+const glm::dvec3 kCentre{0, 500, 0};
+
+constexpr int kReferenceScale = 128;
+
+// A "tree" that is one twig of `cones` cones of N needles (no wood), axis `axis`.
+forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
+    forest::TreeModel m;
+    forest::NeedleParams p;
+    p.needlesPerCone = needlesPerCone;
+    p.needleLengthWorld = 0.35;
+    p.needleRadiusWorld = 0.0035;
+    p.needleAngleRad = glm::radians(45.0);
+    m.needles = p;
+    m.cone = forest::deriveNeedleCone(p, "isolated");
+    forest::TwigPlacement t;
+    t.axis = glm::normalize(axis);
+    // Any reference normal to the axis.
+    const glm::dvec3 helper = std::abs(t.axis.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    t.reference = glm::normalize(glm::cross(helper, t.axis));
+    t.coneCount = cones;
+    const double length = cones * m.cone.coneSpacingWorld + m.cone.axialReachWorld;
+    t.base = kCentre - 0.5 * length * t.axis;
+    m.twigs = {t};
+    const double reach = 0.5 * length + m.cone.params.needleLengthWorld;
+    m.bounds = {kCentre - glm::dvec3(reach), kCentre + glm::dvec3(reach)};
+    m.sphereCentre = kCentre;
+    m.sphereRadiusWorld = reach * std::sqrt(3.0);
+    return m;
+}
+
+// Summed over an image: coverage (pixels) and premultiplied radiance (luma x pixels).
+struct Measure {
+    double coverage = 0;
+    double radiance = 0;
+    double meanRadiance() const { return coverage > 0 ? radiance / coverage : 0; }
+};
+
+double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+class LodIsolatedGl : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        context_ = platform::createHeadlessContext().release();
+        shaders_ = new gl::ShaderLibrary(gl::defaultGlslRoot());
+    }
+    static void TearDownTestSuite() {
+        delete shaders_;
+        delete context_;
+    }
+    void TearDown() override {
+        for (const auto& e : context_->takeErrors()) ADD_FAILURE() << "GL: " << e;
+    }
+
+    // Element `model` at `level`, seen from direction `dirToEye` at distance d, with the
+    // pixel footprint `pixelWorld` at that distance, on a size x size image.
+    Measure measure(const forest::TreeModel& model, int level, glm::dvec3 dirToEye, double d, double pixelWorld,
+                    int size, int spp, const std::function<void(scene::Scene&)>& edit = {}) {
+        scene::Scene s = scene::parseScene(emptyScene(), "isolated.json", CONIFER_TEST_SCENES "/../grammars");
+        if (edit) edit(s);
+        world::World w = world::buildWorld(s);
+        world::Prototype proto;
+        proto.name = "isolated";
+        proto.model = model;
+        proto.needle = s.prototypes[0].needle;
+        proto.bark = s.prototypes[0].bark;
+        w.prototypes = {proto};
+        w.instances = {forest::TreeInstance{}};
+        render::FrameRenderer r(*shaders_, s, std::move(w));
+        scene::LodSettings lod = s.lod;
+        lod.level = std::to_string(level);
+        r.setLod(lod);
+        const glm::vec3 target(kCentre);
+        const glm::vec3 eye = target + static_cast<float>(d) * glm::normalize(glm::vec3(dirToEye));
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * static_cast<float>(pixelWorld / d) * size));
+        // Near plane at d/2: a 24-bit depth buffer then resolves 1e-5 m at the element, far below
+        // the needle radius (with near = 0.05 m the step is 4 mm > r and the needle's back faces
+        // z-fight through its front: level 0 came out 30 % dark, measured).
+        const render::CameraView cam{eye, target, fov, static_cast<float>(0.5 * d), static_cast<float>(2 * d)};
+        // Level 0 is resolution-independent: rendered kReferenceScale times finer, one sample
+        // per fine pixel (a needle 0.07 px wide becomes 9 px wide), its sums divided by the
+        // scale squared. Supersampling it instead leaves ~40 sample hits on a lone needle at
+        // 256 spp: +-10 % noise (measured), more than the errors sought here.
+        const int scale = level == 0 ? kReferenceScale : 1;
+        const int n = size * scale;
+        if (level == 0) spp = 1;
+        render::Supersampler ss(*shaders_);
+        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
+        const image::LinearImage black = ss.render(r, cam, n, n, spp);
+        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
+        const image::LinearImage white = ss.render(r, cam, n, n, spp);
+        Measure m;
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
+                m.radiance += luma(black.pixel(x, y));
+            }
+        m.coverage /= double(scale) * scale;
+        m.radiance /= double(scale) * scale;
+        return m;
+    }
+
+    static platform::GlContext* context_;
+    static gl::ShaderLibrary* shaders_;
+};
+platform::GlContext* LodIsolatedGl::context_ = nullptr;
+gl::ShaderLibrary* LodIsolatedGl::shaders_ = nullptr;
+
+// The eye looks horizontally along -Z (from +Z): the ground, 500 m below, stays out of the
+// small field of view. The element's twig axis takes these directions (world space).
+const glm::dvec3 kDirToEye{0, 0, 1};
+struct View {
+    const char* name;
+    glm::dvec3 axis;
+};
+const View kViews[] = {{"side", {std::cos(glm::radians(20.0)), std::sin(glm::radians(20.0)), 0}},
+                       {"oblique", {0.6, 0.3, 0.75}},
+                       {"near-axis", {0.1, 0.34, 0.95}},
+                       {"away", {0.3, 0.2, -0.9}},
+                       {"vertical", {0.05, 1, 0.1}}};
+
+void report(const char* what, const char* view, const Measure& ref, const Measure& m, double& worstCov,
+            double& worstRad) {
+    const double cov = m.coverage / ref.coverage - 1, rad = m.meanRadiance() / ref.meanRadiance() - 1;
+    const double sig = m.radiance / ref.radiance - 1;
+    std::printf("[lod-iso] %-26s %-9s coverage %+6.1f %%, mean radiance %+6.1f %%, premultiplied %+6.1f %% "
+                "(ref %.3f px, radiance %.4f vs %.4f)\n", what, view, 100 * cov, 100 * rad, 100 * sig, ref.coverage,
+                m.meanRadiance(), ref.meanRadiance());
+    worstCov = std::max(worstCov, std::abs(cov));
+    worstRad = std::max(worstRad, std::abs(rad));
+}
+
+} // namespace
+
+// One needle, level 1 against level 0, at the distance where level 1 is used (its cone
+// 2.3 px wide: pixel footprint 0.107 m for l = 0.35 m, phi = 45 deg).
+TEST_F(LodIsolatedGl, OneNeedleLevel1MatchesExplicit) {
+    double worstCov = 0, worstRad = 0;
+    for (const View& v : kViews) {
+        const forest::TreeModel m = isolatedTwig(1, 1, v.axis);
+        const Measure ref = measure(m, 0, kDirToEye, 60, 0.107, 12, 256);
+        const Measure l1 = measure(m, 1, kDirToEye, 60, 0.107, 12, 64);
+        report("needle, level 1 vs 0", v.name, ref, l1, worstCov, worstRad);
+        double area = 0;
+        for (const forest::Needle& n : forest::twigNeedles(m.cone, m.twigs[0])) {
+            const double sv = glm::length(glm::cross(n.direction, kDirToEye));
+            area += 2 * n.radiusWorld * n.lengthWorld * sv + M_PI * n.radiusWorld * n.radiusWorld * std::abs(glm::dot(n.direction, kDirToEye));
+        }
+        std::printf("[lod-iso]   analytic cylinder area %.3f px\n", area / (0.107 * 0.107));
+    }
+    std::printf("[lod-iso] needle level 1: worst coverage %.1f %%, worst mean radiance %.1f %%\n", 100 * worstCov,
+                100 * worstRad);
+    // Level 0's needle is an 8-sided prism: its projected width is 0.924 .. 1 of 2r with the
+    // roll (level 1 models the true cylinder), and its smooth-normal facets brighten a needle
+    // lit from behind by up to 14 % (computed); measured worst 6.7 % / 6.3 %.
+    EXPECT_LT(worstCov, 0.09);
+    EXPECT_LT(worstRad, 0.09);
+}
+
+// The needle's radiance term by term (sky only, sun diffuse only, sun specular only), so a
+// radiance error is traced to its term.
+TEST_F(LodIsolatedGl, OneNeedleLevel1LightTerms) {
+    const auto skyOnly = [](scene::Scene& s) { s.lights.suns.clear(); };
+    const auto sunDiffuse = [](scene::Scene& s) {
+        s.lights.skyIntensity = 0;
+        s.prototypes[0].needle.specular = glm::vec3(0);
+    };
+    const auto sunSpecular = [](scene::Scene& s) {
+        s.lights.skyIntensity = 0;
+        s.prototypes[0].needle.diffuse = glm::vec3(0);
+    };
+    const struct { const char* name; std::function<void(scene::Scene&)> edit; } terms[] = {
+        {"sky only", skyOnly}, {"sun diffuse", sunDiffuse}, {"sun specular", sunSpecular}};
+    double worst[3] = {0, 0, 0};
+    for (const View& v : kViews) {
+        const forest::TreeModel m = isolatedTwig(1, 1, v.axis);
+        for (int t = 0; t < 3; ++t) {
+            const Measure ref = measure(m, 0, kDirToEye, 60, 0.107, 12, 256, terms[t].edit);
+            const Measure l1 = measure(m, 1, kDirToEye, 60, 0.107, 12, 64, terms[t].edit);
+            char what[64];
+            std::snprintf(what, sizeof what, "needle L1, %s", terms[t].name);
+            double c = 0;
+            report(what, v.name, ref, l1, c, worst[t]);
+        }
+    }
+    for (int t = 0; t < 3; ++t)
+        std::printf("[lod-iso] needle level 1, %s: worst mean radiance %.1f %%\n", terms[t].name, 100 * worst[t]);
+    // Measured worst 6.0 % (sky) and 7.3 % (sun diffuse), both in the "vertical" view lit
+    // from behind, where level 0's octagonal prism is brighter than a cylinder (see above);
+    // before the caps were shaded these were 16 % and 27 %. Specular: printed only (its
+    // values are 1e-4 of the diffuse in most of these views).
+    EXPECT_LT(worst[0], 0.09);
+    EXPECT_LT(worst[1], 0.10);
+}
+
+// One cone of 16 needles: level 1 (2.3 px) and level 2 (0.86 px) against level 0.
+TEST_F(LodIsolatedGl, OneConeLevels1And2MatchExplicit) {
+    double wc1 = 0, wr1 = 0, wc2 = 0, wr2 = 0, wc2Oblique = 0, wr2Oblique = 0;
+    for (const View& v : kViews) {
+        const forest::TreeModel m = isolatedTwig(16, 1, v.axis);
+        const Measure ref1 = measure(m, 0, kDirToEye, 60, 0.107, 12, 256);
+        const Measure l1 = measure(m, 1, kDirToEye, 60, 0.107, 12, 64);
+        report("cone, level 1 vs 0", v.name, ref1, l1, wc1, wr1);
+        const Measure ref2 = measure(m, 0, kDirToEye, 60, 0.29, 6, 256);
+        const Measure l2 = measure(m, 2, kDirToEye, 60, 0.29, 6, 16);
+        report("cone, level 2 vs 0", v.name, ref2, l2, wc2, wr2);
+        if (std::string(v.name) != "side") {
+            wc2Oblique = std::max(wc2Oblique, std::abs(l2.coverage / ref2.coverage - 1));
+            wr2Oblique = std::max(wr2Oblique, std::abs(l2.meanRadiance() / ref2.meanRadiance() - 1));
+        }
+    }
+    std::printf("[lod-iso] cone level 1: worst coverage %.1f %%, radiance %.1f %%; level 2: %.1f %%, %.1f %%\n",
+                100 * wc1, 100 * wr1, 100 * wc2, 100 * wr2);
+    std::printf("[lod-iso] cone level 2 outside the exact side view: worst coverage %.1f %%, radiance %.1f %%\n",
+                100 * wc2Oblique, 100 * wr2Oblique);
+    // Level 2 with the union table: measured 2.3 % / 2.7 % outside the side view (it was
+    // +28 % / 9 % with needleConeComposite). The exact side view of this unrolled cone is the
+    // worst case: needle theta and pi - theta project onto one line, so the explicit union is
+    // half the sum there, less than the roll-averaged table (+54 %; +92 % before); level 1's
+    // independent strips share the error (+70 %). Asserted with a margin for llvmpipe.
+    EXPECT_LT(wc2Oblique, 0.05);
+    EXPECT_LT(wr2Oblique, 0.05);
+    EXPECT_LT(wc2, 0.65);
+    EXPECT_LT(wc1, 0.80);
+}
+
+// One twig of 8 cones: levels 1, 2, 3 against level 0.
+TEST_F(LodIsolatedGl, OneTwigLevels1To3MatchExplicit) {
+    double wc[4] = {0, 0, 0, 0}, wr[4] = {0, 0, 0, 0};
+    const double pixel[4] = {0, 0.107, 0.29, 0.9};
+    for (const View& v : kViews) {
+        const forest::TreeModel m = isolatedTwig(16, 8, v.axis);
+        for (int level = 1; level <= 3; ++level) {
+            const int size = level == 3 ? 6 : 24 / level;
+            const Measure ref = measure(m, 0, kDirToEye, 60, pixel[level], size, 256);
+            const Measure lv = measure(m, level, kDirToEye, 60, pixel[level], size, 16);
+            char what[64];
+            std::snprintf(what, sizeof what, "twig, level %d vs 0", level);
+            report(what, v.name, ref, lv, wc[level], wr[level]);
+        }
+    }
+    for (int level = 1; level <= 3; ++level)
+        std::printf("[lod-iso] twig level %d: worst coverage %.1f %%, radiance %.1f %%\n", level, 100 * wc[level],
+                    100 * wr[level]);
+    // Measured worst 12.8 % (level 1, side), 30.7 % (level 2, near-axis), 52.9 % (level 3,
+    // away): what is left is the cones' overlap with each other near the twig axis, which
+    // level 1 (1-pixel strips) sees in part and levels 2 and 3 (a sprite or a medium per
+    // cone or twig, blended as independent layers) do not (docs/lod.md). Guards only.
+    EXPECT_LT(wc[1], 0.16);
+    EXPECT_LT(wc[2], 0.36);
+    EXPECT_LT(wc[3], 0.60);
+    EXPECT_LT(wr[1], 0.09);
+    EXPECT_LT(wr[2], 0.12);
+}
