@@ -2,7 +2,9 @@
 
 #include "core/error.hpp"
 
+#include <glad/gl.h>
 #include <GLFW/glfw3.h>
+#include <algorithm>
 #include <cstdlib>
 
 namespace conifer::platform {
@@ -34,6 +36,7 @@ struct WindowCallbacks {
         if (!focused) { // losing focus releases every key: no camera drift
             for (bool& k : self(w)->input_.keys) k = false;
             self(w)->input_.mouseRight = false;
+            self(w)->setCursorCaptured(false);
         }
     }
 };
@@ -90,6 +93,28 @@ glm::ivec2 Window::framebufferSize() const {
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
     return {w, h};
+}
+
+void Window::setCursorCaptured(bool captured) {
+    glfwSetInputMode(window_, GLFW_CURSOR, captured ? GLFW_CURSOR_DISABLED : GLFW_CURSOR_NORMAL);
+    input_.cursorCaptured = captured;
+}
+
+std::vector<unsigned char> Window::readBackBufferRgba8(int& width, int& height) const {
+    const glm::ivec2 size = framebufferSize();
+    width = size.x;
+    height = size.y;
+    std::vector<unsigned char> rgba(static_cast<std::size_t>(width) * height * 4);
+    if (rgba.empty()) return rgba;
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    // GL rows are bottom to top.
+    const std::size_t row = static_cast<std::size_t>(width) * 4;
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(rgba.begin() + y * row, rgba.begin() + (y + 1) * row, rgba.begin() + (height - 1 - y) * row);
+    return rgba;
 }
 
 double Window::takeScroll() {

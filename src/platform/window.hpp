@@ -18,6 +18,7 @@ std::string whyNoDisplay();
 struct InputState {
     bool keys[512] = {};      // GLFW key codes
     bool mouseRight = false;
+    bool cursorCaptured = false;
     glm::dvec2 cursor{0, 0};
     double scroll = 0;        // accumulated since the last takeScroll()
 };
@@ -40,6 +41,13 @@ public:
     const InputState& input() const { return input_; }
     double takeScroll();
     GLFWwindow* handle() const { return window_; } // for the ImGui backend only
+    // Mouse look without holding a button: the cursor is hidden and unbounded (GLFW
+    // "disabled" mode). Focus loss releases it.
+    void setCursorCaptured(bool captured);
+    bool cursorCaptured() const { return input_.cursorCaptured; }
+    // The default framebuffer's back buffer as 8-bit RGBA, rows top to bottom (what the
+    // next swapBuffers() shows, GUI included). Call after drawing, before swapping.
+    std::vector<unsigned char> readBackBufferRgba8(int& width, int& height) const;
     // Keys pressed since the last call (edge-triggered), GLFW key codes.
     std::vector<int> takePressedKeys();
 
