@@ -1,6 +1,7 @@
 #pragma once
 // A pinhole camera and its matrices; jitter shifts the image plane by a sub-pixel offset
-// (for supersampled references).
+// (for supersampled references). Depth is reversed Z in [0, 1]: near 1, far 0 (see
+// cameraMatrices); the renderer clears depth to 0 and tests GL_GREATER.
 #include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>

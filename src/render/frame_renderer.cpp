@@ -78,7 +78,8 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
     glDepthMask(GL_TRUE);
-    glClearDepth(1.0);
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE); // reversed Z (render/camera.hpp)
+    glClearDepth(0.0);
     glClear(GL_DEPTH_BUFFER_BIT);
     stats_.drawCalls = 0;
 
@@ -90,7 +91,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     ++stats_.drawCalls;
 
     glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
+    glDepthFunc(GL_GREATER);
     terrainPass_->draw();
     ++stats_.drawCalls;
 

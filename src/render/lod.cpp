@@ -74,7 +74,8 @@ Frustum frustumOf(const glm::mat4& m) {
     // Rows of the matrix (glm is column-major: m[col][row]).
     auto row = [&](int r) { return glm::vec4(m[0][r], m[1][r], m[2][r], m[3][r]); };
     const glm::vec4 r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
-    Frustum f{{r3 + r0, r3 - r0, r3 + r1, r3 - r1, r3 + r2, r3 - r2}};
+    // Clip depth in [0, w] (glClipControl ZERO_TO_ONE; reversed Z swaps which is near).
+    Frustum f{{r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2}};
     for (glm::vec4& p : f.planes) p /= glm::length(glm::vec3(p));
     return f;
 }

@@ -28,7 +28,7 @@ void RenderTarget::resize(int width, int height) {
     glTextureParameteri(color_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(color_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     depth_ = gl::Renderbuffer::create();
-    glNamedRenderbufferStorage(depth_.id(), GL_DEPTH_COMPONENT24, width, height);
+    glNamedRenderbufferStorage(depth_.id(), GL_DEPTH_COMPONENT32F, width, height);
     glNamedFramebufferTexture(fbo_.id(), GL_COLOR_ATTACHMENT0, color_.id(), 0);
     glNamedFramebufferRenderbuffer(fbo_.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_.id());
     if (glCheckNamedFramebufferStatus(fbo_.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {

@@ -1,5 +1,6 @@
 #pragma once
-// The app's own framebuffer: linear RGBA32F colour (radiance, alpha) and 24-bit depth.
+// The app's own framebuffer: linear RGBA32F colour (radiance, alpha) and 32-bit float depth
+// (reversed Z).
 // Every backend renders into one of these; a window only presents it.
 #include "gl/objects.hpp"
 #include "image/image_file.hpp"
