@@ -1,6 +1,7 @@
 // `conifer render`: one frame offscreen, to PNG (8-bit sRGB) or EXR (linear half float),
 // with the scene hash, camera, backend and renderer in the image metadata.
 #include "app/cli_util.hpp"
+#include "app/render_path.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_file.hpp"
 #include "platform/gl_context.hpp"
@@ -23,6 +24,8 @@ namespace {
 constexpr int kNotGiven = -2147483647;
 
 struct RenderOptions {
+    std::string path, framesDir;
+    double fps = 30;
     std::string scene;
     std::string output;
     std::string size;
@@ -41,11 +44,6 @@ nlohmann::json countsJson(const forest::TreeCounts& c) {
             {"wood_segments", c.segments()}};
 }
 
-std::string formatVec3(glm::vec3 v) {
-    std::ostringstream s;
-    s << v.x << "," << v.y << "," << v.z;
-    return s.str();
-}
 
 int runRender(const RenderOptions& o) {
     const auto start = std::chrono::steady_clock::now();
@@ -77,6 +75,23 @@ int runRender(const RenderOptions& o) {
     }
     if (scene.lod.lim1World > 0 && scene.lod.lim2World > 0 && scene.lod.lim2World < scene.lod.lim1World)
         throw InputError("--lim2", "must not be less than lim1");
+    if (!o.path.empty()) {
+        // A camera path rendered headless to a folder of frames (for a video or the bench).
+        if (o.framesDir.empty()) throw InputError("--path", "needs --frames DIR, the folder for the frames");
+        if (!o.output.empty()) throw InputError("--output", "not used with --path (frames go to --frames DIR)");
+        PathRenderOptions options;
+        options.backend = platform::parseBackend(o.backend);
+        options.framesPerSecond = o.fps;
+        options.width = scene.image.width;
+        options.height = scene.image.height;
+        options.samplesPerPixel = scene.image.samplesPerPixel;
+        ProgressBar progress("frames");
+        options.progress = [&](int d, int t) { progress.update(d, t); };
+        const int frames = renderPathFrames(scene, o.path, o.framesDir, options);
+        std::cout << nlohmann::json{{"path", o.path}, {"frames", frames}, {"dir", o.framesDir}}.dump(2) << "\n";
+        return 0;
+    }
+    if (o.output.empty()) throw InputError("--output", "required: the image to write (.png or .exr)");
     // Check the output path before any work: a typo must not cost a long render.
     const std::filesystem::path out(o.output);
     const std::string ext = out.extension().string();
@@ -98,16 +113,7 @@ int runRender(const RenderOptions& o) {
     const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
     const auto& info = context->info();
-    image::Metadata meta{
-        {"Software", "conifer 0.1.0"},
-        {"conifer:scene", scene.file},
-        {"conifer:scene_hash", scene.contentHash},
-        {"conifer:camera", "eye=" + formatVec3(scene.camera.eye) + " target=" + formatVec3(scene.camera.target) +
-                               " fov=" + std::to_string(scene.camera.fovDegrees)},
-        {"conifer:spp", std::to_string(scene.image.samplesPerPixel)},
-        {"conifer:backend", info.backend},
-        {"conifer:renderer", info.renderer},
-    };
+    const image::Metadata meta = captureMetadata(scene, camera, scene.image.samplesPerPixel, info);
     image::writeImage(o.output, image, meta);
     for (const std::string& e : context->takeErrors()) std::cerr << "conifer: warning: " << e << "\n";
 
@@ -171,7 +177,10 @@ void addRenderCommand(CLI::App& app, Action& action) {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render one frame offscreen to PNG or EXR");
     cmd->add_option("scene", o->scene, "Scene file (JSON); default: assets/scenes/default.json");
-    cmd->add_option("-o,--output", o->output, "Output image, .png (8-bit sRGB) or .exr (linear)")->required();
+    cmd->add_option("-o,--output", o->output, "Output image, .png (8-bit sRGB) or .exr (linear)");
+    cmd->add_option("--path", o->path, "Render a camera path (JSON, recorded by `conifer view`) instead");
+    cmd->add_option("--frames", o->framesDir, "With --path: folder for frame_00000.png, ...");
+    cmd->add_option("--fps", o->fps, "With --path: frames per second of path time")->capture_default_str();
     cmd->add_option("--size", o->size, "Image size WxH (overrides the scene)");
     cmd->add_option("--spp", o->spp, "Jittered samples per pixel, averaged in linear float");
     cmd->add_option("--backend", o->backend, "Headless GL backend: auto, egl or osmesa")->capture_default_str();

@@ -39,5 +39,9 @@ grep -q '"egl"' "$tmp/info.json" || { echo "FAIL: info lacks egl"; fail=1; }
 cp "$tmp/a.png" "$tmp/keep.png"
 "$conifer" render "$src/tests/bad-input/scenes/wrong_type_fov.json" -o "$tmp/keep.png" >/dev/null 2>&1
 cmp -s "$tmp/a.png" "$tmp/keep.png" || { echo "FAIL: failed render touched the existing image"; fail=1; }
+# A camera path renders headless to a folder of frames.
+check "render --path" 0 "$conifer" render "$src/tests/viewer/terrain_only.json" --path "$src/assets/paths/paper_5_2_204_trees_flythrough.json" --frames "$tmp/frames" --size 32x18 --fps 1
+n=$(ls "$tmp/frames" 2>/dev/null | grep -c '^frame_.*png$')
+[[ $n -ge 2 ]] || { echo "FAIL: render --path wrote $n frames"; fail=1; }
 [[ $fail -eq 0 ]] && echo "cli: all checks passed"
 exit $fail
