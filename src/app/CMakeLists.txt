@@ -1,9 +1,5 @@
-add_executable(conifer main.cpp cli_util.cpp cmd_info.cpp cmd_render.cpp cmd_diff.cpp cmd_view.cpp cmd_lsystem.cpp
+add_executable(conifer main.cpp cli_util.cpp cmd_info.cpp cmd_render.cpp cmd_diff.cpp cmd_view.cpp cmd_lsystem.cpp cmd_probe.cpp
                render_path.cpp)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_probe.cpp")
-    target_sources(conifer PRIVATE cmd_probe.cpp)
-    target_compile_definitions(conifer PRIVATE CONIFER_HAVE_PROBE=1)
-endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_bench.cpp" AND TARGET conifer_bench)
     target_sources(conifer PRIVATE cmd_bench.cpp)
     target_compile_definitions(conifer PRIVATE CONIFER_HAVE_BENCH=1)

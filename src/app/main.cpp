@@ -19,9 +19,7 @@ int main(int argc, char** argv) {
     app::addDiffCommand(app, action);
     app::addViewCommand(app, action);
     app::addLsystemCommand(app, action);
-#ifdef CONIFER_HAVE_PROBE
     app::addProbeCommand(app, action);
-#endif
 #ifdef CONIFER_HAVE_BENCH
     app::addBenchCommand(app, action);
 #endif
