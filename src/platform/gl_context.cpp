@@ -4,6 +4,9 @@
 
 #include <glad/gl.h>
 
+#include <cstdio>
+#include <cstdlib>
+
 namespace conifer::platform {
 
 Backend parseBackend(const std::string& name) {
@@ -39,6 +42,10 @@ void GLAPIENTRY debugCallback(GLenum source, GLenum type, GLuint id, GLenum seve
     const std::string text = "GL debug [id " + std::to_string(id) + "]: " + message;
     if (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH) {
         log->errors.push_back(text);
+        if (log->errorsFatal && type == GL_DEBUG_TYPE_ERROR) {
+            std::fprintf(stderr, "conifer: fatal GL error: %s\n", text.c_str());
+            std::abort();
+        }
     } else if (severity == GL_DEBUG_SEVERITY_MEDIUM) {
         log->warnings.push_back(text);
     }
@@ -62,6 +69,12 @@ void GlContext::initialiseGl(void* (*getProc)(const char*), std::string backend,
     }
     info_ = {std::move(backend), std::move(device), glString(GL_VENDOR), glString(GL_RENDERER),
              glString(GL_VERSION), glString(GL_SHADING_LANGUAGE_VERSION)};
+#ifndef NDEBUG
+    debugLog_->errorsFatal = true;
+#endif
+    if (const char* fatal = std::getenv("CONIFER_GL_ERRORS_FATAL"); fatal && *fatal) {
+        debugLog_->errorsFatal = std::string(fatal) == "1";
+    }
     if (GLAD_GL_KHR_debug) {
         glEnable(GL_DEBUG_OUTPUT);
         glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);

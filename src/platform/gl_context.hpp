@@ -24,6 +24,9 @@ struct GlInfo {
 struct DebugLog {
     std::vector<std::string> errors;
     std::vector<std::string> warnings;
+    // When set, a GL error aborts at once (with the message), so that any GL error fails
+    // the test that caused it. On in debug builds, or with CONIFER_GL_ERRORS_FATAL=1.
+    bool errorsFatal = false;
 };
 
 class GlContext {

@@ -36,6 +36,7 @@ TEST(ContextGl, OsMesaGivesCore45) {
 
 TEST(ContextGl, DebugCallbackRecordsGlErrors) {
     auto context = platform::createHeadlessContext();
+    context->debugLog().errorsFatal = false; // this test makes an error on purpose
     glBindBuffer(GL_ARRAY_BUFFER, 123456u); // not a buffer name: GL_INVALID_OPERATION
     const auto errors = context->takeErrors();
     EXPECT_FALSE(errors.empty());
@@ -45,4 +46,15 @@ TEST(ContextGl, DebugCallbackRecordsGlErrors) {
 TEST(ContextCpu, UnknownBackendNameIsBadInput) {
     EXPECT_THROW(platform::parseBackend("vulkan"), InputError);
     EXPECT_EQ(platform::parseBackend("osmesa"), platform::Backend::OsMesa);
+}
+
+TEST(ContextGl, GlErrorsAreFatalWhenAsked) {
+    // Any GL error aborts the process that made it: the test that caused it fails.
+    EXPECT_DEATH(
+        {
+            auto context = platform::createHeadlessContext();
+            context->debugLog().errorsFatal = true;
+            glBindBuffer(GL_ARRAY_BUFFER, 123456u);
+        },
+        "fatal GL error");
 }
