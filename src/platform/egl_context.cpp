@@ -22,10 +22,14 @@ public:
         makeCurrent();
         initialiseGl(reinterpret_cast<void* (*)(const char*)>(eglGetProcAddress), "egl", device);
     }
+    // The display stays initialised (EGL displays are per device and process, and
+    // eglInitialize on an initialised display is a no-op): terminating it would unload the
+    // driver, making every later context pay its start-up again, and leaving LeakSanitizer
+    // with driver frames it can no longer name (tests/sanitizer/lsan.supp).
     ~EglContext() override {
         eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(display_, context_);
-        eglTerminate(display_);
+        eglReleaseThread();
     }
     void makeCurrent() override {
         if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_)) {

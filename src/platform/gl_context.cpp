@@ -37,12 +37,13 @@ bool backendBuilt(Backend backend) {
 namespace {
 void GLAPIENTRY debugCallback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei,
                               const GLchar* message, const void* user) {
-    (void)source;
     auto* log = static_cast<DebugLog*>(const_cast<void*>(user));
     const std::string text = "GL debug [id " + std::to_string(id) + "]: " + message;
     if (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH) {
         log->errors.push_back(text);
-        if (log->errorsFatal && type == GL_DEBUG_TYPE_ERROR) {
+        // API errors only: a shader that fails to compile is reported as an error too, but
+        // the shader library turns that into a ShaderError naming the glsl file and line.
+        if (log->errorsFatal && type == GL_DEBUG_TYPE_ERROR && source == GL_DEBUG_SOURCE_API) {
             std::fprintf(stderr, "conifer: fatal GL error: %s\n", text.c_str());
             std::abort();
         }
