@@ -29,7 +29,7 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
     // Level 0 until setLod(): callers that predate the levels (conifer view, tests/render)
     // keep the explicit-needle reference; `conifer render` applies the scene's lod.
     scene::LodSettings lod = scene.lod;
-    lod.level = "0";
+    lod.level.assign(1, '0'); // not = "0": GCC 12 false -Wrestrict (GCC bug 105329)
     setLod(lod);
     visible_.reserve(world_.instances.size());
     draws_.reserve(2 * world_.instances.size());
