@@ -2,14 +2,16 @@
 // Level 2: a needle cone (seed §4.2.2) drawn as one point sprite over its projected
 // footprint (a square of whole pixels around the cone's bounding sphere, at least one
 // pixel): the level is used where a cone is slightly below a pixel. The cone is shaded once
-// per vertex: front and back halves (needleConeHalfNodes, lib/cone.glsl) scaled to the
-// footprint's area (needleConeCoverageScale); the coverage is the needles' true union
+// per vertex: front and back halves scaled to the footprint's area (needleConeCoverageScale),
+// their light looked up in the prototype's table of needleConeHalfNodes (lib/cone.glsl,
+// tabulated at start-up by lod/cone_table.comp), their opacity integrated exactly; the coverage is the needles' true union
 // (a per-prototype table, coneUnion) and the light is composited front over back within it
 // (coneCompositeUnion); the fragment stage only writes the premultiplied colour.
 #include "lib/frame.glsl"
 #include "lib/cone.glsl"
 #include "lib/lod_shading.glsl"
 #include "lod/lod_items.glsl"
+#include "lod/cone_table.glsl"
 
 #ifndef CONE_NODES
 #define CONE_NODES 8
@@ -20,6 +22,36 @@ struct ConeGpu {
     vec4 axis; // xyz unit cone axis (the twig's)
 };
 layout(std430, binding = 2) readonly buffer Items { ConeGpu items[]; };
+layout(std430, binding = CONE_TABLE_BINDING) readonly buffer ConeTable { vec4 coneTable[]; };
+
+// Trilinear lookup of (front diffuse, back diffuse, front specular, back specular) for
+// light L, view V, cone axis `axis` (lod/cone_table.glsl).
+vec4 coneTableLookup(vec3 L, vec3 V, vec3 axis) {
+    float cv = clamp(dot(V, axis), -1.0, 1.0), cl = clamp(dot(L, axis), -1.0, 1.0);
+    vec3 vp = V - cv * axis, lp = L - cl * axis;
+    float lv = length(vp), ll = length(lp);
+    // Azimuth of L from V about the axis; undefined (and irrelevant) when either is on it.
+    float dAz = (lv > 1e-6 && ll > 1e-6) ? acos(clamp(dot(vp, lp) / (lv * ll), -1.0, 1.0)) : 0.0;
+    vec3 x = coneTableCoord(acos(cv), acos(cl), dAz);
+    ivec3 i0 = min(ivec3(x), ivec3(CONE_TABLE_VIEW - 2, CONE_TABLE_LIGHT - 2, CONE_TABLE_AZIMUTH - 2));
+    vec3 t = x - vec3(i0);
+    vec4 c00 = mix(coneTable[coneTableIndex(i0.x, i0.y, i0.z)], coneTable[coneTableIndex(i0.x + 1, i0.y, i0.z)], t.x);
+    vec4 c10 = mix(coneTable[coneTableIndex(i0.x, i0.y + 1, i0.z)], coneTable[coneTableIndex(i0.x + 1, i0.y + 1, i0.z)], t.x);
+    vec4 c01 = mix(coneTable[coneTableIndex(i0.x, i0.y, i0.z + 1)], coneTable[coneTableIndex(i0.x + 1, i0.y, i0.z + 1)], t.x);
+    vec4 c11 = mix(coneTable[coneTableIndex(i0.x, i0.y + 1, i0.z + 1)], coneTable[coneTableIndex(i0.x + 1, i0.y + 1, i0.z + 1)], t.x);
+    return mix(mix(c00, c10, t.y), mix(c01, c11, t.y), t.z);
+}
+
+// A half's opacity, int_half s_v dtheta (seed Eq 10 per unit l A): independent of the light,
+// the same quadrature as needleConeHalfNodes (2 quarters, CONE_NODES points each; s_v is
+// smooth inside a quarter).
+float coneHalfOpacity(vec3 V, vec3 axis, float phi, bool front) {
+    vec3 e1, e2;
+    needleConeFrame(V, axis, e1, e2);
+    float h0 = front ? -HALF_PI : HALF_PI;
+    return needleConeQuadrature(2, V, V, axis, e1, e2, phi, 1.0, h0, h0 + HALF_PI, CONE_NODES)
+         + needleConeQuadrature(2, V, V, axis, e1, e2, phi, 1.0, h0 + HALF_PI, h0 + PI, CONE_NODES);
+}
 
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
@@ -87,10 +119,16 @@ void main() {
     vec3 kd = uDiffuse * tree.tintRotation.rgb;
     vec3 radiance = vec3(0.0);
     float opacity = 0.0;
+    ConeShading f, b;
+    f.opacity = coneHalfOpacity(V, axis, phi, true);
+    b.opacity = coneHalfOpacity(V, axis, phi, false);
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
-        ConeShading f = needleConeHalfNodes(L, V, axis, phi, uShininess, true, CONE_NODES);
-        ConeShading b = needleConeHalfNodes(L, V, axis, phi, uShininess, false, CONE_NODES);
+        vec4 t = coneTableLookup(L, V, axis);
+        f.diffuse = t.x;
+        b.diffuse = t.y;
+        f.specular = t.z;
+        b.specular = t.w;
         ConeShading m = coneCompositeUnion(f, b, unionHalfUnits, scale);
         opacity = m.opacity;
         vec3 reflected = kd * ((1.0 / PI) * m.diffuse);

@@ -1,17 +1,33 @@
-// The per-tree item draws of the LOD passes: instance i of a draw is item
-// itemOrder[uOrderOffset + i % uItemsPerTree] of tree uFirstTree + i / uItemsPerTree, the order
-// being one of the prototype's precomputed back-to-front orders (render/lod_pass.hpp).
+// The per-tree item draws of the LOD passes: a draw is glDrawArrays of uItemsPerTree items,
+// LOD_VERTICES_PER_ITEM vertices each (1 for a cone point, 6 for a strip's two triangles);
+// vertex v belongs to item itemOrder[uOrderOffset + v / LOD_VERTICES_PER_ITEM] of tree
+// uFirstTree, the order being one of the prototype's precomputed back-to-front orders
+// (render/lod_pass.hpp). Not instanced: llvmpipe runs each instance of a draw through its
+// vertex pipeline on its own (one SIMD lane busy for a 1-vertex point), while one draw of
+// many vertices fills its 8-wide lanes: the 204-tree auto frame went 2.96 s -> 0.65 s
+// (docs/speed.md).
 #ifndef CONIFER_LOD_ITEMS_GLSL
 #define CONIFER_LOD_ITEMS_GLSL
 
 #include "tree/tree_instances.glsl"
+
+#ifndef LOD_VERTICES_PER_ITEM
+#define LOD_VERTICES_PER_ITEM 1
+#endif
 
 layout(std430, binding = 3) readonly buffer ItemOrder {
     uint itemOrder[];
 };
 uniform int uOrderOffset;
 
-TreeInstanceGpu lodTree() { return trees[uFirstTree + gl_InstanceID / uItemsPerTree]; }
-uint lodItem() { return itemOrder[uOrderOffset + gl_InstanceID % uItemsPerTree]; }
+TreeInstanceGpu lodTree() { return trees[uFirstTree]; }
+uint lodItem() { return itemOrder[uOrderOffset + gl_VertexID / LOD_VERTICES_PER_ITEM]; }
+
+// The strip corner of this vertex, c = (end c >> 1, side c & 1): triangles (0, 1, 2) and
+// (2, 1, 3), the two triangles of the strip 0 1 2 3.
+int lodStripCorner() {
+    const int corners[6] = int[6](0, 1, 2, 2, 1, 3);
+    return corners[gl_VertexID % 6];
+}
 
 #endif

@@ -2,12 +2,13 @@
 // Levels 1-3: a cylinder (a needle, a wood segment or a twig's volume) drawn as a strip
 // facing the eye, over the cylinder's projected silhouette and never narrower than one
 // pixel. ITEM_KIND: 0 needle (NeedleGpu), 1 wood segment (SegmentGpu), 2 twig (TwigGpu).
-// Drawn with glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, items): corner c = gl_VertexID is
+// Drawn with glDrawArrays(GL_TRIANGLES, 0, 6 items): corner c = lodStripCorner() is
 // (end c >> 1, side c & 1). The fragment stage gets the fraction of the strip that the true
 // cylinder covers (vCoverage: projected area, seed Eq 5 with caps, over the strip's area), so
 // summed over the strip's pixels the coverage is the cylinder's own.
 #include "lib/frame.glsl"
 #include "lib/needle.glsl"
+#define LOD_VERTICES_PER_ITEM 6
 #include "lod/lod_items.glsl"
 
 #ifndef ITEM_KIND
@@ -84,7 +85,7 @@ void main() {
     else orthonormalBasis(V, across, b2);
     vec3 along = cross(V, across);
 
-    int corner = gl_VertexID & 3;
+    int corner = lodStripCorner();
     bool top = corner >= 2;
     float side = (corner & 1) == 1 ? 1.0 : -1.0;
     vec3 pe = top ? p1 : p0;

@@ -85,6 +85,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
     coneProgram_ = shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
                                    {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}});
     emptyVao_ = gl::VertexArray::create();
+    // The cone halves' light, tabulated once per prototype from the exact 8-point quadratures.
+    const gl::Program coneTableProgram = shaders.program({"lod/cone_table.comp"}, {{"CONE_NODES", "8"}});
 
     std::size_t maxItems = 1;
     for (const world::Prototype& src : world.prototypes) {
@@ -96,6 +98,14 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
         p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
         p.coneUnion = coneUnionTable(np);
         p.needle = src.needle;
+        p.coneTable = gl::Buffer::create();
+        glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
+        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uPhi"), p.needleParams.w);
+        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uShininess"), p.needle.shininess);
+        glUseProgram(coneTableProgram.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
+        glDispatchCompute((kConeTableCells + 63) / 64, 1, 1);
+        geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
         p.bark = src.bark;
 
         const std::vector<NeedleGpu> needles = explicitNeedles(m);
@@ -122,6 +132,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
         maxItems = std::max({maxItems, needles.size(), wood.size(), cones.size(), twigs.size()});
         prototypes_.push_back(std::move(p));
     }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(0);
     // Two slots per tree: a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
     slotData_.reserve(slots);
@@ -146,7 +158,6 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
     const GLuint id = program.id();
     glUseProgram(id);
     glProgramUniform1i(id, glGetUniformLocation(id, "uFirstTree"), slot);
-    glProgramUniform1i(id, glGetUniformLocation(id, "uItemsPerTree"), kind.count);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
     if (exactOrder_) {
         // Exact: the items' own distances to the eye, farthest first.
@@ -168,7 +179,8 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
         glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), bucket * kind.count);
     }
-    glDrawArraysInstanced(mode, 0, vertices, kind.count);
+    // One vertex run over all the items (lod_items.glsl): no instancing.
+    glDrawArrays(mode, 0, vertices * kind.count);
     ++frame_.drawCalls;
 }
 
@@ -204,7 +216,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         if (!draws[i].drawWood) continue;
         const PrototypeGpu& p = prototypes_[world_.instances[draws[i].instance].prototype];
         setMaterial(woodProgram_, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, 6, slotData_[i], eye);
         frame_.woodStrips += p.wood.count;
     }
 
@@ -221,25 +233,26 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         const int bucket = bucketOf(d);
         if (d.drawWood) {
             setMaterial(woodProgram_, p.bark, 1.0f);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
         }
         if (d.level == 1) {
             setMaterial(needleProgram_, p.needle, d.weight);
             glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
             frame_.needleStrips += p.needles.count;
         } else if (d.level == 2) {
             setMaterial(coneProgram_, p.needle, d.weight);
             glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
             glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uConeUnion"), kConeUnionEntries,
                                 p.coneUnion.data());
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
             drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye);
             frame_.conePoints += p.cones.count;
         } else {
             setMaterial(twigProgram_, p.needle, d.weight);
             glProgramUniform4fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
             glProgramUniform1f(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigRadius"), p.twigRadius);
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLE_STRIP, 4, slotData_[i], eye);
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
             frame_.twigStrips += p.twigs.count;
         }
     }

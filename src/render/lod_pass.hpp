@@ -23,6 +23,9 @@
 namespace conifer::render {
 
 constexpr unsigned kLodOrderBinding = 3; // glsl/lod/lod_items.glsl
+// The cone-half table (glsl/lod/cone_table.glsl): its binding and size.
+constexpr unsigned kConeTableBinding = 5;
+constexpr int kConeTableCells = 24 * 24 * 16;
 
 // One needle cone (tree space), glsl/lod/cone_point.vert.
 struct ConeGpu {
@@ -81,6 +84,7 @@ private:
         glm::vec4 needleParams; // N, r, l, phi
         float twigRadius = 0;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
+        gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
     };
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
                   GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye);
