@@ -9,6 +9,7 @@
 // Figures printed here are the ones in docs/accuracy.md.
 #include "core/rng.hpp"
 #include "gpu_fixture.hpp"
+#include "support/capped_cylinder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,33 +41,11 @@ struct ConeGeometry {
 // o + t d and the outward normal there; `cap` tells whether the entry is through an end cap.
 bool intersectNeedle(const Vec& axis, double r, double l, const Vec& o, const Vec& d, double& tHit,
                      Vec& normal, bool& cap) {
-    const double ha = glm::dot(o, axis), da = glm::dot(d, axis);
-    const Vec wPerp = o - ha * axis, dPerp = d - da * axis;
-    const double a2 = glm::dot(dPerp, dPerp), b = glm::dot(wPerp, dPerp);
-    const double c = glm::dot(wPerp, wPerp) - r * r;
-    double tc0 = -kInf, tc1 = kInf;
-    if (a2 < 1e-24) {
-        if (c > 0) return false;
-    } else {
-        const double disc = b * b - a2 * c;
-        if (disc < 0) return false;
-        const double sq = std::sqrt(disc);
-        tc0 = (-b - sq) / a2;
-        tc1 = (-b + sq) / a2;
-    }
-    double ts0 = -kInf, ts1 = kInf;
-    if (std::abs(da) < 1e-15) {
-        if (ha < 0 || ha > l) return false;
-    } else {
-        ts0 = -ha / da;
-        ts1 = (l - ha) / da;
-        if (ts0 > ts1) std::swap(ts0, ts1);
-    }
-    const double enter = std::max(ts0, tc0), exit = std::min(ts1, tc1);
-    if (enter > exit) return false;
-    tHit = enter;
-    cap = ts0 > tc0;
-    normal = cap ? (da > 0 ? -axis : axis) : glm::normalize(wPerp + enter * dPerp);
+    conifer::testing::CylinderInterval hit;
+    if (!conifer::testing::cappedCylinderInterval(Vec(0), axis, r, l, o, d, hit)) return false;
+    tHit = hit.enter;
+    cap = hit.enterThroughCap;
+    normal = hit.normalAtEnter;
     return true;
 }
 

@@ -1,5 +1,6 @@
 // Explicit-needle twig ray caster: the reference the twig shader is measured against.
 #include "twig/explicit_twig.hpp"
+#include "support/capped_cylinder.hpp"
 
 #include "core/rng.hpp"
 
@@ -31,50 +32,19 @@ struct Hit {
 // along o + t·d (t >= tMin) and the outward normal there; a ray starting inside returns t = tMin.
 bool intersectNeedle(const Needle& needle, double r, double l, const glm::dvec3& o,
                      const glm::dvec3& d, double tMin, Hit& hit) {
-    const glm::dvec3 w = o - needle.base;
-    const double ha = glm::dot(w, needle.axis);
-    const double da = glm::dot(d, needle.axis);
-    const glm::dvec3 wPerp = w - ha * needle.axis;
-    const glm::dvec3 dPerp = d - da * needle.axis;
-    // Infinite cylinder first: it rejects almost every needle with a dozen flops.
-    const double a2 = glm::dot(dPerp, dPerp);
-    const double b = glm::dot(wPerp, dPerp);
-    const double c = glm::dot(wPerp, wPerp) - r * r;
-    double tc0 = -kInf, tc1 = kInf;
-    if (a2 < 1e-24) {
-        if (c > 0) return false;
-    } else {
-        const double disc = b * b - a2 * c;
-        if (disc < 0) return false;
-        const double sq = std::sqrt(disc);
-        tc0 = (-b - sq) / a2;
-        tc1 = (-b + sq) / a2;
-    }
-    double ts0 = -kInf, ts1 = kInf;
-    if (std::abs(da) < 1e-15) {
-        if (ha < 0 || ha > l) return false;
-    } else {
-        ts0 = (0.0 - ha) / da;
-        ts1 = (l - ha) / da;
-        if (ts0 > ts1) std::swap(ts0, ts1);
-    }
-    const double enter = std::max(ts0, tc0);
-    const double exit = std::min(ts1, tc1);
-    if (enter > exit || exit < tMin) return false;
-    if (enter < tMin) { // origin inside the needle (shadow ray of a self-shadowed point)
+    conifer::testing::CylinderInterval in;
+    if (!conifer::testing::cappedCylinderInterval(needle.base, needle.axis, r, l, o, d, in)) return false;
+    if (in.exit < tMin) return false;
+    if (in.enter < tMin) { // origin inside the needle (shadow ray of a self-shadowed point)
         if (tMin < hit.t) {
             hit.t = tMin;
             hit.normal = -d;
         }
         return true;
     }
-    if (enter >= hit.t) return true;
-    hit.t = enter;
-    if (tc0 >= ts0) {
-        hit.normal = glm::normalize(wPerp + enter * dPerp);
-    } else {
-        hit.normal = da > 0 ? -needle.axis : needle.axis;
-    }
+    if (in.enter >= hit.t) return true;
+    hit.t = in.enter;
+    hit.normal = in.normalAtEnter;
     return true;
 }
 
