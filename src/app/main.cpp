@@ -20,9 +20,7 @@ int main(int argc, char** argv) {
     app::addViewCommand(app, action);
     app::addLsystemCommand(app, action);
     app::addProbeCommand(app, action);
-#ifdef CONIFER_HAVE_BENCH
     app::addBenchCommand(app, action);
-#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,80 @@
+#include "bench/reference_cache.hpp"
+
+#include "core/error.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace conifer::bench {
+
+namespace {
+
+constexpr const char* kKeyMetadata = "conifer:bench_reference_key";
+
+std::string fileBytes(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// Exact decimal of a float (9 significant digits round-trip binary32).
+std::string exact(float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(v));
+    return buf;
+}
+
+} // namespace
+
+std::string referenceKey(const scene::Scene& scene, const render::CameraView& camera, int width, int height,
+                         int samplesPerPixel, const std::string& glRenderer) {
+    std::ostringstream k;
+    k << "conifer-bench-reference v1; scene " << scene.contentHash;
+    for (const scene::TreePrototype& p : scene.prototypes)
+        k << "; grammar " << p.grammar.filename().string() << " " << scene::fnv1aHex(fileBytes(p.grammar));
+    k << "; eye " << exact(camera.eye.x) << "," << exact(camera.eye.y) << "," << exact(camera.eye.z)
+      << "; target " << exact(camera.target.x) << "," << exact(camera.target.y) << "," << exact(camera.target.z)
+      << "; fov " << exact(camera.fovYDegrees) << "; near " << exact(camera.nearWorld) << "; far "
+      << exact(camera.farWorld) << "; size " << width << "x" << height << "; spp " << samplesPerPixel
+      << "; level 0; renderer " << glRenderer;
+    return k.str();
+}
+
+std::filesystem::path ReferenceCache::pathFor(const std::string& key) const {
+    return dir_ / (scene::fnv1aHex(key) + ".exr");
+}
+
+image::LinearImage ReferenceCache::get(const std::string& key, const std::function<image::LinearImage()>& render,
+                                       bool* wasCached) {
+    if (dir_.empty()) {
+        ++misses_;
+        if (wasCached) *wasCached = false;
+        return render();
+    }
+    const std::filesystem::path file = pathFor(key);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(file, ec)) {
+        try {
+            const image::Metadata meta = image::readMetadata(file.string());
+            const auto it = meta.find(kKeyMetadata);
+            if (it != meta.end() && it->second == key) {
+                ++hits_;
+                if (wasCached) *wasCached = true;
+                return image::readImage(file.string());
+            }
+        } catch (const InputError&) {
+            // An unreadable cache file (truncated by a crash elsewhere) is rendered afresh.
+        }
+    }
+    std::filesystem::create_directories(dir_, ec);
+    if (ec) throw InputError(dir_.string(), "cannot create the reference cache folder: " + ec.message());
+    const image::LinearImage fresh = render();
+    image::writeImage(file.string(), fresh, {{"Software", "conifer 0.1.0"}, {kKeyMetadata, key}});
+    ++misses_;
+    if (wasCached) *wasCached = false;
+    return image::readImage(file.string());
+}
+
+} // namespace conifer::bench

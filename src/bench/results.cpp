@@ -1,0 +1,258 @@
+#include "bench/results.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace conifer::bench {
+
+namespace {
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string fixed(double v, int decimals) {
+    if (!std::isfinite(v)) return "n/a";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    return buf;
+}
+
+std::string csvField(const nlohmann::json& v) {
+    if (v.is_null()) return "";
+    if (v.is_string()) {
+        std::string s = v.get<std::string>(), q = "\"";
+        for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+        return q + "\"";
+    }
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_number_float()) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
+        return buf;
+    }
+    return v.dump();
+}
+
+const Record* find(const std::vector<Record>& records, const std::string& scenario, const std::string& policy) {
+    for (const Record& r : records)
+        if (r.scenario == scenario && r.policy == policy) return &r;
+    return nullptr;
+}
+
+void writeText(const std::filesystem::path& file, const std::string& text) {
+    const std::filesystem::path tmp = file.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        if (!out) throw InputError(file.string(), "cannot write");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, file, ec);
+    if (ec) throw InputError(file.string(), "cannot write: " + ec.message());
+}
+
+} // namespace
+
+void computeSpeedups(std::vector<Record>& records) {
+    for (Record& r : records) {
+        const Record* base = find(records, r.scenario, "level0");
+        r.speedupVsLevel0 = base && r.frameMsMedian > 0 ? base->frameMsMedian / r.frameMsMedian : NAN;
+    }
+}
+
+std::vector<std::string> headlineLines(const std::vector<Record>& records) {
+    std::vector<std::string> lines;
+    for (const Record& a : records) {
+        if (a.policy != "auto") continue;
+        const Record* z = find(records, a.scenario, "level0");
+        if (!z) continue;
+        std::ostringstream s;
+        s << a.scenario << " @" << a.width << "x" << a.height << ": level0 " << fixed(z->frameMsMedian, 1)
+          << " ms / auto " << fixed(a.frameMsMedian, 1) << " ms = " << fixed(z->frameMsMedian / a.frameMsMedian, 2)
+          << "x; error vs reference: level0 PSNR " << fixed(z->psnrDb, 1) << " dB SSIM " << fixed(z->ssim, 3)
+          << ", auto PSNR " << fixed(a.psnrDb, 1) << " dB SSIM " << fixed(a.ssim, 3)
+          << (a.lodDrawn || !(a.treesPerLevelMean[0] > 0) ? "" : " (auto drew every tree at level 0: no LOD in this renderer)");
+        lines.push_back(s.str());
+    }
+    return lines;
+}
+
+std::vector<std::string> scalingLines(const std::vector<Record>& records) {
+    std::vector<std::string> lines;
+    for (const std::string policy : {"level0", "auto"}) {
+        // Against trees: the §5.2 scenes and the large forests, each from its scene camera.
+        std::vector<const Record*> byTrees;
+        for (const Record& r : records)
+            if (r.policy == policy && (r.group == "5.2" || r.group == "large")) byTrees.push_back(&r);
+        std::sort(byTrees.begin(), byTrees.end(), [](auto* a, auto* b) { return a->trees < b->trees; });
+        if (byTrees.size() >= 2) {
+            std::ostringstream s;
+            s << "frame time vs trees (" << policy << "):";
+            for (const Record* r : byTrees) s << " " << r->trees << "->" << fixed(r->frameMsMedian, 1) << "ms";
+            const Record& f = *byTrees.front();
+            const Record& l = *byTrees.back();
+            s << "; trees x" << fixed(double(l.trees) / double(f.trees), 1) << " -> time x"
+              << fixed(l.frameMsMedian / f.frameMsMedian, 2);
+            lines.push_back(s.str());
+        }
+        // Against resolution: the 204-tree scene camera at several sizes.
+        std::vector<const Record*> bySize;
+        for (const Record& r : records)
+            if (r.policy == policy && (r.group == "resolution" || r.scenario == "5.2 204 trees")) bySize.push_back(&r);
+        std::sort(bySize.begin(), bySize.end(), [](auto* a, auto* b) { return a->width * a->height < b->width * b->height; });
+        if (bySize.size() >= 2) {
+            std::ostringstream s;
+            s << "frame time vs resolution (" << policy << ", 204 trees):";
+            for (const Record* r : bySize) s << " " << r->width << "x" << r->height << "->" << fixed(r->frameMsMedian, 1) << "ms";
+            const Record& f = *bySize.front();
+            const Record& l = *bySize.back();
+            s << "; pixels x" << fixed(double(l.width * l.height) / double(f.width * f.height), 1) << " -> time x"
+              << fixed(l.frameMsMedian / f.frameMsMedian, 2);
+            lines.push_back(s.str());
+        }
+        const Record* away = find(records, "204 trees looking away", policy);
+        const Record* facing = find(records, "5.2 204 trees", policy);
+        if (away && facing) {
+            std::ostringstream s;
+            s << "looking away from the forest (" << policy << ", 204 trees): " << fixed(away->frameMsMedian, 1)
+              << " ms vs " << fixed(facing->frameMsMedian, 1) << " ms facing it = x"
+              << fixed(away->frameMsMedian / facing->frameMsMedian, 3) << " (trees drawn "
+              << fixed(away->treesDrawnMean, 0) << " of " << away->trees << ")";
+            lines.push_back(s.str());
+        }
+    }
+    return lines;
+}
+
+nlohmann::json toJson(const Record& r) {
+    return {
+        {"scenario", r.scenario},
+        {"group", r.group},
+        {"policy", r.policy},
+        {"level", r.level},
+        {"lim1_m", number(r.lim1World)},
+        {"lim2_m", number(r.lim2World)},
+        {"width", r.width},
+        {"height", r.height},
+        {"views", r.views},
+        {"frames", r.frames},
+        {"trees", r.trees},
+        {"trees_drawn_mean", number(r.treesDrawnMean)},
+        {"trees_level0_mean", number(r.treesPerLevelMean[0])},
+        {"trees_level1_mean", number(r.treesPerLevelMean[1])},
+        {"trees_level2_mean", number(r.treesPerLevelMean[2])},
+        {"trees_level3_mean", number(r.treesPerLevelMean[3])},
+        {"lod_drawn", r.lodDrawn},
+        {"frame_ms_median", number(r.frameMsMedian)},
+        {"frame_ms_p95", number(r.frameMsP95)},
+        {"gpu_ms_median", number(r.gpuMsMedian)},
+        {"fragments_median", number(r.fragmentsMedian)},
+        {"rmse", number(r.rmse)},
+        {"psnr_db", number(r.psnrDb)},
+        {"perceptual", number(r.ssim)},
+        {"alpha_error", number(r.alphaRmse)},
+        {"max_abs_error", number(r.maxAbs)},
+        {"speedup_vs_level0", number(r.speedupVsLevel0)},
+        {"paper_seconds", number(r.paperSeconds)},
+    };
+}
+
+nlohmann::json toJson(const BenchResults& res) {
+    nlohmann::json records = nlohmann::json::array();
+    for (const Record& r : res.records) records.push_back(toJson(r));
+    const Machine& m = res.machine;
+    const RunSettings& s = res.settings;
+    return {
+        {"format", "conifer-bench"},
+        {"version", 1},
+        {"machine",
+         {{"gl_renderer", m.glRenderer}, {"gl_vendor", m.glVendor}, {"gl_version", m.glVersion},
+          {"backend", m.backend}, {"cpu_model", m.cpuModel}, {"threads", m.threads},
+          {"lp_num_threads", m.lpNumThreads.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.lpNumThreads)},
+          {"date", m.date}}},
+        {"settings",
+         {{"command", s.command}, {"suite", s.suite}, {"width", s.width}, {"height", s.height},
+          {"warmup_frames", s.warmupFrames}, {"timed_frames", s.timedFrames}, {"reference_spp", s.referenceSpp},
+          {"references_cached", s.referencesCached}, {"references_rendered", s.referencesRendered},
+          {"flythrough_from_file", s.flythroughFromFile}, {"wall_seconds", number(s.wallSeconds)}}},
+        {"paper_hardware_note", "paper_seconds: the seed's own times (§5.1, §5.2), one image by a cone-tracer "
+                                "on the paper's hardware; not comparable with frame times, shown beside them"},
+        {"records", records},
+        {"headline", headlineLines(res.records)},
+        {"scaling", scalingLines(res.records)},
+    };
+}
+
+const std::vector<std::string>& csvColumns() {
+    // The order of toJson(Record) above (a JSON object's own order is alphabetical).
+    static const std::vector<std::string> columns = {
+        "scenario", "group", "policy", "level", "lim1_m", "lim2_m", "width", "height", "views", "frames",
+        "trees", "trees_drawn_mean", "trees_level0_mean", "trees_level1_mean", "trees_level2_mean",
+        "trees_level3_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
+        "fragments_median", "rmse", "psnr_db", "perceptual", "alpha_error", "max_abs_error",
+        "speedup_vs_level0", "paper_seconds"};
+    return columns;
+}
+
+std::string toCsv(const std::vector<Record>& records) {
+    std::ostringstream out;
+    const auto& cols = csvColumns();
+    for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+    out << "\n";
+    for (const Record& r : records) {
+        const nlohmann::json j = toJson(r);
+        for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << csvField(j.at(cols[i]));
+        out << "\n";
+    }
+    return out.str();
+}
+
+std::string markdownTable(const std::vector<Record>& records) {
+    std::ostringstream t;
+    t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3 | frame ms median | p95 | GPU ms | "
+         "fragments | PSNR dB | SSIM | alpha RMSE | speed-up vs L0 | paper s (cone-tracer, 1 image) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Record& r : records) {
+        t << "| " << r.scenario << " | " << r.policy << " | " << r.width << "x" << r.height << " | " << r.trees
+          << " (" << fixed(r.treesDrawnMean, 0) << ") | " << fixed(r.treesPerLevelMean[0], 0) << "/"
+          << fixed(r.treesPerLevelMean[1], 0) << "/" << fixed(r.treesPerLevelMean[2], 0) << "/"
+          << fixed(r.treesPerLevelMean[3], 0) << " | " << fixed(r.frameMsMedian, 1) << " | "
+          << fixed(r.frameMsP95, 1) << " | " << fixed(r.gpuMsMedian, 1) << " | "
+          << (std::isfinite(r.fragmentsMedian) ? fixed(r.fragmentsMedian / 1e6, 2) + " M" : "n/a") << " | "
+          << fixed(r.psnrDb, 1) << " | " << fixed(r.ssim, 3) << " | " << fixed(r.alphaRmse, 4) << " | "
+          << (std::isfinite(r.speedupVsLevel0) ? fixed(r.speedupVsLevel0, 2) + "x" : "n/a") << " | "
+          << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " |\n";
+    }
+    return t.str();
+}
+
+void writeResults(const std::filesystem::path& dir, const BenchResults& results) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir)) throw InputError(dir.string(), "cannot create the output folder");
+    writeText(dir / "results.json", toJson(results).dump(2) + "\n");
+    writeText(dir / "results.csv", toCsv(results.records));
+    writeText(dir / "results.md", markdownTable(results.records));
+}
+
+std::string cpuModel() {
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("model name", 0) == 0) {
+            const auto colon = line.find(':');
+            if (colon != std::string::npos) {
+                std::string v = line.substr(colon + 1);
+                v.erase(0, v.find_first_not_of(" \t"));
+                return v;
+            }
+        }
+    }
+    return "unknown";
+}
+
+} // namespace conifer::bench

@@ -1,0 +1,78 @@
+#pragma once
+// Bench results, without GL: one record per scenario x policy, the machine, the headline
+// (level 0 against auto at the same view and size) and the scaling ratios; written as
+// results.json, results.csv and a Markdown table. Unmeasurable values (GPU time without
+// timer queries, fragments without GL_ARB_pipeline_statistics_query, a speed-up without a
+// level-0 record) are NaN in memory and null in JSON, empty in CSV, "n/a" in tables.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace conifer::bench {
+
+struct Record {
+    std::string scenario, group, policy;
+    std::string level;           // scene.lod.level as asked ("0".."3", "auto")
+    double lim1World = 0, lim2World = 0; // as the renderer resolved them (FrameStats)
+    int width = 0, height = 0;
+    int views = 0;               // cameras averaged (fly-through: path samples)
+    int frames = 0;              // timed frames, all views together
+    std::size_t trees = 0;       // instances in the scene
+    double treesDrawnMean = 0;   // after culling, mean over views
+    double treesPerLevelMean[4] = {0, 0, 0, 0};
+    bool lodDrawn = false;       // some tree was drawn at a level other than 0 (false also
+                                 // when every tree was culled: see treesPerLevelMean)
+    double frameMsMedian = 0, frameMsP95 = 0;
+    double gpuMsMedian = 0;      // NaN: no timer queries
+    double fragmentsMedian = 0;  // fragment shader invocations per frame; NaN: not countable
+    double rmse = 0, psnrDb = 0, ssim = 0, alphaRmse = 0, maxAbs = 0; // against the reference
+    double speedupVsLevel0 = 0;  // frameMsMedian(level0) / frameMsMedian; NaN without level0
+    double paperSeconds = 0;     // the seed's time for this scene; NaN: none
+};
+
+struct Machine {
+    std::string glRenderer, glVendor, glVersion, backend, cpuModel, date;
+    unsigned threads = 0;        // std::thread::hardware_concurrency
+    std::string lpNumThreads;    // $LP_NUM_THREADS (llvmpipe's rasteriser threads), "" unset
+};
+
+struct RunSettings {
+    std::string command;         // as typed
+    std::string suite;           // "quick" or "full"
+    int width = 0, height = 0, warmupFrames = 0, timedFrames = 0, referenceSpp = 0;
+    std::size_t referencesCached = 0, referencesRendered = 0;
+    bool flythroughFromFile = true;
+    double wallSeconds = 0;
+};
+
+struct BenchResults {
+    Machine machine;
+    RunSettings settings;
+    std::vector<Record> records;
+};
+
+// Fills speedupVsLevel0 of every record from the "level0" record of the same scenario.
+void computeSpeedups(std::vector<Record>& records);
+
+// Lines like "5.2 36 trees @320x180: level0 812 ms / auto 95 ms = 8.5x; PSNR 31.2 / 29.8 dB ...".
+std::vector<std::string> headlineLines(const std::vector<Record>& records);
+// Scaling ratios: frame time against trees (per policy), against resolution, and looking away.
+std::vector<std::string> scalingLines(const std::vector<Record>& records);
+
+nlohmann::json toJson(const Record& r);
+nlohmann::json toJson(const BenchResults& results);
+// The CSV columns, in order (the JSON record keys that are scalars).
+const std::vector<std::string>& csvColumns();
+std::string toCsv(const std::vector<Record>& records);
+// Markdown table, with the seed's timings in their own column.
+std::string markdownTable(const std::vector<Record>& records);
+
+// Writes results.json and results.csv into `dir` (created); InputError when it cannot.
+void writeResults(const std::filesystem::path& dir, const BenchResults& results);
+
+// "model name" of /proc/cpuinfo, or "unknown".
+std::string cpuModel();
+
+} // namespace conifer::bench

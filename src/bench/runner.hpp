@@ -1,0 +1,33 @@
+#pragma once
+// Runs a bench suite through a headless GL context: for each scenario, its level-0
+// references (cached, bench/reference_cache.hpp), then for each policy and view warm-up
+// frames, timed frames (CPU wall time of render + glFinish, GPU time from the renderer's
+// GL_TIMESTAMP queries), one frame counted with GL_FRAGMENT_SHADER_INVOCATIONS_ARB where
+// GL_ARB_pipeline_statistics_query exists, and one 1-spp image compared with the reference.
+#include "bench/results.hpp"
+#include "bench/suite.hpp"
+#include "platform/gl_context.hpp"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace conifer::bench {
+
+struct RunOptions {
+    Suite suite;
+    std::string suiteName = "full";
+    std::filesystem::path cacheDir;   // empty: no cache
+    platform::Backend backend = platform::Backend::Auto;
+    std::string command;              // recorded in results.json
+    bool flythroughFromFile = true;   // recorded
+    // After each unit of work (one reference or one policy at one view).
+    std::function<void(int done, int total)> progress;
+    // GL debug messages and other warnings (e.g. "GL_ARB_pipeline_statistics_query missing").
+    std::function<void(const std::string&)> warn;
+};
+
+// Throws GlUnavailable without a context, InputError for a bad scene or policy.
+BenchResults runBench(const RunOptions& options);
+
+} // namespace conifer::bench

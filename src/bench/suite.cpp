@@ -1,0 +1,189 @@
+#include "bench/suite.hpp"
+
+#include "core/error.hpp"
+#include "viewer/camera_path.hpp"
+
+#include <algorithm>
+#include <glm/geometric.hpp>
+#include <sstream>
+
+namespace conifer::bench {
+
+namespace {
+
+Scenario sceneScenario(const std::filesystem::path& assets, std::string name, std::string group,
+                       const std::string& file, std::optional<double> paperSeconds) {
+    Scenario s;
+    s.name = std::move(name);
+    s.group = std::move(group);
+    s.sceneFile = assets / "scenes" / file;
+    s.views = {{"scene camera", BenchView::Kind::SceneCamera, {}}};
+    s.paperSeconds = paperSeconds;
+    return s;
+}
+
+std::vector<Policy> allPolicies() {
+    return {
+        {"level0", "0", 0, 0, 0},
+        {"level1", "1", 0, 0, 0},
+        {"level2", "2", 0, 0, 0},
+        {"level3", "3", 0, 0, 0},
+        {"auto", "auto", 0, 0, 0},
+        {"auto_lim_x0.5", "auto", 0, 0, 0.5},
+        {"auto_lim_x2", "auto", 0, 0, 2.0},
+    };
+}
+
+// Used only when assets/paths/ has no recorded fly-through: a descent from the scene camera
+// of paper_5_2_204_trees.json towards the forest floor, then a turn along the valley.
+const viewer::CameraPath& builtinFlythrough() {
+    static const viewer::CameraPath path = [] {
+        viewer::CameraPath p;
+        p.scene = "assets/scenes/paper_5_2_204_trees.json";
+        p.keyframes = {
+            {0.0, {{0, 90, 230}, {0, 15, 0}, 45}},
+            {4.0, {{0, 60, 150}, {0, 10, -20}, 45}},
+            {8.0, {{20, 35, 80}, {0, 8, -40}, 45}},
+            {12.0, {{60, 30, 20}, {-40, 10, -60}, 45}},
+        };
+        return p;
+    }();
+    return path;
+}
+
+} // namespace
+
+Suite quickSuite(const std::filesystem::path& assets) {
+    Suite s;
+    s.policies = {{"level0", "0", 0, 0, 0}, {"auto", "auto", 0, 0, 0}};
+    s.width = 320;
+    s.height = 180;
+    s.warmupFrames = 1;
+    s.timedFrames = 3;
+    s.referenceSpp = 16;
+    s.scenarios = {
+        sceneScenario(assets, "5.1 one 16/8/16", "5.1", "paper_5_1_one_16_8_16.json", 3.0),
+        sceneScenario(assets, "5.2 36 trees", "5.2", "paper_5_2_36_trees.json", 85.0),
+    };
+    return s;
+}
+
+Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool* flythroughFromFile) {
+    Suite s;
+    s.policies = allPolicies();
+    // Seed §5.1: one tree 3 s, 4 s, 21 s; four trees 61 s, 26 s, 66 s, 159 s (one image each,
+    // cone-tracer on the paper's hardware).
+    const struct { const char* name; const char* file; double seconds; } p51[] = {
+        {"5.1 one 16/8/16", "paper_5_1_one_16_8_16.json", 3},
+        {"5.1 one 16/8/20", "paper_5_1_one_16_8_20.json", 4},
+        {"5.1 one 24/8/16", "paper_5_1_one_24_8_16.json", 21},
+        {"5.1 four 16/8/20", "paper_5_1_four_16_8_20.json", 61},
+        {"5.1 four 16/8/16", "paper_5_1_four_16_8_16.json", 26},
+        {"5.1 four 24/8/16", "paper_5_1_four_24_8_16.json", 66},
+        {"5.1 four 24/8/20", "paper_5_1_four_24_8_20.json", 159},
+    };
+    for (const auto& p : p51) s.scenarios.push_back(sceneScenario(assets, p.name, "5.1", p.file, p.seconds));
+    // Seed §5.2, the 1024-triangle relief.
+    const struct { int trees; double seconds; } p52[] = {{36, 85},   {40, 120},  {51, 240},  {68, 380},
+                                                        {85, 440},  {102, 550}, {113, 620}, {204, 1000}};
+    for (const auto& p : p52)
+        s.scenarios.push_back(sceneScenario(assets, "5.2 " + std::to_string(p.trees) + " trees", "5.2",
+                                            "paper_5_2_" + std::to_string(p.trees) + "_trees.json", p.seconds));
+    const std::vector<std::string> fewPolicies = {"level0", "auto"};
+    Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
+    fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
+                                flythroughFromFile);
+    fly.policies = fewPolicies;
+    s.scenarios.push_back(fly);
+    for (int trees : {1000, 10000}) {
+        Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",
+                                       "bench_" + std::to_string(trees) + "_trees.json", {});
+        large.policies = fewPolicies;
+        s.scenarios.push_back(large);
+    }
+    // Resolution: the 204-tree view at half, once and twice the bench size (the bench size
+    // itself is the "5.2 204 trees" scenario).
+    for (int factor : {-2, 2}) {
+        Scenario r = sceneScenario(assets, factor < 0 ? "204 trees half size" : "204 trees double size",
+                                   "resolution", "paper_5_2_204_trees.json", {});
+        r.sizeFactor = factor < 0 ? 0.5 : 2.0; // of the bench size as run (--size applies)
+        r.policies = fewPolicies;
+        s.scenarios.push_back(r);
+    }
+    Scenario away = sceneScenario(assets, "204 trees looking away", "look_away", "paper_5_2_204_trees.json", {});
+    away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}}};
+    away.policies = fewPolicies;
+    s.scenarios.push_back(away);
+    return s;
+}
+
+void filterScenarios(Suite& suite, const std::string& only) {
+    if (only.empty()) return;
+    std::vector<std::string> wanted;
+    std::stringstream in(only);
+    // Scenario names hold no comma (checked in tests/bench).
+    for (std::string item; std::getline(in, item, ',');)
+        if (!item.empty()) wanted.push_back(item);
+    for (const std::string& w : wanted) {
+        const bool known = std::any_of(suite.scenarios.begin(), suite.scenarios.end(),
+                                       [&](const Scenario& s) { return s.group == w || s.name == w; });
+        if (!known) {
+            std::string groups;
+            for (const Scenario& s : suite.scenarios)
+                if (groups.find("'" + s.group + "'") == std::string::npos) groups += (groups.empty() ? "'" : ", '") + s.group + "'";
+            throw InputError("--only", "unknown scenario or group '" + w + "' (groups: " + groups +
+                                           ", or a scenario name)");
+        }
+    }
+    std::erase_if(suite.scenarios, [&](const Scenario& s) {
+        return std::none_of(wanted.begin(), wanted.end(), [&](const std::string& w) { return s.group == w || s.name == w; });
+    });
+}
+
+std::vector<BenchView> flythroughViews(const std::filesystem::path& pathFile, int samples, bool* fromFile) {
+    const bool exists = std::filesystem::exists(pathFile);
+    if (fromFile) *fromFile = exists;
+    const viewer::CameraPath path = exists ? viewer::loadCameraPath(pathFile) : builtinFlythrough();
+    const int n = std::max(1, samples);
+    std::vector<BenchView> views;
+    for (int i = 0; i < n; ++i) {
+        const double t = n == 1 ? 0.0 : path.durationSeconds() * i / (n - 1);
+        const viewer::CameraPose pose = path.sample(t);
+        std::ostringstream name;
+        name << "path t=" << t << " s";
+        render::CameraView c;
+        c.eye = pose.eye;
+        c.target = pose.target;
+        c.fovYDegrees = pose.fovYDegrees;
+        views.push_back({name.str(), BenchView::Kind::Fixed, c});
+    }
+    return views;
+}
+
+render::CameraView viewCamera(const BenchView& view, const scene::Scene& scene) {
+    // As render::sceneCamera (render/frame_renderer.hpp), without including GL headers here.
+    render::CameraView c{scene.camera.eye, scene.camera.target, static_cast<float>(scene.camera.fovDegrees),
+                         static_cast<float>(scene.camera.nearWorld), static_cast<float>(scene.camera.farWorld)};
+    switch (view.kind) {
+    case BenchView::Kind::SceneCamera:
+        break;
+    case BenchView::Kind::LookAway: {
+        // Same eye, the view direction mirrored horizontally and raised above the horizon, so
+        // that no tree and little terrain is in the frustum.
+        glm::vec3 d = c.target - c.eye;
+        d = glm::vec3(-d.x, 0.0f, -d.z);
+        if (glm::length(d) < 1e-6f) d = {0, 0, 1};
+        d = glm::normalize(d) + glm::vec3(0, 0.6f, 0);
+        c.target = c.eye + d;
+        break;
+    }
+    case BenchView::Kind::Fixed:
+        c.eye = view.camera.eye;
+        c.target = view.camera.target;
+        c.fovYDegrees = view.camera.fovYDegrees;
+        break;
+    }
+    return c;
+}
+
+} // namespace conifer::bench

@@ -1,0 +1,82 @@
+#pragma once
+// What `conifer bench` measures, without GL: scenarios (a scene file, its views, a size) and
+// policies (a level-of-detail setting). The seed's own timings (§5.1, §5.2) travel with the
+// scenarios they belong to, to stand beside ours in the tables.
+#include "render/camera.hpp"
+#include "scene/scene.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace conifer::bench {
+
+// One camera of a scenario.
+struct BenchView {
+    enum class Kind {
+        SceneCamera, // the scene file's camera
+        LookAway,    // the scene camera turned round: same eye, looking away from its target
+        Fixed,       // `camera` below (a fly-through sample)
+    };
+    std::string name;
+    Kind kind = Kind::SceneCamera;
+    render::CameraView camera; // for Kind::Fixed
+};
+
+// A level-of-detail policy. It goes to the renderer only through scene::LodSettings
+// (level "0".."3" / "auto", lim1World / lim2World), so that the bench measures whatever
+// the renderer does with them.
+struct Policy {
+    std::string name;            // "level0", "level1".., "auto", "auto_lim_x0.5", ...
+    std::string level = "auto";  // scene.lod.level
+    double lim1World = 0;        // metres; 0 = derived (render/lod.hpp)
+    double lim2World = 0;
+    // > 0: lim1/lim2 are this factor times the derived limits of the scene's first
+    // prototype at the bench size (resolved when the scenario runs; 0 = use lim*World).
+    double derivedLimitScale = 0;
+};
+
+struct Scenario {
+    std::string name;   // unique, e.g. "5.2 36 trees"
+    std::string group;  // "5.1", "5.2", "flythrough", "large", "resolution", "look_away"
+    std::filesystem::path sceneFile;
+    std::vector<BenchView> views;      // at least one
+    double sizeFactor = 1;             // image size = this x the bench size (resolution group)
+    std::vector<std::string> policies; // policy names to run; empty: all of the suite's
+    std::optional<double> paperSeconds; // the seed's time for this scene (its hardware)
+};
+
+struct Suite {
+    std::vector<Scenario> scenarios;
+    std::vector<Policy> policies;
+    int width = 640, height = 360; // bench size
+    int warmupFrames = 2;
+    int timedFrames = 10;
+    int referenceSpp = 64;
+};
+
+// `quick`: one §5.1 and one §5.2 scenario, level 0 and auto, 320x180, 1 + 3 frames, reference
+// 16 spp (a smoke run; under a minute on llvmpipe with 2 cores).
+// Full: §5.1 (7 scenes), §5.2 (8 scenes), the fly-through over 204 trees (`flythroughSamples`
+// poses of assets/paths/paper_5_2_204_trees_flythrough.json, or built-in keyframes when that
+// file is missing: `flythroughFromFile` says which), 1,000 and 10,000 trees, three sizes,
+// and the 204-tree scene looked at away from the forest; policies level0..3, auto at the
+// derived limits and at 0.5x and 2x of them.
+Suite quickSuite(const std::filesystem::path& assetsRoot);
+Suite fullSuite(const std::filesystem::path& assetsRoot, int flythroughSamples = 6,
+                bool* flythroughFromFile = nullptr);
+
+// Keeps the scenarios whose group or name is in `only` (comma-separated; empty keeps all).
+// Throws InputError("--only", ...) naming an unknown entry.
+void filterScenarios(Suite& suite, const std::string& only);
+
+// The fly-through poses: `samples` evenly spaced times over the path in `pathFile` (start and
+// end included), or over the built-in keyframes when the file does not exist.
+std::vector<BenchView> flythroughViews(const std::filesystem::path& pathFile, int samples,
+                                       bool* fromFile = nullptr);
+
+// The camera of a view in a loaded scene.
+render::CameraView viewCamera(const BenchView& view, const scene::Scene& scene);
+
+} // namespace conifer::bench
