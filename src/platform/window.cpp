@@ -7,6 +7,12 @@
 #include <algorithm>
 #include <cstdlib>
 
+#ifdef CONIFER_SANITIZE_BUILD
+#include <cstring>
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 namespace conifer::platform {
 
 std::string whyNoDisplay() {
@@ -42,6 +48,19 @@ struct WindowCallbacks {
 };
 
 namespace {
+#ifdef CONIFER_SANITIZE_BUILD
+// glfwTerminate unloads the GL driver (swrast_dri.so behind GLX), after which LeakSanitizer
+// cannot name the frames of the driver's process-lifetime allocations, and so cannot
+// suppress them (tests/sanitizer/lsan.supp). In sanitizer builds only, keep every loaded
+// *_dri.so resident: RTLD_NOLOAD takes no new library, RTLD_NODELETE pins the one there.
+int pinDriver(struct dl_phdr_info* info, size_t, void*) {
+    if (info->dlpi_name && std::strstr(info->dlpi_name, "_dri.so")) {
+        dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+    }
+    return 0;
+}
+#endif
+
 std::string lastGlfwError() {
     const char* description = nullptr;
     glfwGetError(&description);
@@ -74,6 +93,9 @@ Window::Window(int width, int height, const std::string& title, bool vsync) {
     makeCurrent();
     glfwSwapInterval(vsync ? 1 : 0);
     initialiseGl(reinterpret_cast<void* (*)(const char*)>(glfwGetProcAddress), "glfw", "window");
+#ifdef CONIFER_SANITIZE_BUILD
+    dl_iterate_phdr(pinDriver, nullptr);
+#endif
 }
 
 Window::~Window() {

@@ -1,5 +1,5 @@
 # Needs a GL context (headless EGL or OSMesa): the tree passes of level 0.
-add_executable(test_render test_tree_pass.cpp)
+add_executable(test_render test_tree_pass.cpp test_finite_renders.cpp)
 target_link_libraries(test_render PRIVATE conifer_render conifer_world conifer_platform GTest::gtest_main
                       conifer_warnings)
 target_compile_definitions(test_render PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
