@@ -132,6 +132,7 @@ int runRender(const RenderOptions& o) {
             {"geometry_bytes", s.geometryBytes},
             {"frame_cpu_ms", s.cpuMs},
             {"frame_gpu_ms", s.gpuMs},
+            {"fragments_shaded", s.fragmentsShaded < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.fragmentsShaded)},
             {"time_to_image_ms", totalMs},
             {"level", s.level < 0 ? nlohmann::json("auto") : nlohmann::json(s.level)},
             {"lod", {{"lim1_m", s.lim1World}, {"lim2_m", s.lim2World}, {"fade_band", scene.lod.fadeBand},

@@ -82,15 +82,6 @@ BenchResults runBench(const RunOptions& o) {
     const bool canCountFragments = GLAD_GL_ARB_pipeline_statistics_query != 0;
     if (!canCountFragments && o.warn)
         o.warn("GL_ARB_pipeline_statistics_query is missing: fragments_median is null");
-    // glGenQueries, not glCreateQueries (gl::FragmentQuery): llvmpipe (Mesa 22) exposes the
-    // extension but rejects GL_FRAGMENT_SHADER_INVOCATIONS as a glCreateQueries target
-    // (GL_INVALID_ENUM); a generated name takes its target at glBeginQuery.
-    GLuint fragmentQueryId = 0;
-    if (canCountFragments) glGenQueries(1, &fragmentQueryId);
-    struct QueryName {
-        GLuint& id;
-        ~QueryName() { if (id) glDeleteQueries(1, &id); }
-    } fragmentQueryOwner{fragmentQueryId};
 
     int total = 0, done = 0;
     for (const Scenario& s : suite.scenarios)
@@ -147,15 +138,9 @@ BenchResults runBench(const RunOptions& o) {
                     glFinish();
                     frameMs.push_back(msSince(t0));
                     if (renderer.stats().gpuMs >= 0) gpuMs.push_back(renderer.stats().gpuMs);
-                }
-                // Counted in a frame of its own, so the query cannot perturb the timings.
-                if (canCountFragments) {
-                    glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragmentQueryId);
-                    renderer.render(cameras[v], target);
-                    glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
-                    GLuint64 n = 0;
-                    glGetQueryObjectui64v(fragmentQueryId, GL_QUERY_RESULT, &n);
-                    fragments.push_back(static_cast<double>(n));
+                    // The renderer counts each frame's fragment shader invocations itself.
+                    if (renderer.stats().fragmentsShaded >= 0)
+                        fragments.push_back(static_cast<double>(renderer.stats().fragmentsShaded));
                 }
                 const render::FrameStats& st = renderer.stats();
                 r.treesDrawnMean += static_cast<double>(st.level == 0 ? r.trees : st.trees) / cameras.size();

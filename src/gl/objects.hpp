@@ -64,7 +64,10 @@ struct Texture2DTraits {
     static void destroy(GLuint id) { glDeleteTextures(1, &id); }
 };
 template <GLenum Target> struct QueryTraits {
-    static GLuint create() { GLuint id = 0; glCreateQueries(Target, 1, &id); return id; }
+    // glGenQueries, not glCreateQueries: llvmpipe rejects glCreateQueries for
+    // GL_FRAGMENT_SHADER_INVOCATIONS_ARB with GL_INVALID_ENUM (the name gets its target at
+    // its first glBeginQuery / glQueryCounter).
+    static GLuint create() { GLuint id = 0; glGenQueries(1, &id); return id; }
     static void destroy(GLuint id) { glDeleteQueries(1, &id); }
 };
 

@@ -25,7 +25,8 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
       emptyVao_(gl::VertexArray::create()),
       terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
       treePass_(std::make_unique<TreePass>(shaders, world_)),
-      shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()) {
+      shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()),
+      fragments_(gl::FragmentQuery::create()) {
     // Level 0 until setLod(): callers that predate the levels (conifer view, tests/render)
     // keep the explicit-needle reference; `conifer render` applies the scene's lod.
     scene::LodSettings lod = scene.lod;
@@ -74,6 +75,8 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     // GPU time from timestamps around the frame (GL_TIMESTAMP; llvmpipe's
     // GL_TIME_ELAPSED reads garbage here).
     glQueryCounter(timerStart_.id(), GL_TIMESTAMP);
+    const bool countFragments = GLAD_GL_ARB_pipeline_statistics_query;
+    if (countFragments) glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragments_.id());
     target.bindForDrawing();
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
@@ -109,11 +112,18 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     }
     stats_.drawCalls += stats_.treeDrawCalls;
 
+    if (countFragments) glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
     glQueryCounter(timerEnd_.id(), GL_TIMESTAMP);
     GLuint64 t0 = 0, t1 = 0;
     glGetQueryObjectui64v(timerStart_.id(), GL_QUERY_RESULT, &t0);
     glGetQueryObjectui64v(timerEnd_.id(), GL_QUERY_RESULT, &t1);
     stats_.gpuMs = t1 >= t0 ? static_cast<double>(t1 - t0) * 1e-6 : -1.0;
+    stats_.fragmentsShaded = -1;
+    if (countFragments) {
+        GLuint64 n = 0;
+        glGetQueryObjectui64v(fragments_.id(), GL_QUERY_RESULT, &n);
+        stats_.fragmentsShaded = static_cast<long long>(n);
+    }
     stats_.cpuMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -34,6 +34,9 @@ struct FrameStats {
     std::size_t treeDrawCalls = 0;
     double cpuMs = 0;
     double gpuMs = -1; // -1 when timer queries are unavailable
+    // Fragment shader invocations of the frame (GL_ARB_pipeline_statistics_query); -1 when
+    // the driver cannot count them.
+    long long fragmentsShaded = -1;
     // Level of detail (per frame; level 0 frames: all trees at level 0, none culled).
     int level = 0;                   // the forced level, or -1 for auto
     std::size_t treesPerLevel[4] = {0, 0, 0, 0}; // a fading tree counts at its nearer level
@@ -84,6 +87,7 @@ private:
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;
     gl::TimestampQuery timerStart_, timerEnd_;
+    gl::FragmentQuery fragments_;
     FrameStats stats_;
 };
 
