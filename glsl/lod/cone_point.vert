@@ -12,14 +12,15 @@
 #include "lib/lod_shading.glsl"
 #include "lod/lod_items.glsl"
 #include "lod/cone_table.glsl"
+#include "lod/lod_overlap.glsl"
 
 #ifndef CONE_NODES
 #define CONE_NODES 8
 #endif
 
 struct ConeGpu {
-    vec4 apex; // xyz apex on the twig axis (tree space)
-    vec4 axis; // xyz unit cone axis (the twig's)
+    vec4 apex; // xyz apex on the twig axis (tree space), w its twig's cone count n
+    vec4 axis; // xyz unit cone axis (the twig's), w the twig's cone spacing dh (tree space)
 };
 layout(std430, binding = 2) readonly buffer Items { ConeGpu items[]; };
 layout(std430, binding = CONE_TABLE_BINDING) readonly buffer ConeTable { vec4 coneTable[]; };
@@ -58,16 +59,6 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform float uFade;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
-// The union of the cone's projected needles per unit N r l against cos(phi_V), entries at
-// -1 + 2 i / (CONE_UNION_ENTRIES - 1) (render::coneUnionTable, computed once per prototype).
-#define CONE_UNION_ENTRIES 33
-uniform float uConeUnion[CONE_UNION_ENTRIES];
-
-float coneUnion(float cosPhiV) {
-    float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(CONE_UNION_ENTRIES - 1);
-    int i = min(int(x), CONE_UNION_ENTRIES - 2);
-    return mix(uConeUnion[i], uConeUnion[i + 1], x - float(i));
-}
 
 // Front over back with the cone's true union (replaces needleConeComposite, which treats
 // the needles as independent over the sprite and so misses their own overlap: +92 % in side
@@ -141,6 +132,19 @@ void main() {
         opacity = min(scale * unionHalfUnits, 1.0);
     }
     radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity;
-    vColor = uFade * vec4(radiance, opacity);
+    // The cones of one twig overlap each other (render::twigOverlapTable): the twig's union
+    // is U times the sum of its cones' unions. Sprites blend as independent layers: where k
+    // of them overlap, alpha a' each gives 1 - (1 - a')^k, so a' is chosen to make that the
+    // twig's true union there, U k a. k: the sprites of the twig covering one point, the
+    // sprite side S over the cones' projected spacing dh s_v (all n at most, 1 at least).
+    float cv = dot(V, axis);
+    float n = max(c.apex.w, 1.0);
+    float U = twigUnionFraction(n, c.axis.w / uNeedles.z, cv, phi);
+    float side = sizePixels * pixelWorld;
+    float k = clamp(n * side / (n * c.axis.w * s * sqrt(max(1.0 - cv * cv, 0.0)) + side), 1.0, n);
+    float target = min(U * k * opacity, 0.999);
+    float alphaEach = 1.0 - pow(1.0 - target, 1.0 / k);
+    float g = opacity > 0.0 ? alphaEach / opacity : 0.0;
+    vColor = uFade * g * vec4(radiance, opacity);
     gl_Position = frame.viewProjection * vec4(centre, 1.0);
 }

@@ -10,6 +10,7 @@
 #include "lib/phong.glsl"
 #include "lib/lod_shading.glsl"
 #include "lib/lod_twig.glsl"
+#include "lod/lod_overlap.glsl"
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -58,5 +59,22 @@ void main() {
     if (frame.counts.x == 0) opacity = twigAt(V, V, axis, p, resolved).opacity;
     radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, uNeedles.w) * opacity;
     float share = resolved ? 1.0 : clamp(vCoverage, 0.0, 1.0);
+    // Narrower than a pixel, the strip carries the whole twig: its coverage is normalised to
+    // the explicit twig's union, n cones' unions (render::coneUnionTable) times the twig
+    // overlap U (render::twigOverlapTable), instead of the medium's width-averaged opacity
+    // over the cylinder's projected area (which treats the cones as independent layers).
+    // The light keeps its mean per covered area (scaled alike). Resolved twigs keep the
+    // chord-by-chord medium.
+    if (!resolved && opacity > 0.0) {
+        float cv = dot(V, axis);
+        float n = max(floor(vLengthWorld / max(vConeSpacingWorld, 1e-30) + 0.5), 1.0);
+        float l = uNeedles.z * vScale, r = uNeedles.y * vScale;
+        float twigArea = twigUnionFraction(n, vConeSpacingWorld / l, cv, uNeedles.w) * n * coneUnion(cv) *
+                         uNeedles.x * r * l;
+        float mediumArea = opacity * needleProjectedArea(V, axis, p.twigRadius, vLengthWorld);
+        float g = twigArea / max(mediumArea, 1e-30);
+        // A pixel cannot be more than covered: the light saturates alike.
+        share = min(share * g * opacity, 1.0) / opacity;
+    }
     outColor = uFade * share * vec4(radiance, opacity);
 }

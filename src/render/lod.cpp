@@ -1,6 +1,7 @@
 #include "render/lod.hpp"
 
 #include "core/error.hpp"
+#include "forest/twig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -113,12 +114,14 @@ int orderBucket(glm::vec3 dir) {
     return best;
 }
 
-double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll, int rows) {
-    const int n = np.needlesPerCone;
-    const double r = np.needleRadiusWorld, l = np.needleLengthWorld, phi = np.needleAngleRad;
-    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
-    // Cone frame: axis z, V = (s, 0, c). Screen basis: x = (0, 1, 0), y = (c, 0, -s).
-    const glm::dvec3 sx(0, 1, 0), sy(c, 0, -s);
+namespace {
+
+// Area of the union of capped needles (each a cylinder of radius r from base along
+// direction, length l) projected on the image plane spanned by the unit vectors sx, sy:
+// exact scanlines through the projected outlines (`rows` rows over the union's image).
+double needlesUnionArea(const std::vector<forest::Needle>& needles, glm::dvec3 sx, glm::dvec3 sy, int rows) {
+    if (needles.empty()) return 0;
+    const double r = needles.front().radiusWorld, l = needles.front().lengthWorld;
     // Points per cap ellipse; the polygon's radius is the mean of the inscribed and the
     // circumscribed one, so its width is within 0.25 % of 2r in every direction.
     constexpr int kOutline = 32;
@@ -126,9 +129,9 @@ double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll
     struct Outline { std::vector<glm::dvec2> pts; double yMin, yMax; };
     std::vector<Outline> shapes;
     double yLo = 1e30, yHi = -1e30;
-    for (int j = 0; j < n; ++j) {
-        const double theta = 2.0 * std::numbers::pi * j / n + roll;
-        const glm::dvec3 a(std::sin(phi) * std::cos(theta), std::sin(phi) * std::sin(theta), std::cos(phi));
+    shapes.reserve(needles.size());
+    for (const forest::Needle& needle : needles) {
+        const glm::dvec3 a = needle.direction, base = needle.base;
         // Cap ellipse: the cap disc (radius r, normal a) projected; any orthonormal u, w ⟂ a.
         const glm::dvec3 h = std::abs(a.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
         const glm::dvec3 u = glm::normalize(glm::cross(a, h)), w = glm::cross(a, u);
@@ -136,7 +139,7 @@ double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll
         for (int end = 0; end < 2; ++end)
             for (int k = 0; k < kOutline; ++k) {
                 const double t = 2.0 * std::numbers::pi * k / kOutline;
-                const glm::dvec3 p = (end ? l : 0.0) * a + rOutline * (std::cos(t) * u + std::sin(t) * w);
+                const glm::dvec3 p = base + (end ? l : 0.0) * a + rOutline * (std::cos(t) * u + std::sin(t) * w);
                 o.pts.push_back({glm::dot(p, sx), glm::dot(p, sy)});
             }
         // Convex hull (monotone chain) of the two ellipses: the projected capped cylinder.
@@ -199,6 +202,23 @@ double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll
     return area;
 }
 
+} // namespace
+
+double coneUnionArea(const forest::NeedleParams& np, double cosPhiV, double roll, int rows) {
+    const int n = np.needlesPerCone;
+    const double phi = np.needleAngleRad;
+    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    // Cone frame: axis z, V = (s, 0, c). Screen basis: x = (0, 1, 0), y = (c, 0, -s).
+    std::vector<forest::Needle> needles;
+    for (int j = 0; j < n; ++j) {
+        const double theta = 2.0 * std::numbers::pi * j / n + roll;
+        needles.push_back({glm::dvec3(0.0),
+                           glm::dvec3(std::sin(phi) * std::cos(theta), std::sin(phi) * std::sin(theta), std::cos(phi)),
+                           np.needleLengthWorld, np.needleRadiusWorld});
+    }
+    return needlesUnionArea(needles, glm::dvec3(0, 1, 0), glm::dvec3(c, 0, -s), rows);
+}
+
 std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& np, int rows, int rolls) {
     std::array<float, kConeUnionEntries> t{};
     const double unit = np.needlesPerCone * np.needleRadiusWorld * np.needleLengthWorld;
@@ -211,6 +231,68 @@ std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& 
         t[i] = static_cast<float>(sum / rolls / unit);
     }
     return t;
+}
+
+double twigUnionArea(const forest::NeedleParams& np, int coneCount, double spacingWorld, double cosPhiV,
+                     double roll, int rows) {
+    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    // Twig frame as coneUnionArea's: axis z, V = (s, 0, c); the roll turns the azimuth reference.
+    forest::NeedleCone cone = forest::deriveNeedleCone(np, "twigUnionArea");
+    forest::TwigPlacement twig;
+    twig.axis = glm::dvec3(0, 0, 1);
+    twig.reference = glm::dvec3(std::cos(roll), std::sin(roll), 0);
+    twig.coneCount = coneCount;
+    twig.coneSpacingWorld = spacingWorld;
+    return needlesUnionArea(forest::twigNeedles(cone, twig), glm::dvec3(0, 1, 0), glm::dvec3(c, 0, -s), rows);
+}
+
+int twigOverlapReach(const forest::NeedleParams& np, int spacingRow) {
+    const double dhOverL = kTwigOverlapSpacing0 * std::exp2(spacingRow);
+    return std::clamp(static_cast<int>(std::ceil(std::cos(np.needleAngleRad) / dhOverL - 1e-9)), 1, 8);
+}
+
+TwigOverlapTable twigOverlapTable(const forest::NeedleParams& np, int rows, int rolls) {
+    TwigOverlapTable t{};
+    for (int j = 0; j < kTwigOverlapSpacings; ++j) {
+        const double dh = np.needleLengthWorld * kTwigOverlapSpacing0 * std::exp2(j);
+        const int m0 = twigOverlapReach(np, j);
+        for (int i = 0; i < kTwigOverlapViews; ++i) {
+            const double c = -1.0 + 2.0 * i / (kTwigOverlapViews - 1);
+            double one = 0, first = 0, more = 0;
+            for (int k = 0; k < rolls; ++k) {
+                // Rolls over one needle spacing (one cone repeats with period 2 pi / N).
+                const double roll = (k + 0.5) / rolls * 2.0 * std::numbers::pi / np.needlesPerCone;
+                one += coneUnionArea(np, c, roll, rows);
+                first += m0 > 1 ? twigUnionArea(np, m0, dh, c, roll, rows) : coneUnionArea(np, c, roll, rows);
+                more += twigUnionArea(np, m0 + 4, dh, c, roll, rows);
+            }
+            const int e = j * kTwigOverlapViews + i;
+            t[2 * e] = static_cast<float>(std::clamp(first / one, 1.0, double(m0)));
+            t[2 * e + 1] = static_cast<float>(std::clamp((more - first) / (4.0 * one), 0.0, 1.0));
+        }
+    }
+    return t;
+}
+
+double twigUnionFraction(const TwigOverlapTable& t, const forest::NeedleParams& np, int n, double spacingWorld,
+                         double cosPhiV) {
+    // The same reads as glsl/lod/lod_overlap.glsl: linear in cos(phi_V) within each spacing
+    // row, the row's A(n) / A(1), then linear in log2(dh) between the two rows.
+    const double x = std::clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * (kTwigOverlapViews - 1);
+    const double y = std::clamp(std::log2(std::max(spacingWorld, 1e-30) / (np.needleLengthWorld * kTwigOverlapSpacing0)),
+                                0.0, kTwigOverlapSpacings - 1.0);
+    const int i = std::min(static_cast<int>(x), kTwigOverlapViews - 2), j = std::min(static_cast<int>(y), kTwigOverlapSpacings - 2);
+    const double fx = x - i, fy = y - j;
+    const int cones = std::max(n, 1);
+    auto unionOfRow = [&](int row) {
+        const int e = row * kTwigOverlapViews + i;
+        const double first = (1 - fx) * t[2 * e] + fx * t[2 * e + 2];
+        const double more = (1 - fx) * t[2 * e + 1] + fx * t[2 * e + 3];
+        const int m0 = twigOverlapReach(np, row);
+        if (cones >= m0) return first + (cones - m0) * more;
+        return 1.0 + (cones - 1) * (first - 1.0) / (m0 - 1);
+    };
+    return ((1 - fy) * unionOfRow(j) + fy * unionOfRow(j + 1)) / cones;
 }
 
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir) {

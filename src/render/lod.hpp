@@ -89,6 +89,37 @@ std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& 
 // The same quantity for one view, one roll (tests): cos(phi_V), roll in radians.
 double coneUnionArea(const forest::NeedleParams& needles, double cosPhiV, double rollRad, int rows);
 
+// The overlap of a twig's needle cones with each other (seed §4.2.2-§4.2.3), tabulated once
+// per prototype for levels 2 and 3, which draw a twig's cones (sprites) or its medium as
+// independent layers. Needles of neighbouring cones cross near the twig axis, so a twig
+// covers less than the sum of its cones' own unions (measured: 8 cones at dh = 2 pi R / N
+// cover 66…92 % of 8 single cones with the view). Entry e = j * kTwigOverlapViews + i is for
+// cos(phi_V) = -1 + 2 i / (kTwigOverlapViews - 1), phi_V the angle between the twig axis and
+// the direction to the eye, and cone spacing dh = l * kTwigOverlapSpacing0 * 2^j. With A(k)
+// the exact union of the first k cones of a twig (forest/twig.hpp: real spacing and
+// golden-ratio azimuth offsets), roll-averaged, and M_j = twigOverlapReach(j) the number of
+// cones one cone's needles reach over (ceil(l cos phi / dh), at most 8):
+//   table[2 e]     = A(M_j) / A(1)                      (the union of the first M_j cones)
+//   table[2 e + 1] = (A(M_j + 4) - A(M_j)) / (4 A(1))   (what each further cone adds)
+// so a twig of n cones covers A(n) / A(1) = 1 + (n - 1)(table[2e] - 1)/(M_j - 1) for n <= M_j
+// and table[2e] + (n - M_j) table[2e + 1] beyond (twigUnionFraction). Scanlines as
+// coneUnionArea.
+constexpr int kTwigOverlapViews = 17;
+constexpr int kTwigOverlapSpacings = 6;
+constexpr double kTwigOverlapSpacing0 = 0.05; // dh / l of the first spacing row
+using TwigOverlapTable = std::array<float, 2 * kTwigOverlapViews * kTwigOverlapSpacings>;
+int twigOverlapReach(const forest::NeedleParams& needles, int spacingRow);
+TwigOverlapTable twigOverlapTable(const forest::NeedleParams& needles, int rows = 64, int rolls = 1);
+// The exact union of the first `coneCount` cones of a twig with cone spacing
+// `spacingWorld`, projected along a view at cos(phi_V) to the twig axis, the twig rolled by
+// `rollRad` about its axis; world units squared.
+double twigUnionArea(const forest::NeedleParams& needles, int coneCount, double spacingWorld, double cosPhiV,
+                     double rollRad, int rows);
+// The table read as the shaders read it (bilinear in cos(phi_V) and log2 of the spacing,
+// clamped): the union of a twig of n cones over the sum of its cones' unions.
+double twigUnionFraction(const TwigOverlapTable& table, const forest::NeedleParams& needles, int coneCount,
+                         double spacingWorld, double cosPhiV);
+
 // Back-to-front order of points seen along view direction `dir` (from the eye into the
 // scene): indices sorted by decreasing dot(point, dir); ties by index (deterministic).
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir);

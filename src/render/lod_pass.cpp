@@ -15,7 +15,9 @@ std::vector<ConeGpu> needleCones(const forest::TreeModel& tree) {
         for (int k = 0; k < t.coneCount; ++k) {
             // Cone k's apex at (k + 1/2) dh along the twig (forest/twig.hpp).
             const glm::dvec3 apex = t.base + t.axis * ((k + 0.5) * dh);
-            out.push_back({glm::vec4(glm::vec3(apex), 0), glm::vec4(glm::vec3(t.axis), 0)});
+            // w: the twig's cone count and spacing, for the twig overlap (lod_overlap.glsl).
+            out.push_back({glm::vec4(glm::vec3(apex), static_cast<float>(t.coneCount)),
+                           glm::vec4(glm::vec3(t.axis), static_cast<float>(dh))});
         }
     }
     return out;
@@ -97,6 +99,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
                                    static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
         p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
         p.coneUnion = coneUnionTable(np);
+        p.twigOverlap = twigOverlapTable(np);
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
@@ -245,6 +248,8 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
             glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
             glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uConeUnion"), kConeUnionEntries,
                                 p.coneUnion.data());
+            glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uTwigOverlap"),
+                                static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
             drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye);
             frame_.conePoints += p.cones.count;
@@ -252,6 +257,10 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
             setMaterial(twigProgram_, p.needle, d.weight);
             glProgramUniform4fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
             glProgramUniform1f(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigRadius"), p.twigRadius);
+            glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uConeUnion"), kConeUnionEntries,
+                                p.coneUnion.data());
+            glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigOverlap"),
+                                static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
             drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
             frame_.twigStrips += p.twigs.count;
         }

@@ -29,8 +29,8 @@ constexpr int kConeTableCells = 24 * 24 * 16;
 
 // One needle cone (tree space), glsl/lod/cone_point.vert.
 struct ConeGpu {
-    glm::vec4 apex; // xyz apex on the twig axis
-    glm::vec4 axis; // xyz unit axis
+    glm::vec4 apex; // xyz apex on the twig axis, w the twig's cone count n
+    glm::vec4 axis; // xyz unit axis, w the twig's cone spacing dh
 };
 static_assert(sizeof(ConeGpu) == 32, "ConeGpu must match glsl/lod/cone_point.vert");
 
@@ -84,6 +84,7 @@ private:
         glm::vec4 needleParams; // N, r, l, phi
         float twigRadius = 0;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
+        TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
     };
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,

@@ -10,9 +10,12 @@
 #include "render/frame_renderer.hpp"
 #include "render/lod.hpp"
 #include "render/offscreen.hpp"
+#include "forest/twig.hpp"
 #include "scene/scene.hpp"
 
 #include <gtest/gtest.h>
+
+#include <chrono>
 
 #include <cmath>
 #include <utility>
@@ -192,6 +195,78 @@ TEST(LodCpu, ConeUnionMatchesBruteForce) {
     }
 }
 
+// The twig overlap table (render::twigOverlapTable): the exact union of a twig's needles
+// against a brute-force ray grid, and the table's fraction (1 + (n - 1) m) / n against the
+// exact union of whole twigs it was not fitted on (n = 8 and 40 cones, three spacings).
+TEST(LodCpu, TwigOverlapMatchesBruteForce) {
+    forest::NeedleParams np;
+    np.needlesPerCone = 16;
+    np.needleLengthWorld = 0.35;
+    np.needleRadiusWorld = 0.0035;
+    np.needleAngleRad = glm::radians(45.0);
+    const forest::NeedleCone cone = forest::deriveNeedleCone(np, "test");
+    const double dh = cone.coneSpacingWorld; // 2 pi R / N = 0.097 m
+    {
+        const double c = 0.3, s = std::sqrt(1 - c * c), roll = 0.1;
+        const double scan = render::twigUnionArea(np, 3, dh, c, roll, 512);
+        forest::TwigPlacement twig;
+        twig.axis = glm::dvec3(0, 0, 1);
+        twig.reference = glm::dvec3(std::cos(roll), std::sin(roll), 0);
+        twig.coneCount = 3;
+        twig.coneSpacingWorld = dh;
+        const std::vector<forest::Needle> needles = forest::twigNeedles(cone, twig);
+        const glm::dvec3 V(s, 0, c), sx(0, 1, 0), sy(c, 0, -s);
+        // Screen window [-l, l] x [-l, 3 dh + l] around the twig, 1 mm cells.
+        const double L = np.needleLengthWorld, cell = 0.001;
+        const int gx = static_cast<int>(2 * L / cell), gy = static_cast<int>((2 * L + 3 * dh) / cell);
+        long hits = 0;
+        for (int y = 0; y < gy; ++y)
+            for (int x = 0; x < gx; ++x) {
+                const glm::dvec3 o = (-L + (x + 0.5) * cell) * sx + (-L - 3 * dh + (y + 0.5) * cell) * sy + 2.0 * V;
+                for (const forest::Needle& n : needles)
+                    if (rayHitsCappedCylinder(o - n.base, -V, n.direction, n.radiusWorld, n.lengthWorld)) {
+                        ++hits;
+                        break;
+                    }
+            }
+        const double brute = hits * cell * cell;
+        std::printf("[lod] twig of 3 cones, cos(phi_V) %.1f: scanline %.6f, brute force %.6f m^2 (%+.2f %%)\n", c, scan,
+                    brute, 100 * (scan / brute - 1));
+        EXPECT_NEAR(scan / brute, 1.0, 0.01);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const render::TwigOverlapTable table = render::twigOverlapTable(np);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[lod] twig overlap table: %d x %d entries in %.0f ms\n", render::kTwigOverlapViews,
+                render::kTwigOverlapSpacings, ms);
+    // Built once per prototype at start-up; measured 95 ms here (llvmpipe's 2 shared cores
+    // busy with other builds can double it).
+    EXPECT_LT(ms, 2000.0);
+    double worst = 0, worstOffAxis = 0;
+    for (const auto& [n, spacing] : {std::pair{8, dh}, std::pair{8, 0.5 * dh}, std::pair{40, 0.25 * dh}}) {
+        for (double c : {-0.8, -0.2, 0.1, 0.55, 0.9}) {
+            double exact = 0, sum = 0;
+            for (double roll : {0.07, 0.31}) {
+                exact += render::twigUnionArea(np, n, spacing, c, roll, 512);
+                sum += n * render::coneUnionArea(np, c, roll, 512);
+            }
+            const double fraction = render::twigUnionFraction(table, np, n, spacing, c);
+            std::printf("[lod] twig of %d cones, dh %.3f m, cos(phi_V) %+.1f: union / sum of cones %.3f exact, %.3f "
+                        "table (%+.1f %%)\n", n, spacing, c, exact / sum, fraction, 100 * (fraction / (exact / sum) - 1));
+            worst = std::max(worst, std::abs(fraction / (exact / sum) - 1));
+            if (std::abs(c) < 0.7) worstOffAxis = std::max(worstOffAxis, std::abs(fraction / (exact / sum) - 1));
+            EXPECT_LT(exact, sum);
+        }
+    }
+    std::printf("[lod] twig overlap: table vs exact union, worst %.1f %% (%.1f %% for |cos(phi_V)| < 0.7)\n",
+                100 * worst, 100 * worstOffAxis);
+    // Measured 7.4 % off-axis (64 rows, 1 roll), 22.1 % at cos(phi_V) 0.9 on the 40-cone twig: near the axis all
+    // cones overlap in projection, so each further cone adds less than the 4 after the first
+    // M_j suggest (the table's marginal over-estimates the union there).
+    EXPECT_LT(worstOffAxis, 0.10);
+    EXPECT_LT(worst, 0.30);
+}
+
 // --- GL ------------------------------------------------------------------------------------
 
 namespace {
@@ -291,7 +366,10 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     // driver differences (llvmpipe). Still loose: the remaining over-cover of the whole tree
     // is not explained by the isolated needle, cone or twig (test_lod_isolated), see
     // docs/lod.md "Known errors"; the test guards against regressions.
-    const Case cases[] = {{1, 64, 0.20, 28.5, 0.98}, {2, 24, 0.52, 25, 0.93}, {3, 8, 0.40, 29.5, 0.975}};
+    // Level 2: +46.0 % -> +30.8 % with the twig overlap table (docs/lod.md), asserted 36 %. Level
+    // 3: +34.3 % -> +40.9 %, asserted 46 %: its coverage is now the explicit twig's (isolated
+    // twig +52.9 % -> +14.2 %), which no longer offsets the medium's dark radiance (-8…-34 %).
+    const Case cases[] = {{1, 64, 0.20, 28.5, 0.98}, {2, 24, 0.36, 26, 0.94}, {3, 8, 0.46, 29.5, 0.975}};
     for (const Case& c : cases) {
         const float d = 60;
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));
@@ -327,7 +405,10 @@ TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
     // Thresholds: the measured RMSE (0.0235 at lim1, 0.0114 at lim2; docs/lod.md) plus ~30 %:
     // at 32x32 a difference of 0.025 is under 1/40 of the sky's radiance, and the fade band
     // spreads it over 15 % of the distance.
-    const Case cases[] = {{lim.lim1World, "1", "2", 0.03}, {lim.lim2World, "2", "3", 0.015}};
+    // With the twig overlap table (docs/lod.md): 1->2 0.0348 (level 2 now follows the explicit
+    // twig's union, level 1 still over-covers twigs by up to 12.8 %), asserted 0.04; 2->3 0.0026,
+    // asserted 0.005.
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.04}, {lim.lim2World, "2", "3", 0.005}};
     for (const Case& c : cases) {
         const render::CameraView cam = view(static_cast<float>(c.d), fov);
         const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);

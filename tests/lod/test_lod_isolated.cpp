@@ -288,13 +288,13 @@ TEST_F(LodIsolatedGl, OneTwigLevels1To3MatchExplicit) {
     for (int level = 1; level <= 3; ++level)
         std::printf("[lod-iso] twig level %d: worst coverage %.1f %%, radiance %.1f %%\n", level, 100 * wc[level],
                     100 * wr[level]);
-    // Measured worst 12.8 % (level 1, side), 30.7 % (level 2, near-axis), 52.9 % (level 3,
-    // away): what is left is the cones' overlap with each other near the twig axis, which
-    // level 1 (1-pixel strips) sees in part and levels 2 and 3 (a sprite or a medium per
-    // cone or twig, blended as independent layers) do not (docs/lod.md). Guards only.
+    // Level 1 measured worst 12.8 % (side): its 1-pixel strips blend as independent layers.
     EXPECT_LT(wc[1], 0.16);
-    EXPECT_LT(wc[2], 0.36);
-    EXPECT_LT(wc[3], 0.60);
+    // With the twig overlap table (render::twigOverlapTable) level 2 measured 13.0 % and
+    // level 3 14.2 % (both near-axis/away, where the table's marginal over-estimates the
+    // union: LodCpu.TwigOverlapMatchesBruteForce); before 31.5 % and 52.9 %.
+    EXPECT_LT(wc[2], 0.17);
+    EXPECT_LT(wc[3], 0.18);
     EXPECT_LT(wr[1], 0.09);
     EXPECT_LT(wr[2], 0.12);
 }

@@ -1,0 +1,53 @@
+// The per-prototype coverage tables of levels 2 and 3 (computed once at start-up on the CPU
+// by exact scanlines through the explicit needles, render/lod.hpp):
+//   uConeUnion:   one cone's union of projected needles per unit N r l vs cos(phi_V)
+//                 (render::coneUnionTable);
+//   uTwigOverlap: how much less a twig of n cones covers than n single cones, vs cos(phi_V)
+//                 to the twig axis and the cone spacing dh / l (render::twigOverlapTable).
+// twigUnionFraction() reads the latter exactly as render::twigUnionFraction does (tested
+// there against the exact union of whole twigs).
+#ifndef CONIFER_LOD_OVERLAP_GLSL
+#define CONIFER_LOD_OVERLAP_GLSL
+
+#define CONE_UNION_ENTRIES 33
+uniform float uConeUnion[CONE_UNION_ENTRIES];
+
+float coneUnion(float cosPhiV) {
+    float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(CONE_UNION_ENTRIES - 1);
+    int i = min(int(x), CONE_UNION_ENTRIES - 2);
+    return mix(uConeUnion[i], uConeUnion[i + 1], x - float(i));
+}
+
+// render::kTwigOverlapViews, kTwigOverlapSpacings, kTwigOverlapSpacing0.
+#define TWIG_OVERLAP_VIEWS 17
+#define TWIG_OVERLAP_SPACINGS 6
+#define TWIG_OVERLAP_SPACING0 0.05
+uniform float uTwigOverlap[2 * TWIG_OVERLAP_VIEWS * TWIG_OVERLAP_SPACINGS];
+
+// render::twigOverlapReach: the cones one cone's needles reach over at spacing row `row`.
+int twigOverlapReach(float phi, int row) {
+    float dhOverL = TWIG_OVERLAP_SPACING0 * exp2(float(row));
+    return clamp(int(ceil(cos(phi) / dhOverL - 1e-6)), 1, 8);
+}
+
+// Union of a twig of n cones, spacing dhOverL = dh / l, over the sum of its n cones' own
+// unions, seen at cos(phi_V) to the twig axis (render::twigUnionFraction).
+float twigUnionFraction(float n, float dhOverL, float cosPhiV, float phi) {
+    float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(TWIG_OVERLAP_VIEWS - 1);
+    float y = clamp(log2(max(dhOverL, 1e-30) / TWIG_OVERLAP_SPACING0), 0.0, float(TWIG_OVERLAP_SPACINGS - 1));
+    int i = min(int(x), TWIG_OVERLAP_VIEWS - 2), j = min(int(y), TWIG_OVERLAP_SPACINGS - 2);
+    float fx = x - float(i), fy = y - float(j);
+    float cones = max(n, 1.0);
+    float a[2];
+    for (int k = 0; k < 2; ++k) {
+        int e = (j + k) * TWIG_OVERLAP_VIEWS + i;
+        float first = mix(uTwigOverlap[2 * e], uTwigOverlap[2 * e + 2], fx);
+        float more = mix(uTwigOverlap[2 * e + 1], uTwigOverlap[2 * e + 3], fx);
+        float m0 = float(twigOverlapReach(phi, j + k));
+        a[k] = cones >= m0 ? first + (cones - m0) * more
+                           : 1.0 + (cones - 1.0) * (first - 1.0) / max(m0 - 1.0, 1.0);
+    }
+    return mix(a[0], a[1], fy) / cones;
+}
+
+#endif
