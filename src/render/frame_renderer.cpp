@@ -130,6 +130,14 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
     lod_ = lod;
+    // The level passes' per-prototype tables are built here, once, not inside a frame.
+    if (level_ != 0) ensureLodPass();
+}
+
+void FrameRenderer::ensureLodPass() {
+    if (lodPass_) return;
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_);
+    lodPass_->setExactOrder(exactOrder_);
 }
 
 void FrameRenderer::setExactOrder(bool exact) {
@@ -138,10 +146,7 @@ void FrameRenderer::setExactOrder(bool exact) {
 }
 
 void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
-    if (!lodPass_) {
-        lodPass_ = std::make_unique<LodPass>(shaders_, world_);
-        lodPass_->setExactOrder(exactOrder_);
-    }
+    ensureLodPass();
     const Frustum frustum = frustumOf(viewProjection);
     for (auto& n : stats_.treesPerLevel) n = 0;
     stats_.treesCulled = stats_.treesFading = 0;

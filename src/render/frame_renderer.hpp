@@ -69,6 +69,7 @@ public:
     void setExactOrder(bool exact);
 
 private:
+    void ensureLodPass();
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
 
     const scene::Scene& scene_;
