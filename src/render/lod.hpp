@@ -109,7 +109,7 @@ constexpr int kTwigOverlapSpacings = 6;
 constexpr double kTwigOverlapSpacing0 = 0.05; // dh / l of the first spacing row
 using TwigOverlapTable = std::array<float, 2 * kTwigOverlapViews * kTwigOverlapSpacings>;
 int twigOverlapReach(const forest::NeedleParams& needles, int spacingRow);
-TwigOverlapTable twigOverlapTable(const forest::NeedleParams& needles, int rows = 64, int rolls = 1);
+TwigOverlapTable twigOverlapTable(const forest::NeedleParams& needles, int rows = 128, int rolls = 2);
 // The exact union of the first `coneCount` cones of a twig with cone spacing
 // `spacingWorld`, projected along a view at cos(phi_V) to the twig axis, the twig rolled by
 // `rollRad` about its axis; world units squared.

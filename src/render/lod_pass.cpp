@@ -99,7 +99,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
                                    static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
         p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
         p.coneUnion = coneUnionTable(np);
-        p.twigOverlap = twigOverlapTable(np);
+        p.twigOverlap = twigOverlapTable(np); // 128 rows, 2 rolls: the one-twig test needs both (64 x 1 gave +29 % at level 3)
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
