@@ -2,6 +2,7 @@
 # context (LodGl): each level against the supersampled level-0 reference, transitions,
 # ordering, culling, NaN scan.
 add_executable(test_lod test_lod.cpp)
+target_include_directories(test_lod PRIVATE "${CMAKE_SOURCE_DIR}/tests")
 target_link_libraries(test_lod PRIVATE conifer_render conifer_world conifer_platform conifer_image
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_lod PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
@@ -9,6 +10,7 @@ gtest_discover_tests(test_lod TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES
 
 # Isolated needle, cone and twig at each level against level 0: coverage and radiance apart.
 add_executable(test_lod_isolated test_lod_isolated.cpp)
+target_include_directories(test_lod_isolated PRIVATE "${CMAKE_SOURCE_DIR}/tests")
 target_link_libraries(test_lod_isolated PRIVATE conifer_render conifer_world conifer_platform conifer_image
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_lod_isolated PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")

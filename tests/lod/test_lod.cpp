@@ -13,6 +13,8 @@
 #include "forest/twig.hpp"
 #include "scene/scene.hpp"
 
+#include "support/gl_suite.hpp"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -285,19 +287,8 @@ std::string pineScene(const std::string& trees) {
 
 constexpr float kTreeHeight = 12.0f; // the pine's wood height (world reports it)
 
-class LodGl : public ::testing::Test {
+class LodGl : public conifer::testing::GlSuite {
 protected:
-    static void SetUpTestSuite() {
-        context_ = platform::createHeadlessContext().release();
-        shaders_ = new gl::ShaderLibrary(gl::defaultGlslRoot());
-    }
-    static void TearDownTestSuite() {
-        delete shaders_;
-        delete context_;
-    }
-    void TearDown() override {
-        for (const auto& e : context_->takeErrors()) ADD_FAILURE() << "GL: " << e;
-    }
 
     scene::Scene scene(const std::string& trees = R"({ "prototype": "simple_pine", "position": [0, 0], "rotation": 20 })") {
         return scene::parseScene(pineScene(trees), "lod_test.json", CONIFER_TEST_SCENES "/../grammars");
@@ -324,12 +315,7 @@ protected:
         if (stats) *stats = r.stats();
         return img;
     }
-
-    static platform::GlContext* context_;
-    static gl::ShaderLibrary* shaders_;
 };
-platform::GlContext* LodGl::context_ = nullptr;
-gl::ShaderLibrary* LodGl::shaders_ = nullptr;
 
 // The tree's own contribution: sum over pixels of |image - background| (luma), and the
 // relative error of `a`'s against `ref`'s: the error of the tree's integrated colour.

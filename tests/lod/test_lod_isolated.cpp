@@ -18,6 +18,8 @@
 #include "scene/scene.hpp"
 #include "world/world.hpp"
 
+#include "support/gl_suite.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,19 +86,8 @@ struct Measure {
 
 double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
-class LodIsolatedGl : public ::testing::Test {
+class LodIsolatedGl : public conifer::testing::GlSuite {
 protected:
-    static void SetUpTestSuite() {
-        context_ = platform::createHeadlessContext().release();
-        shaders_ = new gl::ShaderLibrary(gl::defaultGlslRoot());
-    }
-    static void TearDownTestSuite() {
-        delete shaders_;
-        delete context_;
-    }
-    void TearDown() override {
-        for (const auto& e : context_->takeErrors()) ADD_FAILURE() << "GL: " << e;
-    }
 
     // Element `model` at `level`, seen from direction `dirToEye` at distance d, with the
     // pixel footprint `pixelWorld` at that distance, on a size x size image.
@@ -145,12 +136,7 @@ protected:
         m.radiance /= double(scale) * scale;
         return m;
     }
-
-    static platform::GlContext* context_;
-    static gl::ShaderLibrary* shaders_;
 };
-platform::GlContext* LodIsolatedGl::context_ = nullptr;
-gl::ShaderLibrary* LodIsolatedGl::shaders_ = nullptr;
 
 // The eye looks horizontally along -Z (from +Z): the ground, 500 m below, stays out of the
 // small field of view. The element's twig axis takes these directions (world space).
