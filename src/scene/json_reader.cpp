@@ -15,6 +15,18 @@ std::string show(double v) {
 }
 } // namespace
 
+nlohmann::json parseJsonText(const std::string& text, const std::string& fileName) {
+    try {
+        return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        // "[json.exception.parse_error.101] parse error at line 3, column 5: ..."; out_of_range
+        // covers numbers such as 1e999.
+        const std::string what = e.what();
+        const auto at = what.find("] ");
+        throw InputError(fileName, "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
+    }
+}
+
 JsonReader::JsonReader(const nlohmann::json& value, std::string file, std::string path)
     : value_(&value), file_(std::move(file)), path_(std::move(path)) {
     if (!value.is_object()) {

@@ -10,6 +10,10 @@
 
 namespace conifer::scene {
 
+// Parses JSON text; a syntax error (or a number such as 1e999) is an InputError naming the
+// file, the line and the column: "a.json: invalid JSON: parse error at line 3, column 5: ...".
+nlohmann::json parseJsonText(const std::string& text, const std::string& fileName);
+
 class JsonReader {
 public:
     JsonReader(const nlohmann::json& value, std::string file, std::string path);

@@ -93,17 +93,7 @@ TreePrototype readPrototype(const JsonReader& r, const fs::path& baseDir) {
 } // namespace
 
 Scene parseScene(const std::string& text, const std::string& fileName, const fs::path& baseDir) {
-    nlohmann::json root;
-    try {
-        root = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        // parse_error reads "[json.exception.parse_error.101] parse error at line 3, column
-        // 5: ..."; out_of_range covers numbers such as 1e999.
-        std::string what = e.what();
-        auto at = what.find("] ");
-        if (at != std::string::npos) at += 2;
-        throw InputError(fileName, "invalid JSON: " + (at == std::string::npos ? what : what.substr(at)));
-    }
+    const nlohmann::json root = parseJsonText(text, fileName);
     const JsonReader r(root, fileName, "");
     Scene s;
     s.file = fileName;

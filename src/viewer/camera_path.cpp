@@ -39,15 +39,7 @@ CameraPose CameraPath::sample(double t) const {
 }
 
 CameraPath parseCameraPath(const std::string& text, const std::string& fileName) {
-    nlohmann::json root;
-    try {
-        root = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        // "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
-        const std::string what = e.what();
-        const auto at = what.find("] ");
-        throw InputError(fileName, "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
-    }
+    const nlohmann::json root = scene::parseJsonText(text, fileName);
     const scene::JsonReader r(root, fileName, "");
     if (r.string("format", "") != "conifer-camera-path")
         r.fail("format", "expected \"conifer-camera-path\" (is this a camera path file?)");

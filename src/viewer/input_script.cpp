@@ -42,14 +42,7 @@ std::vector<std::string> stringList(const scene::JsonReader& r, const std::strin
 } // namespace
 
 InputScript parseInputScript(const std::string& text, const std::string& fileName) {
-    nlohmann::json root;
-    try {
-        root = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        const std::string what = e.what();
-        const auto at = what.find("] ");
-        throw InputError(fileName, "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
-    }
+    const nlohmann::json root = scene::parseJsonText(text, fileName);
     const scene::JsonReader r(root, fileName, "");
     if (r.string("format", "") != "conifer-view-script") r.fail("format", "expected \"conifer-view-script\"");
     if (r.integer("version", 0, 0, 1000) != 1) r.fail("version", "only version 1 is known");
