@@ -196,11 +196,15 @@ TwigShading twigShade(vec3 L, vec3 V, vec3 twigAxis, float chordOffset, TwigPara
 // x = sin(π/2·t³): the sine flattens the √(1 − x²) of the chord length at the rim, the cube
 // the logarithmic peak of the optical depth at the axis (density ∝ 1/ρ). Measured: a
 // uniform chord value exactly, the first-order depth profile within +0.6 %.
-TwigShading twigShadeWidthAveraged(vec3 L, vec3 V, vec3 twigAxis, TwigParams p) {
+// `nodes` (4 or 8) Gauss-Legendre points: 8 for the probe and the reference figures, 4 for
+// twigs narrower than a pixel (tests/lod measure the difference).
+TwigShading twigShadeWidthAveragedNodes(vec3 L, vec3 V, vec3 twigAxis, TwigParams p, int nodes) {
     TwigShading sum = TwigShading(0.0, 0.0, 0.0);
-    for (int i = 0; i < 8; ++i) {
-        float t = (i < 4) ? -GL8_X[3 - i] : GL8_X[i - 4];
-        float wt = (i < 4) ? GL8_W[3 - i] : GL8_W[i - 4];
+    int pairs = nodes / 2;
+    for (int i = 0; i < nodes; ++i) {
+        float x, wt; // node pairs +-x: the negative half mirrors the positive
+        gaussLegendreNode(nodes, (i < pairs) ? pairs - 1 - i : i - pairs, x, wt);
+        float t = (i < pairs) ? -x : x;
         float psi = 0.5 * TWIG_PI * t * t * t;
         float w = 0.5 * wt * cos(psi) * 1.5 * TWIG_PI * t * t; // ½ dx: mean over x in [−1, 1]
         TwigShading s = twigShade(L, V, twigAxis, sin(psi), p);
@@ -209,6 +213,10 @@ TwigShading twigShadeWidthAveraged(vec3 L, vec3 V, vec3 twigAxis, TwigParams p) 
         sum.specular += w * s.specular;
     }
     return TwigShading(clamp(sum.opacity, 0.0, 1.0), max(sum.diffuse, 0.0), max(sum.specular, 0.0));
+}
+
+TwigShading twigShadeWidthAveraged(vec3 L, vec3 V, vec3 twigAxis, TwigParams p) {
+    return twigShadeWidthAveragedNodes(L, V, twigAxis, p, 8);
 }
 
 // The seed's linear form, for comparison (Eq 19-21, typos corrected per math-notes): first

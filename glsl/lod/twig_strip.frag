@@ -4,12 +4,12 @@
 // crosses the cylinder on the chord at offset vAcross * R (the sign along axis x V, as
 // twigShade expects): twigShade gives that chord's opacity and light with self-shadowing.
 // Narrower than a pixel, a fragment stands for the whole width: the 4-chord width average
-// (lib/lod_twig.glsl) times the cylinder's share of the strip (vCoverage).
+// (twigShadeWidthAveragedNodes, lib/twig.glsl) times the cylinder's share of the strip (vCoverage).
 //   radiance = sum_suns E (kd/pi diffuse + ks specular) + kd skyAmbient <(1 + N.y)/2> opacity
 // (twigShade's light is per screen area, i.e. premultiplied by its opacity).
 #include "lib/phong.glsl"
 #include "lib/lod_shading.glsl"
-#include "lib/lod_twig.glsl"
+#include "lib/twig.glsl"
 #include "lod/lod_overlap.glsl"
 
 in vec3 vPositionWorld;
@@ -33,7 +33,7 @@ uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 
 TwigShading twigAt(vec3 L, vec3 V, vec3 axis, TwigParams p, bool resolved) {
     return resolved ? twigShade(L, V, axis, clamp(vAcross, -1.0, 1.0), p)
-                    : lodTwigShadeWidthAveraged4(L, V, axis, p);
+                    : twigShadeWidthAveragedNodes(L, V, axis, p, 4);
 }
 
 void main() {

@@ -2,6 +2,7 @@
 // Trunk and branches (level 0): each BranchSegment a tapered capped cylinder. One unit
 // cylinder mesh is drawn (trees of this prototype) x (segments per tree) times.
 #include "lib/frame.glsl"
+#include "lib/shading_common.glsl"
 #include "tree/tree_instances.glsl"
 
 struct SegmentGpu {
@@ -27,7 +28,7 @@ void main() {
     float len = s.baseLength.w;
     float r0 = s.axisRadiusBase.w, r1 = s.radiusTop.x;
     vec3 u, w;
-    treeFrame(axis, u, w);
+    orthonormalBasis(axis, u, w);
     vec3 radial = inPosition.x * u + inPosition.z * w;
     vec3 p = s.baseLength.xyz + axis * (inPosition.y * len) + mix(r0, r1, inPosition.y) * radial;
     // The side of a frustum leans outwards by the taper: normal ∝ radial + axis (r0 - r1)/len.

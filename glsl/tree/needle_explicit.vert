@@ -3,6 +3,7 @@
 // cylinder mesh is drawn (trees of this prototype) x (needles per tree) times; instance i is
 // needle i % uItemsPerTree of tree uFirstTree + i / uItemsPerTree.
 #include "lib/frame.glsl"
+#include "lib/shading_common.glsl"
 #include "tree/tree_instances.glsl"
 
 struct NeedleGpu {
@@ -27,7 +28,7 @@ void main() {
     NeedleGpu n = needles[gl_InstanceID % uItemsPerTree];
     vec3 axis = n.directionRadius.xyz;
     vec3 u, w;
-    treeFrame(axis, u, w);
+    orthonormalBasis(axis, u, w);
     vec3 p = n.baseLength.xyz + axis * (inPosition.y * n.baseLength.w)
            + n.directionRadius.w * (inPosition.x * u + inPosition.z * w);
     vec3 normalTree = inNormal.x * u + inNormal.y * axis + inNormal.z * w;

@@ -29,13 +29,5 @@ vec3 treeDirToWorld(TreeInstanceGpu t, vec3 d) {
     return vec3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
 }
 
-// Any two unit vectors completing unit `axis` to an orthonormal frame (Duff et al. 2017).
-void treeFrame(vec3 axis, out vec3 b1, out vec3 b2) {
-    float sgn = (axis.z >= 0.0) ? 1.0 : -1.0;
-    float a = -1.0 / (sgn + axis.z);
-    float b = axis.x * axis.y * a;
-    b1 = vec3(1.0 + sgn * axis.x * axis.x * a, sgn * b, -sgn * axis.x);
-    b2 = vec3(b, sgn + axis.y * axis.y * a, -axis.y);
-}
 
 #endif
