@@ -72,19 +72,9 @@ public:
     // Closest hit along o + t·d, t in [tMin, tMax]; anyHit stops at the first one found.
     bool trace(const glm::dvec3& o, const glm::dvec3& d, double tMin, bool anyHit, Hit& hit) const {
         // Parameter interval inside the bounding cylinder, then the cones it can reach.
-        double t0 = -kInf, t1 = kInf;
-        const double a2 = d.x * d.x + d.y * d.y;
-        const double b = o.x * d.x + o.y * d.y;
-        const double c = o.x * o.x + o.y * o.y - boundRadius_ * boundRadius_;
-        if (a2 < 1e-24) {
-            if (c > 0) return false;
-        } else {
-            const double disc = b * b - a2 * c;
-            if (disc < 0) return false;
-            const double sq = std::sqrt(disc);
-            t0 = (-b - sq) / a2;
-            t1 = (-b + sq) / a2;
-        }
+        double t0, t1;
+        if (!conifer::testing::infiniteCylinderInterval({o.x, o.y, 0.0}, {d.x, d.y, 0.0}, boundRadius_, t0, t1))
+            return false;
         t0 = std::max(t0, tMin);
         if (t0 > t1) return false;
         double zLo = -kInf, zHi = kInf;
