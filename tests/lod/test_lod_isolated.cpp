@@ -18,6 +18,7 @@
 #include "scene/scene.hpp"
 #include "world/world.hpp"
 
+#include "lod_test_scene.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -34,16 +35,7 @@ using namespace conifer;
 namespace {
 
 // An empty flat world with the lights of tests/lod's pine scene.
-std::string emptyScene() {
-    return R"({ "seed": 11,
-      "terrain": { "mountains": 1, "subdivisions": 2, "extent": 4000, "height": 0 },
-      "lights": { "suns": [ { "direction": [0.5, 0.7, 0.6], "color": [1.0, 0.95, 0.88], "intensity": 2.8 } ],
-                  "sky": { "color": [0.55, 0.68, 0.9], "intensity": 0.5 } },
-      "prototypes": [ { "name": "simple_pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
-          "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
-          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } } ],
-      "forest": { "trees": [ ] } })";
-}
+std::string emptyScene() { return lodPineScene(""); }
 
 // Where the element floats: high above the flat ground, which a horizontal view with a
 // small field of view never shows.
