@@ -91,8 +91,13 @@ ConeShading coneCompositeUnion(ConeShading f, ConeShading b, float unionHalfUnit
 flat out vec4 vColor;
 
 void main() {
+    uint id = lodItem();
+    if (lodItemCulled(id)) {
+        lodCullVertex();
+        return;
+    }
     TreeInstanceGpu tree = lodTree();
-    ConeGpu c = items[lodItem()];
+    ConeGpu c = items[id];
     float s = tree.positionScale.w;
     vec3 axis = treeDirToWorld(tree, c.axis.xyz);
     float l = uNeedles.z * s, r = uNeedles.y * s, phi = uNeedles.w;

@@ -23,6 +23,26 @@ uniform int uOrderOffset;
 TreeInstanceGpu lodTree() { return trees[uFirstTree]; }
 uint lodItem() { return itemOrder[uOrderOffset + gl_VertexID / LOD_VERTICES_PER_ITEM]; }
 
+// Twig-cluster culling (render/lod_clusters.hpp): the cluster of each item of this kind, and
+// per partly visible tree a mask of its visible clusters at uClusterMaskOffset (-1: the
+// whole tree is inside the frustum, nothing to test).
+layout(std430, binding = 6) readonly buffer ItemCluster { uint itemCluster[]; };
+layout(std430, binding = 7) readonly buffer ClusterMask { uint clusterMask[]; };
+uniform int uClusterMaskOffset;
+
+bool lodItemCulled(uint item) {
+    if (uClusterMaskOffset < 0) return false;
+    uint c = itemCluster[item];
+    return (clusterMask[uClusterMaskOffset + int(c >> 5u)] & (1u << (c & 31u))) == 0u;
+}
+
+// A culled item's vertex: beyond the far plane (z > w), so its primitive is clipped whole
+// and nothing of it is rasterised or shaded.
+void lodCullVertex() {
+    gl_Position = vec4(0.0, 0.0, 2.0, 1.0);
+    gl_PointSize = 1.0;
+}
+
 // The strip corner of this vertex, c = (end c >> 1, side c & 1): triangles (0, 1, 2) and
 // (2, 1, 3), the two triangles of the strip 0 1 2 3.
 int lodStripCorner() {

@@ -52,6 +52,10 @@ flat out float vConeSpacingWorld;
 void main() {
     TreeInstanceGpu tree = lodTree();
     uint id = lodItem();
+    if (lodItemCulled(id)) {
+        lodCullVertex();
+        return;
+    }
 #if ITEM_KIND == 0
     vec3 baseTree = items[id].baseLength.xyz, axisTree = items[id].directionRadius.xyz;
     float lenTree = items[id].baseLength.w;

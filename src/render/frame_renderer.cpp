@@ -2,6 +2,7 @@
 
 #include "render/frame_uniforms.hpp"
 #include "render/lod.hpp"
+#include "render/lod_clusters.hpp"
 #include "render/lod_pass.hpp"
 #include "render/terrain_pass.hpp"
 #include "render/tree_pass.hpp"
@@ -105,6 +106,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
         treePass_->draw();
         for (auto& n : stats_.treesPerLevel) n = 0;
         stats_.treesCulled = stats_.treesFading = stats_.proxiesDrawn = 0;
+        stats_.treesCrossing = stats_.clustersTested = stats_.clustersCulled = stats_.proxiesCulled = 0;
         stats_.treesPerLevel[0] = world_.instances.size();
         stats_.treeDrawCalls = static_cast<std::size_t>(treePass_->stats().drawCalls);
     } else {
@@ -138,6 +140,12 @@ void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
     lodPass_ = std::make_unique<LodPass>(shaders_, world_);
     lodPass_->setExactOrder(exactOrder_);
+    lodPass_->setClusterCulling(clusterCulling_);
+}
+
+void FrameRenderer::setClusterCulling(bool on) {
+    clusterCulling_ = on;
+    if (lodPass_) lodPass_->setClusterCulling(on);
 }
 
 void FrameRenderer::setExactOrder(bool exact) {
@@ -149,20 +157,21 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     ensureLodPass();
     const Frustum frustum = frustumOf(viewProjection);
     for (auto& n : stats_.treesPerLevel) n = 0;
-    stats_.treesCulled = stats_.treesFading = 0;
+    stats_.treesCulled = stats_.treesFading = stats_.treesCrossing = 0;
     visible_.clear();
     for (std::uint32_t i = 0; i < world_.instances.size(); ++i) {
         const forest::TreeInstance& t = world_.instances[i];
         const forest::TreeModel& model = world_.prototypes[t.prototype].model;
-        const glm::vec3 c(model.sphereCentre);
-        const float cs = std::cos(t.rotationY), sn = std::sin(t.rotationY);
-        const glm::vec3 centre = t.position + t.scale * glm::vec3(cs * c.x + sn * c.z, c.y, -sn * c.x + cs * c.z);
+        const glm::vec3 centre = treePointToWorld(t, glm::vec3(model.sphereCentre));
         const float radius = t.scale * static_cast<float>(model.sphereRadiusWorld);
-        if (!sphereInFrustum(frustum, centre, radius)) {
+        const float distance = glm::length(centre - camera.eye);
+        // Grown by the proxies' reach past the geometry (strips widened to a pixel).
+        const float reach = radius + proxyPaddingWorld(distance, radius, pixelAngle);
+        if (!sphereInFrustum(frustum, centre, reach)) {
             ++stats_.treesCulled;
             continue;
         }
-        visible_.push_back({glm::length(centre - camera.eye), i});
+        visible_.push_back({distance, i, !sphereInsideFrustum(frustum, centre, reach)});
     }
     // Back to front between trees (farthest first); within a tree, the prototype's bucket order.
     std::sort(visible_.begin(), visible_.end(), [](const TreeKey& a, const TreeKey& b) {
@@ -171,8 +180,9 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     draws_.clear();
     for (const TreeKey& k : visible_) {
         const forest::TreeInstance& t = world_.instances[k.instance];
+        if (k.crossesFrustum) ++stats_.treesCrossing;
         if (level_ > 0) {
-            draws_.push_back({k.instance, level_, 1.0f, true});
+            draws_.push_back({k.instance, level_, 1.0f, true, k.crossesFrustum});
             ++stats_.treesPerLevel[level_];
             continue;
         }
@@ -184,10 +194,10 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
             ++stats_.treesFading;
-            draws_.push_back({k.instance, choice.farLevel, choice.weightFar, true});
-            draws_.push_back({k.instance, choice.nearLevel, 1.0f - choice.weightFar, false});
+            draws_.push_back({k.instance, choice.farLevel, choice.weightFar, true, k.crossesFrustum});
+            draws_.push_back({k.instance, choice.nearLevel, 1.0f - choice.weightFar, false, k.crossesFrustum});
         } else {
-            draws_.push_back({k.instance, choice.nearLevel, 1.0f, true});
+            draws_.push_back({k.instance, choice.nearLevel, 1.0f, true, k.crossesFrustum});
         }
     }
     if (!world_.prototypes.empty()) {
@@ -195,8 +205,11 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         stats_.lim1World = lim.lim1World;
         stats_.lim2World = lim.lim2World;
     }
-    lodPass_->draw(draws_, camera.eye);
+    lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
     const LodPassFrameStats& f = lodPass_->frameStats();
+    stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);
+    stats_.clustersCulled = static_cast<std::size_t>(f.clustersCulled);
+    stats_.proxiesCulled = static_cast<std::size_t>(f.proxiesCulled);
     stats_.needleStrips = static_cast<std::size_t>(f.needleStrips);
     stats_.conePoints = static_cast<std::size_t>(f.conePoints);
     stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);

@@ -43,6 +43,9 @@ struct FrameStats {
     std::size_t treesFading = 0;     // trees drawn at two levels (cross-fade band)
     std::size_t treesCulled = 0;     // outside the view frustum
     std::size_t proxiesDrawn = 0;    // needle strips + cone points + twig strips + wood strips
+    // Twig-cluster culling of the trees crossing the frustum (render/lod_clusters.hpp), per
+    // draw (a fading tree counts twice): clusters tested and culled, proxies culled with them.
+    std::size_t treesCrossing = 0, clustersTested = 0, clustersCulled = 0, proxiesCulled = 0;
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
     double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
 };
@@ -67,6 +70,8 @@ public:
     const scene::LodSettings& lod() const { return lod_; }
     // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
     void setExactOrder(bool exact);
+    // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
+    void setClusterCulling(bool on);
 
 private:
     void ensureLodPass();
@@ -84,7 +89,8 @@ private:
     scene::LodSettings lod_;
     int level_ = 0;
     bool exactOrder_ = false;
-    struct TreeKey { float distance; std::uint32_t instance; };
+    bool clusterCulling_ = true;
+    struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;
     gl::TimestampQuery timerStart_, timerEnd_;

@@ -44,20 +44,23 @@ template <class T> gl::Buffer uploadItems(const std::vector<T>& items, std::int6
     return b;
 }
 
-// The kind's items, and its back-to-front orders for every bucket direction.
-template <class T>
-void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, std::int64_t& bytes,
-               gl::Buffer& itemBuffer, gl::Buffer& orderBuffer, GLint& count, std::vector<glm::vec3>& keys) {
-    itemBuffer = uploadItems(items, bytes);
-    count = static_cast<GLint>(items.size());
+// The kind's items, their clusters, and its back-to-front orders for every bucket direction.
+template <class T, class Kind>
+void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, const std::vector<std::uint32_t>& clusters,
+               std::uint32_t clusterCount, std::int64_t& bytes, Kind& kind) {
+    kind.items = uploadItems(items, bytes);
+    kind.count = static_cast<GLint>(items.size());
+    kind.clusters = uploadItems(clusters, bytes);
+    kind.perCluster.assign(clusterCount, 0);
+    for (std::uint32_t c : clusters) ++kind.perCluster[c];
     std::vector<std::uint32_t> orders;
     orders.reserve(items.size() * kOrderBuckets);
     for (const glm::vec3& dir : orderBucketDirections()) {
         const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, dir);
         orders.insert(orders.end(), o.begin(), o.end());
     }
-    orderBuffer = uploadItems(orders, bytes);
-    keys = std::move(keyPoints);
+    kind.orders = uploadItems(orders, bytes);
+    kind.keyPoints = std::move(keyPoints);
 }
 
 // Tree-space direction of world direction d under the instance's rotation about +Y
@@ -65,11 +68,6 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, st
 glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
     const float c = std::cos(t.rotationY), s = std::sin(t.rotationY);
     return {c * d.x - s * d.z, d.y, s * d.x + c * d.z};
-}
-
-glm::vec3 treeToWorld(const forest::TreeInstance& t, glm::vec3 p) {
-    const float c = std::cos(t.rotationY), s = std::sin(t.rotationY);
-    return t.position + t.scale * glm::vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
 }
 
 } // namespace
@@ -111,26 +109,27 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
         geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
         p.bark = src.bark;
 
+        p.clusters = treeClusters(m);
         const std::vector<NeedleGpu> needles = explicitNeedles(m);
         std::vector<glm::vec3> keys;
         for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
-        buildKind(needles, keys, geometryBytes_, p.needles.items, p.needles.orders, p.needles.count, p.needles.keyPoints);
+        buildKind(needles, keys, p.clusters.needleCluster, p.clusters.count(), geometryBytes_, p.needles);
 
         const std::vector<SegmentGpu> wood = branchSegments(m);
         keys.clear();
         for (const SegmentGpu& s : wood) keys.push_back(glm::vec3(s.baseLength) + glm::vec3(s.axisRadiusBase) * (0.5f * s.baseLength.w));
-        buildKind(wood, keys, geometryBytes_, p.wood.items, p.wood.orders, p.wood.count, p.wood.keyPoints);
+        buildKind(wood, keys, p.clusters.woodCluster, p.clusters.count(), geometryBytes_, p.wood);
 
         const std::vector<ConeGpu> cones = needleCones(m);
         keys.clear();
         const float reach = static_cast<float>(0.5 * m.cone.axialReachWorld);
         for (const ConeGpu& c : cones) keys.push_back(glm::vec3(c.apex) + glm::vec3(c.axis) * reach);
-        buildKind(cones, keys, geometryBytes_, p.cones.items, p.cones.orders, p.cones.count, p.cones.keyPoints);
+        buildKind(cones, keys, p.clusters.coneCluster, p.clusters.count(), geometryBytes_, p.cones);
 
         const std::vector<TwigGpu> twigs = twigCylinders(m);
         keys.clear();
         for (const TwigGpu& t : twigs) keys.push_back(glm::vec3(t.baseLength) + glm::vec3(t.axisSpacing) * (0.5f * t.baseLength.w));
-        buildKind(twigs, keys, geometryBytes_, p.twigs.items, p.twigs.orders, p.twigs.count, p.twigs.keyPoints);
+        buildKind(twigs, keys, p.clusters.twigCluster, p.clusters.count(), geometryBytes_, p.twigs);
 
         maxItems = std::max({maxItems, needles.size(), wood.size(), cones.size(), twigs.size()});
         prototypes_.push_back(std::move(p));
@@ -156,12 +155,14 @@ void LodPass::setMaterial(const gl::Program& program, const scene::Material& m, 
 }
 
 void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                       GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye) {
+                       GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset) {
     if (kind.count <= 0) return;
     const GLuint id = program.id();
     glUseProgram(id);
     glProgramUniform1i(id, glGetUniformLocation(id, "uFirstTree"), slot);
+    glProgramUniform1i(id, glGetUniformLocation(id, "uClusterMaskOffset"), maskOffset);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kItemClusterBinding, kind.clusters.id());
     if (exactOrder_) {
         // Exact: the items' own distances to the eye, farthest first.
         const float c = std::cos(tree.tintRotation.w), s = std::sin(tree.tintRotation.w);
@@ -187,16 +188,45 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
     ++frame_.drawCalls;
 }
 
-void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
+std::int64_t LodPass::culledItems(const Kind& kind, int maskOffset) const {
+    if (maskOffset < 0) return 0;
+    std::int64_t culled = 0;
+    for (std::size_t c = 0; c < kind.perCluster.size(); ++c)
+        if ((maskData_[static_cast<std::size_t>(maskOffset) + c / 32] & (1u << (c % 32))) == 0) culled += kind.perCluster[c];
+    return culled;
+}
+
+void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const Frustum& frustum, float pixelAngle) {
     frame_ = {};
     if (draws.empty()) return;
     slotData_.clear();
+    maskData_.clear();
+    maskOffsets_.clear();
     for (const LodTreeDraw& d : draws) {
         const forest::TreeInstance& t = world_.instances[d.instance];
         slotData_.push_back({glm::vec4(t.position, t.scale), glm::vec4(t.tint, t.rotationY)});
+        int offset = -1;
+        if (d.crossesFrustum && clusterCulling_) {
+            const TreeClusters& clusters = prototypes_[t.prototype].clusters;
+            offset = static_cast<int>(maskData_.size());
+            frame_.clustersCulled += clusterVisibility(clusters, t, frustum, eye, pixelAngle, maskData_);
+            frame_.clustersTested += clusters.count();
+        }
+        maskOffsets_.push_back(offset);
     }
     glNamedBufferSubData(slots_.id(), 0, static_cast<GLsizeiptr>(slotData_.size() * sizeof(TreeInstanceGpu)), slotData_.data());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, slots_.id());
+    if (!maskData_.empty()) {
+        // Grown (doubling) only when a frame has more crossing trees than any before.
+        if (maskData_.size() > maskCapacityWords_) {
+            maskCapacityWords_ = std::max(2 * maskCapacityWords_, maskData_.size());
+            maskBuffer_ = gl::Buffer::create();
+            glNamedBufferStorage(maskBuffer_.id(), static_cast<GLsizeiptr>(maskCapacityWords_ * sizeof(std::uint32_t)), nullptr,
+                                 GL_DYNAMIC_STORAGE_BIT);
+        }
+        glNamedBufferSubData(maskBuffer_.id(), 0, static_cast<GLsizeiptr>(maskData_.size() * sizeof(std::uint32_t)), maskData_.data());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kClusterMaskBinding, maskBuffer_.id());
+    }
     glBindVertexArray(emptyVao_.id());
     glEnable(GL_PROGRAM_POINT_SIZE);
 
@@ -204,7 +234,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         const forest::TreeInstance& t = world_.instances[d.instance];
         const PrototypeGpu& p = prototypes_[t.prototype];
         (void)p;
-        const glm::vec3 centre = treeToWorld(t, glm::vec3(world_.prototypes[t.prototype].model.sphereCentre));
+        const glm::vec3 centre = treePointToWorld(t, glm::vec3(world_.prototypes[t.prototype].model.sphereCentre));
         const glm::vec3 view = centre - eye;
         const float len = glm::length(view);
         return orderBucket(worldDirToTree(t, len > 0 ? view / len : glm::vec3(0, 0, -1)));
@@ -219,8 +249,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         if (!draws[i].drawWood) continue;
         const PrototypeGpu& p = prototypes_[world_.instances[draws[i].instance].prototype];
         setMaterial(woodProgram_, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, 6, slotData_[i], eye);
-        frame_.woodStrips += p.wood.count;
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, 6, slotData_[i], eye, maskOffsets_[i]);
     }
 
     // Everything else blended back to front (premultiplied), without depth writes.
@@ -234,15 +263,22 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
         const PrototypeGpu& p = prototypes_[world_.instances[d.instance].prototype];
         const int slot = static_cast<int>(i);
         const int bucket = bucketOf(d);
+        const int mask = maskOffsets_[i];
+        auto countDrawn = [&](const Kind& kind, std::int64_t& drawn) {
+            const std::int64_t culled = culledItems(kind, mask);
+            drawn += kind.count - culled;
+            frame_.proxiesCulled += culled;
+        };
         if (d.drawWood) {
             setMaterial(woodProgram_, p.bark, 1.0f);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            countDrawn(p.wood, frame_.woodStrips);
         }
         if (d.level == 1) {
             setMaterial(needleProgram_, p.needle, d.weight);
             glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
-            frame_.needleStrips += p.needles.count;
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            countDrawn(p.needles, frame_.needleStrips);
         } else if (d.level == 2) {
             setMaterial(coneProgram_, p.needle, d.weight);
             glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
@@ -251,8 +287,8 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
             glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uTwigOverlap"),
                                 static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
-            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye);
-            frame_.conePoints += p.cones.count;
+            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye, mask);
+            countDrawn(p.cones, frame_.conePoints);
         } else {
             setMaterial(twigProgram_, p.needle, d.weight);
             glProgramUniform4fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
@@ -261,8 +297,8 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye) {
                                 p.coneUnion.data());
             glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigOverlap"),
                                 static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye);
-            frame_.twigStrips += p.twigs.count;
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            countDrawn(p.twigs, frame_.twigStrips);
         }
     }
     glDisable(GL_BLEND);

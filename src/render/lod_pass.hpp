@@ -10,6 +10,8 @@
 // and for each of kOrderBuckets view directions a back-to-front order of each kind (a uint
 // per item). Per frame only the per-draw tree slots (32 bytes per tree and level) change;
 // the CPU vectors are reserved at construction, so a steady frame allocates nothing.
+// A tree that crosses the frustum is culled twig cluster by twig cluster (render/lod_clusters):
+// a mask of its visible clusters goes with its draws, and the vertex stage drops the rest.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/lod_clusters.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -25,6 +28,9 @@ namespace conifer::render {
 constexpr unsigned kLodOrderBinding = 3; // glsl/lod/lod_items.glsl
 // The cone-half table (glsl/lod/cone_table.glsl): its binding and size.
 constexpr unsigned kConeTableBinding = 5;
+// glsl/lod/lod_items.glsl: each item's cluster, and the frame's cluster masks.
+constexpr unsigned kItemClusterBinding = 6;
+constexpr unsigned kClusterMaskBinding = 7;
 constexpr int kConeTableCells = 24 * 24 * 16;
 
 // One needle cone (tree space), glsl/lod/cone_point.vert.
@@ -50,6 +56,7 @@ struct LodTreeDraw {
     int level = 1;            // 1, 2 or 3
     float weight = 1;         // cross-fade weight (premultiplied output scaled by it)
     bool drawWood = true;     // the wood once per tree, with the first of its levels
+    bool crossesFrustum = false; // its sphere is not wholly inside: cull its twig clusters
 };
 
 struct LodPassFrameStats {
@@ -58,14 +65,20 @@ struct LodPassFrameStats {
     std::int64_t conePoints = 0;
     std::int64_t twigStrips = 0;
     std::int64_t woodStrips = 0;
+    std::int64_t clustersTested = 0; // clusters of trees crossing the frustum, per draw
+    std::int64_t clustersCulled = 0;
+    std::int64_t proxiesCulled = 0;  // items of culled clusters (not counted as drawn above)
 };
 
 class LodPass {
 public:
     LodPass(const gl::ShaderLibrary& shaders, const world::World& world);
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
-    // blending off and depth writes on. `eyeWorld` picks each tree's order bucket.
-    void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld);
+    // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
+    // frustum and the pixel angle (rad) cull the twig clusters of trees crossing it.
+    void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld, const Frustum& frustum, float pixelAngle);
+    // Tests: draw every cluster of every tree (the frame must not change, only its cost).
+    void setClusterCulling(bool on) { clusterCulling_ = on; }
     // Tests: sort each tree's items by their exact distance to the eye every frame instead of
     // using the bucket orders (slow, allocates; for measuring the ordering error).
     void setExactOrder(bool exact) { exactOrder_ = exact; }
@@ -75,6 +88,8 @@ public:
 private:
     struct Kind {
         gl::Buffer items, orders; // orders: kOrderBuckets x count
+        gl::Buffer clusters;      // the cluster of each item
+        std::vector<std::uint32_t> perCluster; // items in each cluster (stats)
         GLint count = 0;
         std::vector<glm::vec3> keyPoints; // tree space, for the exact order
     };
@@ -86,19 +101,28 @@ private:
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
+        TreeClusters clusters;
     };
+    // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                  GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye);
+                  GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset);
+    // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
+    std::int64_t culledItems(const Kind& kind, int maskOffset) const;
     void setMaterial(const gl::Program& program, const scene::Material& m, float weight) const;
 
     const world::World& world_;
     gl::Program needleProgram_, woodProgram_, coneProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
     gl::Buffer slots_, exactOrder_Buffer_;
+    gl::Buffer maskBuffer_;             // the frame's cluster masks (grown when a frame needs more)
+    std::size_t maskCapacityWords_ = 0;
     std::vector<TreeInstanceGpu> slotData_;
+    std::vector<std::uint32_t> maskData_;
+    std::vector<int> maskOffsets_;      // per draw
     std::vector<PrototypeGpu> prototypes_;
     std::int64_t geometryBytes_ = 0;
     bool exactOrder_ = false;
+    bool clusterCulling_ = true;
     LodPassFrameStats frame_;
 };
 

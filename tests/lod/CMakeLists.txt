@@ -15,3 +15,11 @@ target_link_libraries(test_lod_isolated PRIVATE conifer_render conifer_world con
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_lod_isolated PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
 gtest_discover_tests(test_lod_isolated TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Twig-cluster culling: clusters bound their items; culling never changes the image.
+add_executable(test_lod_culling test_lod_culling.cpp)
+target_include_directories(test_lod_culling PRIVATE "${CMAKE_SOURCE_DIR}/tests")
+target_link_libraries(test_lod_culling PRIVATE conifer_render conifer_world conifer_platform conifer_image
+                      GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_lod_culling PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
+gtest_discover_tests(test_lod_culling TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
