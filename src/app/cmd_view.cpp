@@ -663,6 +663,8 @@ void Viewer::drawLodControls() {
     ImGui::Text("fading %zu  culled %zu", st.treesFading, st.treesCulled);
     ImGui::Text("proxies %zu (needle strips %zu, cones %zu, twigs %zu, wood %zu)", st.proxiesDrawn, st.needleStrips,
                 st.conePoints, st.twigStrips, st.woodStrips);
+    ImGui::Text("crossing the frustum %zu: twig clusters culled %zu of %zu (%zu proxies)", st.treesCrossing,
+                st.clustersCulled, st.clustersTested, st.proxiesCulled);
 }
 
 void Viewer::drawSceneControls() {

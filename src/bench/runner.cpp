@@ -117,6 +117,7 @@ BenchResults runBench(const RunOptions& o) {
 
         for (const Policy* p : scenarioPolicies(suite, sc)) {
             renderer.setLod(policyLod(*p, scene, renderer.world(), cameras.front(), width, height));
+            renderer.setClusterCulling(p->clusterCulling);
             Record r;
             r.scenario = sc.name;
             r.group = sc.group;

@@ -11,17 +11,6 @@ namespace conifer::bench {
 
 namespace {
 
-Scenario sceneScenario(const std::filesystem::path& assets, std::string name, std::string group,
-                       const std::string& file, std::optional<double> paperSeconds) {
-    Scenario s;
-    s.name = std::move(name);
-    s.group = std::move(group);
-    s.sceneFile = assets / "scenes" / file;
-    s.views = {{"scene camera", BenchView::Kind::SceneCamera, {}}};
-    s.paperSeconds = paperSeconds;
-    return s;
-}
-
 std::vector<Policy> allPolicies() {
     return {
         {"level0", "0", 0, 0, 0},
@@ -31,7 +20,22 @@ std::vector<Policy> allPolicies() {
         {"auto", "auto", 0, 0, 0},
         {"auto_lim_x0.5", "auto", 0, 0, 0.5},
         {"auto_lim_x2", "auto", 0, 0, 2.0},
+        {"auto_no_cluster_cull", "auto", 0, 0, 0, false},
     };
+}
+
+Scenario sceneScenario(const std::filesystem::path& assets, std::string name, std::string group,
+                       const std::string& file, std::optional<double> paperSeconds) {
+    Scenario s;
+    s.name = std::move(name);
+    s.group = std::move(group);
+    s.sceneFile = assets / "scenes" / file;
+    s.views = {{"scene camera", BenchView::Kind::SceneCamera, {}}};
+    // Every level policy; the cluster-culling comparison only where trees cross the frustum.
+    for (const Policy& p : allPolicies())
+        if (p.clusterCulling) s.policies.push_back(p.name);
+    s.paperSeconds = paperSeconds;
+    return s;
 }
 
 // Used only when assets/paths/ has no recorded fly-through: a descent from the scene camera
@@ -93,7 +97,8 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
                                 flythroughFromFile);
-    fly.policies = fewPolicies;
+    // Among the trees, many cross the frustum: what twig-cluster culling saves, measured here.
+    fly.policies = {"level0", "auto", "auto_no_cluster_cull"};
     s.scenarios.push_back(fly);
     for (int trees : {1000, 10000}) {
         Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",

@@ -35,6 +35,9 @@ struct Policy {
     // > 0: lim1/lim2 are this factor times the derived limits of the scene's first
     // prototype at the bench size (resolved when the scenario runs; 0 = use lim*World).
     double derivedLimitScale = 0;
+    // false: every twig cluster of trees crossing the frustum is drawn (FrameRenderer::
+    // setClusterCulling), to measure what the culling saves, side by side with "auto".
+    bool clusterCulling = true;
 };
 
 struct Scenario {
