@@ -212,6 +212,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     stats_.proxiesCulled = static_cast<std::size_t>(f.proxiesCulled);
     stats_.needleStrips = static_cast<std::size_t>(f.needleStrips);
     stats_.conePoints = static_cast<std::size_t>(f.conePoints);
+    stats_.conesResolved = static_cast<std::size_t>(f.conesResolved);
     stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
     stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
     stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips;

@@ -47,6 +47,7 @@ struct FrameStats {
     // draw (a fading tree counts twice): clusters tested and culled, proxies culled with them.
     std::size_t treesCrossing = 0, clustersTested = 0, clustersCulled = 0, proxiesCulled = 0;
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
+    std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
     double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
 };
 

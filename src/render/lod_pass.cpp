@@ -84,6 +84,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
     // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
     coneProgram_ = shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
                                    {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}});
+    coneResolvedProgram_ = shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"}, {{"LOD_SPECULAR", spec}});
     emptyVao_ = gl::VertexArray::create();
     // The cone halves' light, tabulated once per prototype from the exact 8-point quadratures.
     const gl::Program coneTableProgram = shaders.program({"lod/cone_table.comp"}, {{"CONE_NODES", "8"}});
@@ -188,6 +189,16 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
     ++frame_.drawCalls;
 }
 
+bool LodPass::coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const {
+    const forest::TreeInstance& t = world_.instances[d.instance];
+    const forest::TreeModel& m = world_.prototypes[t.prototype].model;
+    const glm::vec3 centre = treePointToWorld(t, glm::vec3(m.sphereCentre));
+    // The tree's nearest cones: at the near side of its sphere (at least one cone away).
+    const float coneWorld = 2.0f * t.scale * static_cast<float>(m.cone.rimRadiusWorld);
+    const float nearest = std::max(glm::length(centre - eye) - t.scale * static_cast<float>(m.sphereRadiusWorld), coneWorld);
+    return coneWorld / (pixelAngle * nearest) >= kResolvedConePixels;
+}
+
 std::int64_t LodPass::culledItems(const Kind& kind, int maskOffset) const {
     if (maskOffset < 0) return 0;
     std::int64_t culled = 0;
@@ -279,6 +290,14 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
             drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
             countDrawn(p.needles, frame_.needleStrips);
+        } else if (d.level == 2 && coneResolved(d, pixelAngle, eye)) {
+            setMaterial(coneResolvedProgram_, p.needle, d.weight);
+            glProgramUniform4fv(coneResolvedProgram_.id(), glGetUniformLocation(coneResolvedProgram_.id(), "uNeedles"), 1,
+                                &p.needleParams.x);
+            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            const std::int64_t before = frame_.conePoints;
+            countDrawn(p.cones, frame_.conePoints);
+            frame_.conesResolved += frame_.conePoints - before;
         } else if (d.level == 2) {
             setMaterial(coneProgram_, p.needle, d.weight);
             glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);

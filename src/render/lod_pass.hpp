@@ -33,6 +33,11 @@ constexpr unsigned kItemClusterBinding = 6;
 constexpr unsigned kClusterMaskBinding = 7;
 constexpr int kConeTableCells = 24 * 24 * 16;
 
+// Level 2 draws a tree's cones as sprites (glsl/lod/cone_point.*) while its nearest cones are
+// below this many pixels across, and beyond as resolved cones (glsl/lod/cone_resolved.*, the
+// eye ray meets each cone), which a forced level 2 or a small lim1 shows up close.
+constexpr float kResolvedConePixels = 3.0f;
+
 // One needle cone (tree space), glsl/lod/cone_point.vert.
 struct ConeGpu {
     glm::vec4 apex; // xyz apex on the twig axis, w the twig's cone count n
@@ -62,7 +67,8 @@ struct LodTreeDraw {
 struct LodPassFrameStats {
     std::int64_t drawCalls = 0;
     std::int64_t needleStrips = 0;
-    std::int64_t conePoints = 0;
+    std::int64_t conePoints = 0;     // sprites and resolved cones
+    std::int64_t conesResolved = 0;  // of which resolved
     std::int64_t twigStrips = 0;
     std::int64_t woodStrips = 0;
     std::int64_t clustersTested = 0; // clusters of trees crossing the frustum, per draw
@@ -106,12 +112,14 @@ private:
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
                   GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset);
+    // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
+    bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
     void setMaterial(const gl::Program& program, const scene::Material& m, float weight) const;
 
     const world::World& world_;
-    gl::Program needleProgram_, woodProgram_, coneProgram_, twigProgram_;
+    gl::Program needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
     gl::Buffer slots_, exactOrder_Buffer_;
     gl::Buffer maskBuffer_;             // the frame's cluster masks (grown when a frame needs more)

@@ -23,3 +23,11 @@ target_link_libraries(test_lod_culling PRIVATE conifer_render conifer_world coni
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_lod_culling PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
 gtest_discover_tests(test_lod_culling TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Level 2's resolved cones (larger than a few pixels) against the explicit needles.
+add_executable(test_lod_cone_resolved test_lod_cone_resolved.cpp)
+target_include_directories(test_lod_cone_resolved PRIVATE "${CMAKE_SOURCE_DIR}/tests")
+target_link_libraries(test_lod_cone_resolved PRIVATE conifer_render conifer_world conifer_platform conifer_image
+                      GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_lod_cone_resolved PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
+gtest_discover_tests(test_lod_cone_resolved TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,58 @@
+#version 450 core
+// Level 2, a needle cone larger than a few pixels (seed §4.2.2; the sprite of
+// lod/cone_point.* stands for cones below a pixel, where the level is meant to be used): a
+// quad facing the eye over the cone's bounding sphere, whose fragments intersect the eye ray
+// with the cone itself (lod/cone_resolved.frag). Drawn with glDrawArrays(GL_TRIANGLES, 0,
+// 6 items), the corners as lod/strip.vert's.
+#include "lib/frame.glsl"
+#include "lib/shading_common.glsl"
+#define LOD_VERTICES_PER_ITEM 6
+#include "lod/lod_items.glsl"
+
+struct ConeGpu {
+    vec4 apex; // xyz apex on the twig axis (tree space), w its twig's cone count n
+    vec4 axis; // xyz unit cone axis (the twig's), w the twig's cone spacing dh (tree space)
+};
+layout(std430, binding = 2) readonly buffer Items { ConeGpu items[]; };
+
+uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+
+flat out vec3 vApexWorld;
+flat out vec3 vAxisWorld;
+flat out float vScale;
+flat out vec3 vTint;
+
+void main() {
+    uint id = lodItem();
+    if (lodItemCulled(id)) {
+        lodCullVertex();
+        return;
+    }
+    TreeInstanceGpu tree = lodTree();
+    float s = tree.positionScale.w;
+    vAxisWorld = treeDirToWorld(tree, items[id].axis.xyz);
+    vApexWorld = treeToWorld(tree, items[id].apex.xyz);
+    vScale = s;
+    vTint = tree.tintRotation.rgb;
+    float l = uNeedles.z * s, phi = uNeedles.w;
+    // The sphere the cone lies in (as lod/cone_point.vert's).
+    vec3 centre = vApexWorld + vAxisWorld * (0.5 * l * cos(phi));
+    float radius = length(vec2(0.5 * l * cos(phi), l * sin(phi)));
+    vec3 toEye = frame.eyeWorld.xyz - centre;
+    float d = length(toEye);
+    int corner = lodStripCorner();
+    vec2 c = vec2((corner & 1) == 1 ? 1.0 : -1.0, corner >= 2 ? 1.0 : -1.0);
+    if (d < 1.2 * radius) {
+        // The eye is at the cone: the whole image, every fragment tests its own ray.
+        gl_Position = vec4(c, 0.5, 1.0);
+        return;
+    }
+    // The eye's tangent cone to the sphere cuts the plane through the centre normal to the
+    // view ray in a circle of radius r d / sqrt(d^2 - r^2): a quad around it holds the
+    // sphere's silhouette; half a pixel more for the rasteriser's pixel centres.
+    vec3 V = toEye / d;
+    vec3 b1, b2;
+    orthonormalBasis(V, b1, b2);
+    float h = radius * d / sqrt(d * d - radius * radius) + frame.viewport.z * d;
+    gl_Position = frame.viewProjection * vec4(centre + h * (c.x * b1 + c.y * b2), 1.0);
+}

@@ -1,0 +1,105 @@
+#pragma once
+// Isolated elements for the LOD tests: one twig of `cones` needle cones floating in the sky
+// of the LOD test scene, and its coverage and radiance summed over an image. Every view is
+// rendered over a black and over a white sky (the sky's ambient light unchanged), so that
+// with premultiplied output C + (1 - alpha) B per pixel
+//   alpha = 1 - (I_white - I_black),   premultiplied radiance = I_black.
+#include "forest/needle_cone.hpp"
+#include "forest/twig.hpp"
+#include "gl/shader_library.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+#include "world/world.hpp"
+
+#include "lod_test_scene.hpp"
+
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+#include <string>
+#include <utility>
+
+namespace conifer::lodtest {
+
+// Where the element floats: high above the flat ground, which a horizontal view with a
+// small field of view never shows.
+inline const glm::dvec3 kIsolatedCentre{0, 500, 0};
+
+// A "tree" that is one twig of `cones` cones of N needles (no wood), axis `axis`.
+inline forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
+    forest::TreeModel m;
+    forest::NeedleParams p;
+    p.needlesPerCone = needlesPerCone;
+    p.needleLengthWorld = 0.35;
+    p.needleRadiusWorld = 0.0035;
+    p.needleAngleRad = glm::radians(45.0);
+    m.needles = p;
+    m.cone = forest::deriveNeedleCone(p, "isolated");
+    forest::TwigPlacement t;
+    t.axis = glm::normalize(axis);
+    // Any reference normal to the axis.
+    const glm::dvec3 helper = std::abs(t.axis.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    t.reference = glm::normalize(glm::cross(helper, t.axis));
+    t.coneCount = cones;
+    const double length = cones * m.cone.coneSpacingWorld + m.cone.axialReachWorld;
+    t.base = kIsolatedCentre - 0.5 * length * t.axis;
+    m.twigs = {t};
+    const double reach = 0.5 * length + m.cone.params.needleLengthWorld;
+    m.bounds = {kIsolatedCentre - glm::dvec3(reach), kIsolatedCentre + glm::dvec3(reach)};
+    m.sphereCentre = kIsolatedCentre;
+    m.sphereRadiusWorld = reach * std::sqrt(3.0);
+    return m;
+}
+
+// Summed over an image: coverage (pixels) and premultiplied radiance (luma x pixels).
+struct Measure {
+    double coverage = 0;
+    double radiance = 0;
+    double meanRadiance() const { return coverage > 0 ? radiance / coverage : 0; }
+};
+
+inline double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+// `model` at `level`, seen horizontally from +Z at distance d with the pixel footprint
+// `pixelWorld` there, on a size x size image at `spp`; rendered `scale` times finer (and its
+// sums divided by scale^2: level 0's thin needles need it, supersampling leaves too few hits).
+inline Measure measureIsolated(const gl::ShaderLibrary& shaders, const forest::TreeModel& model, int level, double d,
+                               double pixelWorld, int size, int spp, int scale, render::FrameStats* stats = nullptr) {
+    scene::Scene s = scene::parseScene(lodPineScene(""), "isolated.json", CONIFER_TEST_SCENES "/../grammars");
+    world::World w = world::buildWorld(s);
+    world::Prototype proto;
+    proto.name = "isolated";
+    proto.model = model;
+    proto.needle = s.prototypes[0].needle;
+    proto.bark = s.prototypes[0].bark;
+    w.prototypes = {proto};
+    w.instances = {forest::TreeInstance{}};
+    render::FrameRenderer r(shaders, s, std::move(w));
+    scene::LodSettings lod = s.lod;
+    lod.level = std::to_string(level);
+    r.setLod(lod);
+    const glm::vec3 target(kIsolatedCentre);
+    const glm::vec3 eye = target + static_cast<float>(d) * glm::vec3(0, 0, 1);
+    const float fov = 2.0f * glm::degrees(std::atan(0.5f * static_cast<float>(pixelWorld / d) * size));
+    // Near plane at d/2: depth steps far below the needle radius at the element.
+    const render::CameraView cam{eye, target, fov, static_cast<float>(0.5 * d), static_cast<float>(2 * d)};
+    const int n = size * scale;
+    render::Supersampler ss(shaders);
+    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
+    const image::LinearImage black = ss.render(r, cam, n, n, spp);
+    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
+    const image::LinearImage white = ss.render(r, cam, n, n, spp);
+    if (stats) *stats = r.stats();
+    Measure m;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
+            m.radiance += luma(black.pixel(x, y));
+        }
+    m.coverage /= double(scale) * scale;
+    m.radiance /= double(scale) * scale;
+    return m;
+}
+
+} // namespace conifer::lodtest
