@@ -41,6 +41,14 @@
 #ifndef TWIG_SPECULAR_NODES
 #define TWIG_SPECULAR_NODES 8
 #endif
+// 1: the light reaching a needle is attenuated by the twig's own medium (shadow rays, the
+// physical twig of docs/twig.md, measured against a ray caster with shadow rays). 0: no
+// shadowing between needles, as level 0's explicit needles (lib/phong.glsl is
+// visibility-free) and the cone level (lib/cone.glsl) are shaded: the LOD pass
+// (lod/twig_strip.frag) uses 0 so that level 3 reproduces the levels below it.
+#ifndef TWIG_SELF_SHADOWING
+#define TWIG_SELF_SHADOWING 1
+#endif
 
 const float TWIG_PI = 3.14159265358979;
 
@@ -174,6 +182,7 @@ TwigShading twigShade(vec3 L, vec3 V, vec3 twigAxis, float chordOffset, TwigPara
         float stepDepth = p.depthScale / sv * sNeedleV * du;
         // Light reflected by this step: T·∫σ e^(−τ) R = T (1 − e^(−Δτ))·(s_v R)/s_v.
         float weight = T * p.depthScale / sv * du * twigExpRatio(stepDepth);
+#if TWIG_SELF_SHADOWING
         float depthL = twigShadowDepth(pPerp, L, z, p);
         // Hot spot: the depth both rays cross within the correlation distance counts once.
         float depthHere = depthV + 0.5 * stepDepth;
@@ -182,6 +191,9 @@ TwigShading twigShade(vec3 L, vec3 V, vec3 twigAxis, float chordOffset, TwigPara
         float g = q < 1.0 ? 1.0 - 0.5 * q : 0.5 / q;
         float sharedDepth = min(depthHere, depthL) * g;
         float TL = exp(-max(depthL - sharedDepth, 0.0));
+#else
+        const float TL = 1.0;
+#endif
         result.diffuse += weight * TL * twigNeedleDiffuseSv(L, V, a);
         result.specular += weight * TL * twigNeedleSpecularSv(L, V, a, n);
         depthV += stepDepth;

@@ -18,20 +18,27 @@ float coneUnion(float cosPhiV) {
     return mix(uConeUnion[i], uConeUnion[i + 1], x - float(i));
 }
 
-// render::kTwigOverlapViews, kTwigOverlapSpacings, kTwigOverlapSpacing0.
+// render::kTwigOverlapViews, kTwigOverlapSpacings, kTwigOverlapSpacing0, kTwigOverlapMaxReach,
+// kTwigOverlapMaxCones.
 #define TWIG_OVERLAP_VIEWS 17
-#define TWIG_OVERLAP_SPACINGS 6
-#define TWIG_OVERLAP_SPACING0 0.05
-uniform float uTwigOverlap[2 * TWIG_OVERLAP_VIEWS * TWIG_OVERLAP_SPACINGS];
+#define TWIG_OVERLAP_SPACINGS 7
+#define TWIG_OVERLAP_SPACING0 0.025
+#define TWIG_OVERLAP_MAX_REACH 32
+#define TWIG_OVERLAP_MAX_CONES 48
+uniform float uTwigOverlap[3 * TWIG_OVERLAP_VIEWS * TWIG_OVERLAP_SPACINGS];
 
 // render::twigOverlapReach: the cones one cone's needles reach over at spacing row `row`.
 int twigOverlapReach(float phi, int row) {
     float dhOverL = TWIG_OVERLAP_SPACING0 * exp2(float(row));
-    return clamp(int(ceil(cos(phi) / dhOverL - 1e-6)), 1, 8);
+    return clamp(int(ceil(cos(phi) / dhOverL - 1e-6)), 1, TWIG_OVERLAP_MAX_REACH);
 }
 
+// render::twigOverlapFar: the far cone count of the row, where the table's marginal is taken.
+int twigOverlapFar(int reach) { return clamp(4 * reach, reach + 4, TWIG_OVERLAP_MAX_CONES); }
+
 // Union of a twig of n cones, spacing dhOverL = dh / l, over the sum of its n cones' own
-// unions, seen at cos(phi_V) to the twig axis (render::twigUnionFraction).
+// unions, seen at cos(phi_V) to the twig axis (render::twigUnionFraction): A(n) / A(1)
+// piecewise linear through 1, M and F cones, then F's marginal.
 float twigUnionFraction(float n, float dhOverL, float cosPhiV, float phi) {
     float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(TWIG_OVERLAP_VIEWS - 1);
     float y = clamp(log2(max(dhOverL, 1e-30) / TWIG_OVERLAP_SPACING0), 0.0, float(TWIG_OVERLAP_SPACINGS - 1));
@@ -41,10 +48,13 @@ float twigUnionFraction(float n, float dhOverL, float cosPhiV, float phi) {
     float a[2];
     for (int k = 0; k < 2; ++k) {
         int e = (j + k) * TWIG_OVERLAP_VIEWS + i;
-        float first = mix(uTwigOverlap[2 * e], uTwigOverlap[2 * e + 2], fx);
-        float more = mix(uTwigOverlap[2 * e + 1], uTwigOverlap[2 * e + 3], fx);
-        float m0 = float(twigOverlapReach(phi, j + k));
-        a[k] = cones >= m0 ? first + (cones - m0) * more
+        float first = mix(uTwigOverlap[3 * e], uTwigOverlap[3 * e + 3], fx);
+        float atFar = mix(uTwigOverlap[3 * e + 1], uTwigOverlap[3 * e + 4], fx);
+        float more = mix(uTwigOverlap[3 * e + 2], uTwigOverlap[3 * e + 5], fx);
+        int m = twigOverlapReach(phi, j + k);
+        float m0 = float(m), f0 = float(twigOverlapFar(m));
+        a[k] = cones >= f0 ? atFar + (cones - f0) * more
+             : cones >= m0 ? first + (cones - m0) * (atFar - first) / (f0 - m0)
                            : 1.0 + (cones - 1.0) * (first - 1.0) / max(m0 - 1.0, 1.0);
     }
     return mix(a[0], a[1], fy) / cones;

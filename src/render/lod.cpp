@@ -119,23 +119,30 @@ namespace {
 // Area of the union of capped needles (each a cylinder of radius r from base along
 // direction, length l) projected on the image plane spanned by the unit vectors sx, sy:
 // exact scanlines through the projected outlines (`rows` rows over the union's image).
-double needlesUnionArea(const std::vector<forest::Needle>& needles, glm::dvec3 sx, glm::dvec3 sy, int rows) {
+// With `group` (one non-decreasing index per needle, e.g. its cone) and `byGroup` (its size
+// the number of groups), byGroup[g] also receives the area covered by group g and by no lower
+// group: the union of groups 0 .. k-1 is then the sum of byGroup[0 .. k-1], every k from one
+// pass (each row's spans are added in group order to a set of disjoint covered intervals).
+double needlesUnionArea(const std::vector<forest::Needle>& needles, glm::dvec3 sx, glm::dvec3 sy, int rows,
+                        const std::vector<int>* group = nullptr, std::vector<double>* byGroup = nullptr) {
     if (needles.empty()) return 0;
     const double r = needles.front().radiusWorld, l = needles.front().lengthWorld;
     // Points per cap ellipse; the polygon's radius is the mean of the inscribed and the
     // circumscribed one, so its width is within 0.25 % of 2r in every direction.
     constexpr int kOutline = 32;
     const double rOutline = r * 2.0 / (1.0 + std::cos(std::numbers::pi / kOutline));
-    struct Outline { std::vector<glm::dvec2> pts; double yMin, yMax; };
+    struct Outline { std::vector<glm::dvec2> pts; double yMin, yMax; int group; };
     std::vector<Outline> shapes;
     double yLo = 1e30, yHi = -1e30;
     shapes.reserve(needles.size());
-    for (const forest::Needle& needle : needles) {
+    for (std::size_t index = 0; index < needles.size(); ++index) {
+        const forest::Needle& needle = needles[index];
         const glm::dvec3 a = needle.direction, base = needle.base;
         // Cap ellipse: the cap disc (radius r, normal a) projected; any orthonormal u, w ⟂ a.
         const glm::dvec3 h = std::abs(a.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
         const glm::dvec3 u = glm::normalize(glm::cross(a, h)), w = glm::cross(a, u);
         Outline o;
+        o.group = group ? (*group)[index] : 0;
         for (int end = 0; end < 2; ++end)
             for (int k = 0; k < kOutline; ++k) {
                 const double t = 2.0 * std::numbers::pi * k / kOutline;
@@ -176,9 +183,11 @@ double needlesUnionArea(const std::vector<forest::Needle>& needles, glm::dvec3 s
     const double dy = (yHi - yLo) / rows;
     double area = 0;
     std::vector<std::pair<double, double>> spans;
+    std::vector<std::pair<double, double>> covered, merged; // disjoint, sorted (groups only)
     for (int row = 0; row < rows; ++row) {
         const double y = yLo + (row + 0.5) * dy;
         spans.clear();
+        covered.clear();
         for (const Outline& o : shapes) {
             if (y < o.yMin || y > o.yMax) continue;
             double x0 = 1e30, x1 = -1e30;
@@ -189,7 +198,25 @@ double needlesUnionArea(const std::vector<forest::Needle>& needles, glm::dvec3 s
                 x0 = std::min(x0, x);
                 x1 = std::max(x1, x);
             }
-            if (x1 > x0) spans.emplace_back(x0, x1);
+            if (!(x1 > x0)) continue;
+            spans.emplace_back(x0, x1);
+            if (byGroup) {
+                // The part of [x0, x1] not yet covered by this or a lower group (shapes come
+                // in group order), then [x0, x1] merged into the covered set.
+                double inside = 0, lo = x0, hi = x1;
+                merged.clear();
+                std::size_t k = 0;
+                while (k < covered.size() && covered[k].second < x0) merged.push_back(covered[k++]);
+                for (; k < covered.size() && covered[k].first <= x1; ++k) {
+                    inside += std::min(covered[k].second, x1) - std::max(covered[k].first, x0);
+                    lo = std::min(lo, covered[k].first);
+                    hi = std::max(hi, covered[k].second);
+                }
+                merged.emplace_back(lo, hi);
+                for (; k < covered.size(); ++k) merged.push_back(covered[k]);
+                covered.swap(merged);
+                (*byGroup)[static_cast<std::size_t>(o.group)] += (x1 - x0 - inside) * dy;
+            }
         }
         std::sort(spans.begin(), spans.end());
         double end = -1e30;
@@ -246,29 +273,60 @@ double twigUnionArea(const forest::NeedleParams& np, int coneCount, double spaci
     return needlesUnionArea(forest::twigNeedles(cone, twig), glm::dvec3(0, 1, 0), glm::dvec3(c, 0, -s), rows);
 }
 
+std::vector<double> twigUnionCurve(const forest::NeedleParams& np, int coneCount, double spacingWorld, double cosPhiV,
+                                   double roll, int rows) {
+    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    forest::NeedleCone cone = forest::deriveNeedleCone(np, "twigUnionCurve");
+    forest::TwigPlacement twig;
+    twig.axis = glm::dvec3(0, 0, 1);
+    twig.reference = glm::dvec3(std::cos(roll), std::sin(roll), 0);
+    twig.coneCount = coneCount;
+    twig.coneSpacingWorld = spacingWorld;
+    const std::vector<forest::Needle> needles = forest::twigNeedles(cone, twig);
+    std::vector<int> group(needles.size());
+    for (std::size_t i = 0; i < needles.size(); ++i) group[i] = static_cast<int>(i) / np.needlesPerCone;
+    std::vector<double> byCone(static_cast<std::size_t>(coneCount), 0.0);
+    needlesUnionArea(needles, glm::dvec3(0, 1, 0), glm::dvec3(c, 0, -s), rows, &group, &byCone);
+    std::vector<double> curve(static_cast<std::size_t>(coneCount) + 1, 0.0);
+    for (int k = 0; k < coneCount; ++k) curve[static_cast<std::size_t>(k) + 1] = curve[static_cast<std::size_t>(k)] + byCone[static_cast<std::size_t>(k)];
+    return curve;
+}
+
 int twigOverlapReach(const forest::NeedleParams& np, int spacingRow) {
     const double dhOverL = kTwigOverlapSpacing0 * std::exp2(spacingRow);
-    return std::clamp(static_cast<int>(std::ceil(std::cos(np.needleAngleRad) / dhOverL - 1e-9)), 1, 8);
+    return std::clamp(static_cast<int>(std::ceil(std::cos(np.needleAngleRad) / dhOverL - 1e-9)), 1, kTwigOverlapMaxReach);
 }
+
+int twigOverlapFar(int reach) { return std::clamp(4 * reach, reach + 4, kTwigOverlapMaxCones); }
 
 TwigOverlapTable twigOverlapTable(const forest::NeedleParams& np, int rows, int rolls) {
     TwigOverlapTable t{};
     for (int j = 0; j < kTwigOverlapSpacings; ++j) {
-        const double dh = np.needleLengthWorld * kTwigOverlapSpacing0 * std::exp2(j);
-        const int m0 = twigOverlapReach(np, j);
-        for (int i = 0; i < kTwigOverlapViews; ++i) {
+        const double dhOverL = kTwigOverlapSpacing0 * std::exp2(j), dh = np.needleLengthWorld * dhOverL;
+        const int m = twigOverlapReach(np, j), far = twigOverlapFar(m);
+        // The scanlines cover the whole twig of `far` cones: half as many rows per needle
+        // length as `rows` gives one cone (measured: the table within 3 % of 512-row unions).
+        const int twigRows = static_cast<int>(std::ceil(0.5 * rows * (1.0 + far * dhOverL)));
+        // Seen from -V the orthographic image is the mirror of the one from V: the entries of
+        // cos(phi_V) < 0 are those of -cos(phi_V).
+        for (int i = kTwigOverlapViews / 2; i < kTwigOverlapViews; ++i) {
             const double c = -1.0 + 2.0 * i / (kTwigOverlapViews - 1);
-            double one = 0, first = 0, more = 0;
+            double one = 0, first = 0, atFar = 0, beforeFar = 0;
             for (int k = 0; k < rolls; ++k) {
                 // Rolls over one needle spacing (one cone repeats with period 2 pi / N).
                 const double roll = (k + 0.5) / rolls * 2.0 * std::numbers::pi / np.needlesPerCone;
-                one += coneUnionArea(np, c, roll, rows);
-                first += m0 > 1 ? twigUnionArea(np, m0, dh, c, roll, rows) : coneUnionArea(np, c, roll, rows);
-                more += twigUnionArea(np, m0 + 4, dh, c, roll, rows);
+                const std::vector<double> a = twigUnionCurve(np, far, dh, c, roll, twigRows);
+                one += a[1];
+                first += a[static_cast<std::size_t>(m)];
+                atFar += a[static_cast<std::size_t>(far)];
+                beforeFar += a[static_cast<std::size_t>(far - 4)];
             }
-            const int e = j * kTwigOverlapViews + i;
-            t[2 * e] = static_cast<float>(std::clamp(first / one, 1.0, double(m0)));
-            t[2 * e + 1] = static_cast<float>(std::clamp((more - first) / (4.0 * one), 0.0, 1.0));
+            for (const int view : {i, kTwigOverlapViews - 1 - i}) {
+                const int e = j * kTwigOverlapViews + view;
+                t[3 * e] = static_cast<float>(std::clamp(first / one, 1.0, double(m)));
+                t[3 * e + 1] = static_cast<float>(std::clamp(atFar / one, double(t[3 * e]), double(far)));
+                t[3 * e + 2] = static_cast<float>(std::clamp((atFar - beforeFar) / (4.0 * one), 0.0, 1.0));
+            }
         }
     }
     return t;
@@ -277,7 +335,8 @@ TwigOverlapTable twigOverlapTable(const forest::NeedleParams& np, int rows, int 
 double twigUnionFraction(const TwigOverlapTable& t, const forest::NeedleParams& np, int n, double spacingWorld,
                          double cosPhiV) {
     // The same reads as glsl/lod/lod_overlap.glsl: linear in cos(phi_V) within each spacing
-    // row, the row's A(n) / A(1), then linear in log2(dh) between the two rows.
+    // row, the row's A(n) / A(1) (piecewise linear through 1, M, F, then F's marginal), then
+    // linear in log2(dh) between the two rows.
     const double x = std::clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * (kTwigOverlapViews - 1);
     const double y = std::clamp(std::log2(std::max(spacingWorld, 1e-30) / (np.needleLengthWorld * kTwigOverlapSpacing0)),
                                 0.0, kTwigOverlapSpacings - 1.0);
@@ -286,11 +345,13 @@ double twigUnionFraction(const TwigOverlapTable& t, const forest::NeedleParams& 
     const int cones = std::max(n, 1);
     auto unionOfRow = [&](int row) {
         const int e = row * kTwigOverlapViews + i;
-        const double first = (1 - fx) * t[2 * e] + fx * t[2 * e + 2];
-        const double more = (1 - fx) * t[2 * e + 1] + fx * t[2 * e + 3];
-        const int m0 = twigOverlapReach(np, row);
-        if (cones >= m0) return first + (cones - m0) * more;
-        return 1.0 + (cones - 1) * (first - 1.0) / (m0 - 1);
+        const double first = (1 - fx) * t[3 * e] + fx * t[3 * e + 3];
+        const double atFar = (1 - fx) * t[3 * e + 1] + fx * t[3 * e + 4];
+        const double more = (1 - fx) * t[3 * e + 2] + fx * t[3 * e + 5];
+        const int m = twigOverlapReach(np, row), far = twigOverlapFar(m);
+        if (cones >= far) return atFar + (cones - far) * more;
+        if (cones >= m) return first + (cones - m) * (atFar - first) / (far - m);
+        return m > 1 ? 1.0 + (cones - 1) * (first - 1.0) / (m - 1) : 1.0;
     };
     return ((1 - fy) * unionOfRow(j) + fy * unionOfRow(j + 1)) / cones;
 }

@@ -97,24 +97,36 @@ double coneUnionArea(const forest::NeedleParams& needles, double cosPhiV, double
 // cos(phi_V) = -1 + 2 i / (kTwigOverlapViews - 1), phi_V the angle between the twig axis and
 // the direction to the eye, and cone spacing dh = l * kTwigOverlapSpacing0 * 2^j. With A(k)
 // the exact union of the first k cones of a twig (forest/twig.hpp: real spacing and
-// golden-ratio azimuth offsets), roll-averaged, and M_j = twigOverlapReach(j) the number of
-// cones one cone's needles reach over (ceil(l cos phi / dh), at most 8):
-//   table[2 e]     = A(M_j) / A(1)                      (the union of the first M_j cones)
-//   table[2 e + 1] = (A(M_j + 4) - A(M_j)) / (4 A(1))   (what each further cone adds)
-// so a twig of n cones covers A(n) / A(1) = 1 + (n - 1)(table[2e] - 1)/(M_j - 1) for n <= M_j
-// and table[2e] + (n - M_j) table[2e + 1] beyond (twigUnionFraction). Scanlines as
-// coneUnionArea.
+// golden-ratio azimuth offsets), roll-averaged, M_j = twigOverlapReach(j) the number of cones
+// one cone's needles reach over (ceil(l cos phi / dh), at most kTwigOverlapMaxReach) and
+// F_j = twigOverlapFar(M_j) = clamp(4 M_j, M_j + 4, kTwigOverlapMaxCones):
+//   table[3 e]     = A(M_j) / A(1)
+//   table[3 e + 1] = A(F_j) / A(1)
+//   table[3 e + 2] = (A(F_j) - A(F_j - 4)) / (4 A(1))   (what each further cone adds)
+// so a twig of n cones covers A(n) / A(1), piecewise linear in n through 1, M_j and F_j, and
+// beyond F_j the last marginal (twigUnionFraction). F_j well past M_j matters near the twig
+// axis, where the cones project onto each other over l / (dh s_v) cones, much more than M_j
+// (with only A(M_j) and A(M_j + 4) the table was +21…41 % at |cos phi_V| = 0.95 on the pines'
+// own twigs, and +42…62 % below the old first row dh/l = 0.05; tests/lod/test_lod_tree_error).
+// All A(1 … F_j) come from one scanline pass (twigUnionCurve).
 constexpr int kTwigOverlapViews = 17;
-constexpr int kTwigOverlapSpacings = 6;
-constexpr double kTwigOverlapSpacing0 = 0.05; // dh / l of the first spacing row
-using TwigOverlapTable = std::array<float, 2 * kTwigOverlapViews * kTwigOverlapSpacings>;
+constexpr int kTwigOverlapSpacings = 7;
+constexpr double kTwigOverlapSpacing0 = 0.025; // dh / l of the first spacing row
+constexpr int kTwigOverlapMaxReach = 32;
+constexpr int kTwigOverlapMaxCones = 48;
+using TwigOverlapTable = std::array<float, 3 * kTwigOverlapViews * kTwigOverlapSpacings>;
 int twigOverlapReach(const forest::NeedleParams& needles, int spacingRow);
+int twigOverlapFar(int reach);
 TwigOverlapTable twigOverlapTable(const forest::NeedleParams& needles, int rows = 128, int rolls = 2);
 // The exact union of the first `coneCount` cones of a twig with cone spacing
 // `spacingWorld`, projected along a view at cos(phi_V) to the twig axis, the twig rolled by
 // `rollRad` about its axis; world units squared.
 double twigUnionArea(const forest::NeedleParams& needles, int coneCount, double spacingWorld, double cosPhiV,
                      double rollRad, int rows);
+// The same for every k = 0 … coneCount at once (element k: the union of the first k cones),
+// from one scanline pass (`rows` over the whole twig's image).
+std::vector<double> twigUnionCurve(const forest::NeedleParams& needles, int coneCount, double spacingWorld,
+                                   double cosPhiV, double rollRad, int rows);
 // The table read as the shaders read it (bilinear in cos(phi_V) and log2 of the spacing,
 // clamped): the union of a twig of n cones over the sum of its cones' unions.
 double twigUnionFraction(const TwigOverlapTable& table, const forest::NeedleParams& needles, int coneCount,

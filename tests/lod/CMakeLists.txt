@@ -16,6 +16,15 @@ target_link_libraries(test_lod_isolated PRIVATE conifer_render conifer_world con
 target_compile_definitions(test_lod_isolated PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
 gtest_discover_tests(test_lod_isolated TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# Where the whole tree's error comes from: coverage and radiance apart, level k vs level 0, for
+# one twig, one whorl, the needles, the wood and the whole tree of both pines.
+add_executable(test_lod_tree_error test_lod_tree_error.cpp)
+target_include_directories(test_lod_tree_error PRIVATE "${CMAKE_SOURCE_DIR}/tests")
+target_link_libraries(test_lod_tree_error PRIVATE conifer_render conifer_world conifer_platform conifer_image
+                      GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_lod_tree_error PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
+gtest_discover_tests(test_lod_tree_error TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # Twig-cluster culling: clusters bound their items; culling never changes the image.
 add_executable(test_lod_culling test_lod_culling.cpp)
 target_include_directories(test_lod_culling PRIVATE "${CMAKE_SOURCE_DIR}/tests")

@@ -242,9 +242,9 @@ TEST(LodCpu, TwigOverlapMatchesBruteForce) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::printf("[lod] twig overlap table: %d x %d entries in %.0f ms\n", render::kTwigOverlapViews,
                 render::kTwigOverlapSpacings, ms);
-    // Built once per prototype at start-up; measured 95 ms here (llvmpipe's 2 shared cores
-    // busy with other builds can double it).
-    EXPECT_LT(ms, 2000.0);
+    // Built once per prototype at start-up; measured 460 ms here (95 ms before the far cone
+    // count F_j and the rows below dh/l = 0.05). Printed, not asserted: tests assert
+    // correctness, and a sanitizer build takes 10x as long.
     double worst = 0, worstOffAxis = 0;
     for (const auto& [n, spacing] : {std::pair{8, dh}, std::pair{8, 0.5 * dh}, std::pair{40, 0.25 * dh}}) {
         for (double c : {-0.8, -0.2, 0.1, 0.55, 0.9}) {
@@ -263,11 +263,11 @@ TEST(LodCpu, TwigOverlapMatchesBruteForce) {
     }
     std::printf("[lod] twig overlap: table vs exact union, worst %.1f %% (%.1f %% for |cos(phi_V)| < 0.7)\n",
                 100 * worst, 100 * worstOffAxis);
-    // Measured 7.4 % off-axis (64 rows, 1 roll), 22.1 % at cos(phi_V) 0.9 on the 40-cone twig: near the axis all
-    // cones overlap in projection, so each further cone adds less than the 4 after the first
-    // M_j suggest (the table's marginal over-estimates the union there).
-    EXPECT_LT(worstOffAxis, 0.10);
-    EXPECT_LT(worst, 0.30);
+    // Measured 2.5 % off-axis, 2.7 % in all (with A(M_j), A(F_j) and the marginal at F_j; it was
+    // 7.4 % and 22.1 % at cos(phi_V) 0.9 on the 40-cone twig with A(M_j) and A(M_j + 4) only: near
+    // the axis the cones overlap in projection over l / (dh s_v) cones, far beyond M_j).
+    EXPECT_LT(worstOffAxis, 0.04);
+    EXPECT_LT(worst, 0.05);
 }
 
 // --- GL ------------------------------------------------------------------------------------
@@ -338,25 +338,32 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     const scene::Scene s = scene();
     const scene::Scene empty = scene::parseScene(pineScene(""), "lod_empty.json", CONIFER_TEST_SCENES "/../grammars");
     struct Case { int level; int size; double maxRelSignal; double minPsnr; double minSsim; };
-    // Thresholds: the measured figures (docs/lod.md: +15.9 %, +45.7 %, +34.4 % tree signal;
-    // PSNR 29.8, 26.2, 30.9 dB; SSIM 0.985, 0.944, 0.982) with a margin for jitter and
-    // driver differences (llvmpipe). Still loose: the remaining over-cover of the whole tree
-    // is not explained by the isolated needle, cone or twig (test_lod_isolated), see
-    // docs/lod.md "Known errors"; the test guards against regressions.
-    // Level 2: +46.0 % -> +30.8 % with the twig overlap table (docs/lod.md), asserted 36 %. Level
-    // 3: +34.3 % -> +40.9 %, asserted 46 %: its coverage is now the explicit twig's (isolated
-    // twig +52.9 % -> +14.2 %), which no longer offsets the medium's dark radiance (-8…-34 %).
-    const Case cases[] = {{1, 64, 0.20, 28.5, 0.98}, {2, 24, 0.36, 26, 0.94}, {3, 8, 0.46, 29.5, 0.975}};
+    // Thresholds: just above the measured figures (docs/lod.md, docs/lod-accuracy.md): tree
+    // signal +15.5 %, -1.2 %, +8.6 %; PSNR 29.8, 27.3, 31.1 dB; SSIM 0.985, 0.951, 0.983.
+    // Before (+15.9 %, +31.4 %, +41.5 %) levels 2 and 3 were mostly the background's 4 spp
+    // against the reference's 64 spp at the horizon (fixed below) and level 3's self-shadowed
+    // twig medium, 15-30 % darker per covered area than the unshadowed needles (fixed in
+    // lod/twig_strip.frag); then the twig overlap table's far cone count (+2.7 % -> -1.2 %,
+    // +13.5 % -> +8.6 %). What is left is coverage: level 1's needle strips of a twig blend as
+    // independent layers (one twig +12-25 %), levels 2-3 blend twigs that sit together in a
+    // whorl as independent layers (tests/lod/test_lod_tree_error).
+    const Case cases[] = {{1, 64, 0.17, 29.5, 0.983}, {2, 24, 0.03, 27.0, 0.948}, {3, 8, 0.10, 30.8, 0.980}};
     for (const Case& c : cases) {
         const float d = 60;
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));
         const render::CameraView cam = view(d, fov);
         const image::LinearImage ref = renderLevel(s, "0", cam, c.size, c.size, 64);
+        // Each image's background at that image's own samples: the horizon row behind the
+        // tree's lower half (sky 0.76 over ground 0.19 in luma) is sampled differently at 64
+        // and 4 spp, and against a 4-spp background that difference alone was +2.1 of the
+        // reference's -15.0 signal at 24x24 (level 2 "+31.4 %" of which +26 points were this;
+        // tests/lod/test_lod_tree_error, docs/lod-accuracy.md).
+        const image::LinearImage bgRef = renderLevel(empty, "0", cam, c.size, c.size, 64);
         const image::LinearImage bg = renderLevel(empty, "0", cam, c.size, c.size, 4);
         render::FrameStats st;
         const image::LinearImage img = renderLevel(s, std::to_string(c.level), cam, c.size, c.size, 4, &st);
         const image::DiffResult diff = compare(ref, img);
-        const double rel = treeSignal(img, bg) / treeSignal(ref, bg) - 1.0;
+        const double rel = treeSignal(img, bg) / treeSignal(ref, bgRef) - 1.0;
         std::printf("[lod] level %d (%dx%d, cone %.2f px): tree signal %+.1f %%, RMSE %.4f, PSNR %.1f dB, SSIM %.3f, "
                     "proxies %zu, draws %zu\n", c.level, c.size, c.size,
                     2 * 0.35 * std::sin(0.785398) / (d * 2 * std::tan(glm::radians(fov) / 2) / c.size),
@@ -382,10 +389,11 @@ TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
     // Thresholds: the measured RMSE (0.0235 at lim1, 0.0114 at lim2; docs/lod.md) plus ~30 %:
     // at 32x32 a difference of 0.025 is under 1/40 of the sky's radiance, and the fade band
     // spreads it over 15 % of the distance.
-    // With the twig overlap table (docs/lod.md): 1->2 0.0348 (level 2 now follows the explicit
-    // twig's union, level 1 still over-covers twigs by up to 12.8 %), asserted 0.04; 2->3 0.0026,
-    // asserted 0.005.
-    const Case cases[] = {{lim.lim1World, "1", "2", 0.04}, {lim.lim2World, "2", "3", 0.005}};
+    // With the twig overlap table (docs/lod.md): 1->2 0.0348, 0.0388 with its far cone count
+    // (level 2 follows the explicit twig's union more closely, level 1 still over-covers twigs
+    // by 12-25 %), asserted 0.04; 2->3 0.0021 with level 3 unshadowed (0.0026 before), asserted
+    // 0.003.
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.04}, {lim.lim2World, "2", "3", 0.003}};
     for (const Case& c : cases) {
         const render::CameraView cam = view(static_cast<float>(c.d), fov);
         const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);

@@ -269,10 +269,14 @@ TEST_F(LodIsolatedGl, OneTwigLevels1To3MatchExplicit) {
     // Level 1 measured worst 12.8 % (side): its 1-pixel strips blend as independent layers.
     EXPECT_LT(wc[1], 0.16);
     // With the twig overlap table (render::twigOverlapTable) level 2 measured 13.0 % and
-    // level 3 14.2 % (both near-axis/away, where the table's marginal over-estimates the
-    // union: LodCpu.TwigOverlapMatchesBruteForce); before 31.5 % and 52.9 %.
-    EXPECT_LT(wc[2], 0.17);
-    EXPECT_LT(wc[3], 0.18);
+    // level 3 14.2 % (both near-axis/away, where the table's marginal over A(M) .. A(M + 4)
+    // over-estimated the union); with its far cone count F (A(F), marginal at F) 5.4 % and
+    // 7.2 %; before the table 31.5 % and 52.9 %.
+    EXPECT_LT(wc[2], 0.07);
+    EXPECT_LT(wc[3], 0.09);
     EXPECT_LT(wr[1], 0.09);
     EXPECT_LT(wr[2], 0.12);
+    // Level 3's mean radiance: -8.4 … -33.8 % with the twig medium's self-shadowing, which
+    // neither level 0 nor level 2 has; without it (lod/twig_strip.frag) measured -0.8 … +7.1 %.
+    EXPECT_LT(wr[3], 0.09);
 }

@@ -1,0 +1,284 @@
+// Where the whole tree's error at levels 1-3 comes from (issue #5): coverage and mean
+// radiance per covered area of level k against level 0, measured apart (the view rendered
+// over a black and over a white sky, as tests/lod/test_lod_isolated), for nested subjects of
+// the real trees: one twig of the tree, one whorl of twigs, all the needles without the wood,
+// the wood alone, and the whole tree; the simple and the complex pine; three view directions.
+// Each level is seen at the pixel footprint where tests/lod/test_lod uses it (0.216, 0.575,
+// 1.725 m: the tree 1.15 x its height over 64, 24, 8 pixels at 60 m). The figures are printed
+// ("[lod-err] ...") and tabulated in docs/lod-accuracy.md. The suite runs the whole tree only;
+// CONIFER_LOD_DECOMPOSE=1 ./build/tests/lod/test_lod_tree_error runs every subject (~3 min).
+#include "core/error.hpp"
+#include "forest/twig.hpp"
+#include "gl/shader_library.hpp"
+#include "image/image_diff.hpp"
+#include "platform/gl_context.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/lod.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+#include "world/world.hpp"
+
+#include "support/gl_suite.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+using namespace conifer;
+
+namespace {
+
+// The two pines of assets/scenes/single_{simple,complex}_pine.json, with tests/lod's lights.
+std::string pineScene(bool complex) {
+    const std::string proto = complex
+        ? R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
+          "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
+          "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })"
+        : R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
+          "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
+          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })";
+    return R"({ "seed": 11,
+      "terrain": { "mountains": 1, "subdivisions": 2, "extent": 4000, "height": 0 },
+      "lights": { "suns": [ { "direction": [0.5, 0.7, 0.6], "color": [1.0, 0.95, 0.88], "intensity": 2.8 } ],
+                  "sky": { "color": [0.55, 0.68, 0.9], "intensity": 0.5 } },
+      "prototypes": [ )" + proto + R"( ],
+      "forest": { "trees": [ { "prototype": "pine", "position": [0, 0], "rotation": 20 } ] } })";
+}
+
+// The tree floats this high above the flat ground: the views never see the ground.
+constexpr float kLift = 500.0f;
+
+double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+struct Measure {
+    double coverage = 0; // pixels
+    double radiance = 0; // premultiplied luma x pixels
+    double mean() const { return coverage > 0 ? radiance / coverage : 0; }
+};
+
+class LodTreeErrorGl : public conifer::testing::GlSuite {
+protected:
+    // `model` (a part of the pine) at `level`, pixel footprint `pixelWorld` at distance d from
+    // the tree's centre along dirToEye; level 0 rendered `refScale` times finer.
+    Measure measure(const scene::Scene& base, const world::World& grown, const forest::TreeModel& model, int level,
+                    glm::vec3 dirToEye, float d, float pixelWorld, int size, int spp, int refScale) {
+        scene::Scene s = base;
+        world::World w = grown;
+        w.prototypes[0].model = model;
+        w.instances.resize(1);
+        w.instances[0].position.y += kLift;
+        render::FrameRenderer r(*shaders_, s, std::move(w));
+        scene::LodSettings lod = s.lod;
+        lod.level = std::to_string(level);
+        r.setLod(lod);
+        const glm::vec3 target = glm::vec3(0, kLift + 0.5f * static_cast<float>(grown.prototypes[0].woodHeightWorld), 0);
+        const glm::vec3 eye = target + d * glm::normalize(dirToEye);
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixelWorld / d * size));
+        // Near plane at d/2 (tests/lod/test_lod_isolated: a near plane far in front of the
+        // tree keeps level 0's needles from z-fighting).
+        const render::CameraView cam{eye, target, fov, 0.5f * d, 2.0f * d};
+        const int scale = level == 0 ? refScale : 1;
+        const int n = size * scale;
+        render::Supersampler ss(*shaders_);
+        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0); // the renderer reads `s`
+        const image::LinearImage black = ss.render(r, cam, n, n, spp);
+        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
+        const image::LinearImage white = ss.render(r, cam, n, n, spp);
+        Measure m;
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
+                m.radiance += luma(black.pixel(x, y));
+            }
+        m.coverage /= double(scale) * scale;
+        m.radiance /= double(scale) * scale;
+        return m;
+    }
+};
+
+struct Subject {
+    const char* name;
+    std::function<forest::TreeModel(const forest::TreeModel&)> part;
+};
+
+forest::TreeModel onlyTwigs(const forest::TreeModel& t, std::size_t first, std::size_t count, bool wood) {
+    forest::TreeModel m = t;
+    if (!wood) m.segments.clear();
+    m.twigs.assign(t.twigs.begin() + static_cast<std::ptrdiff_t>(std::min(first, t.twigs.size())),
+                   t.twigs.begin() + static_cast<std::ptrdiff_t>(std::min(first + count, t.twigs.size())));
+    return m;
+}
+
+} // namespace
+
+TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
+    const glm::vec3 views[] = {{0, 0, 1}, {1, 0, 0.2f}, {0.45f, 0.57f, 0.69f}};
+    const char* viewNames[] = {"front", "side", "above35"};
+    const float pixel[4] = {0, 0.216f, 0.575f, 1.725f};
+    const bool decompose = std::getenv("CONIFER_LOD_DECOMPOSE") != nullptr;
+    for (bool complex : {false, true}) {
+        const scene::Scene s = scene::parseScene(pineScene(complex), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+        const world::World w = world::buildWorld(s);
+        const forest::TreeModel& tree = w.prototypes[0].model;
+        const std::size_t mid = tree.twigs.size() / 3;
+        const std::size_t whorl = complex ? 12 : 4; // twigs per whorl
+        const Subject subjects[] = {
+            {"one cone", [&](const forest::TreeModel& t) {
+                 forest::TreeModel m = onlyTwigs(t, mid, 1, false);
+                 // The middle cone of the twig, where it is on the branch.
+                 const int k = m.twigs[0].coneCount / 2;
+                 m.twigs[0].base += m.twigs[0].axis * (k * forest::twigConeSpacingWorld(t.cone, m.twigs[0]));
+                 m.twigs[0].coneCount = 1;
+                 return m;
+             }},
+            {"one twig", [&](const forest::TreeModel& t) { return onlyTwigs(t, mid, 1, false); }},
+            {"one whorl", [&](const forest::TreeModel& t) { return onlyTwigs(t, mid - mid % whorl, whorl, false); }},
+            {"needles", [&](const forest::TreeModel& t) { return onlyTwigs(t, 0, t.twigs.size(), false); }},
+            {"wood", [&](const forest::TreeModel& t) { return onlyTwigs(t, 0, 0, true); }},
+            {"tree", [&](const forest::TreeModel& t) { return t; }}};
+        const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+        std::printf("[lod-err] %s pine: %zu twigs, %zu segments, height %.1f m, twig %zu: %d cones, dh %.4f m\n",
+                    complex ? "complex" : "simple", tree.twigs.size(), tree.segments.size(), height, mid,
+                    tree.twigs[mid].coneCount, forest::twigConeSpacingWorld(tree.cone, tree.twigs[mid]));
+        for (const Subject& sub : subjects) {
+            // The whole decomposition takes ~3 min on llvmpipe: the suite measures the tree,
+            // CONIFER_LOD_DECOMPOSE=1 every subject (docs/lod-accuracy.md).
+            if (!decompose && std::string(sub.name) != "tree") continue;
+            const forest::TreeModel part = sub.part(tree);
+            for (int v = 0; v < 3; ++v) {
+                for (int level = 1; level <= 3; ++level) {
+                    const int size = std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level])));
+                    const int refScale = static_cast<int>(std::ceil(pixel[level] / 0.03f));
+                    // A cone or a twig alone gets few level-0 samples (a cone ~120 at 4 spp): 16 spp there.
+                    const bool small = std::string(sub.name).rfind("one ", 0) == 0;
+                    const Measure ref = measure(s, w, part, 0, views[v], 60, pixel[level], size, small ? 16 : 4, refScale);
+                    const Measure lv = measure(s, w, part, level, views[v], 60, pixel[level], size, 16, 1);
+                    std::printf("[lod-err] %-7s %-9s %-7s level %d: coverage %+6.1f %%, mean radiance %+6.1f %%, "
+                                "premultiplied %+6.1f %% (ref %.2f px, mean %.4f)\n", complex ? "complex" : "simple",
+                                sub.name, viewNames[v], level, 100 * (lv.coverage / ref.coverage - 1),
+                                100 * (lv.mean() / ref.mean() - 1), 100 * (lv.radiance / ref.radiance - 1),
+                                ref.coverage, ref.mean());
+                    EXPECT_GT(ref.coverage, 0.0);
+                    EXPECT_TRUE(std::isfinite(lv.coverage) && std::isfinite(lv.radiance));
+                    const double cov = lv.coverage / ref.coverage - 1, rad = lv.mean() / ref.mean() - 1;
+                    const std::string name = sub.name;
+                    // Regression guards at the measured worst (docs/lod-accuracy.md) plus a margin.
+                    // Mean radiance per covered area: every level within a few % of the needles'
+                    // on the tree (level 3 was -15 … -30 % with the medium's self-shadowing).
+                    if (name == "tree" || name == "needles") {
+                        EXPECT_LT(std::abs(rad), 0.08) << name << " level " << level;
+                    }
+                    if (name == "wood") {
+                        EXPECT_LT(std::abs(rad), 0.03) << name << " level " << level;
+                    }
+                    // Coverage of the whole tree: what is left (level 1: strips as independent
+                    // layers, measured <= 15.9 %; levels 2, 3: twigs of one whorl as independent
+                    // layers, <= 17.5 %, <= 47.9 % on the complex pine seen horizontally).
+                    const double maxTreeCoverage[4] = {0, 0.19, 0.21, 0.55};
+                    if (name == "tree") {
+                        EXPECT_LT(std::abs(cov), maxTreeCoverage[level]) << "level " << level;
+                    }
+                }
+            }
+        }
+    }
+}
+
+// tests/lod/test_lod's measure, the "tree signal" sum(luma - background luma), split between
+// the image rows over the sky and the rows over the ground (the horizontal view at the
+// tree's mid-height sees flat ground behind the tree's lower half).
+TEST_F(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
+    for (bool complex : {false, true}) {
+        const scene::Scene s = scene::parseScene(pineScene(complex), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+        std::string emptyText = pineScene(complex);
+        const std::string key = R"("trees": [ { "prototype": "pine", "position": [0, 0], "rotation": 20 } ])";
+        emptyText.replace(emptyText.find(key), key.size(), R"("trees": [ ])");
+        const scene::Scene empty = scene::parseScene(emptyText, "tree_error_empty.json", CONIFER_TEST_SCENES "/../grammars");
+        const world::World w = world::buildWorld(s);
+        const float height = static_cast<float>(w.prototypes[0].woodHeightWorld), d = 60;
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * height / d));
+        const render::CameraView cam{{0, 0.5f * height, d}, {0, 0.5f * height, 0}, fov, 0.5f, 20000};
+        auto renderLevel = [&](const scene::Scene& sc, int level, int size, int spp) {
+            render::FrameRenderer r(*shaders_, sc);
+            scene::LodSettings lod = sc.lod;
+            lod.level = std::to_string(level);
+            r.setLod(lod);
+            render::Supersampler ss(*shaders_);
+            return ss.render(r, cam, size, size, spp);
+        };
+        for (int level = 1; level <= 3; ++level) {
+            const int size = level == 1 ? 64 : level == 2 ? 24 : 8;
+            const image::LinearImage ref = renderLevel(s, 0, size, 64), bg = renderLevel(empty, 0, size, 4);
+            const image::LinearImage bgRef = renderLevel(empty, 0, size, 64);
+            const image::LinearImage img = renderLevel(s, level, size, 4);
+            // test_lod's figures with each image's own background (its fix), on this pine.
+            double sigRef = 0, sigLevel = 0;
+            for (int y = 0; y < size; ++y)
+                for (int x = 0; x < size; ++x) {
+                    sigRef += luma(ref.pixel(x, y)) - luma(bgRef.pixel(x, y));
+                    sigLevel += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
+                }
+            const image::DiffResult diff = image::diffImages(ref, img, image::DiffThresholds{1.0f, 100.0f, 1e30f});
+            std::printf("[lod-err] %s level %d (%dx%d): tree signal %+.1f %% (own backgrounds), RMSE %.4f, PSNR %.1f dB, "
+                        "SSIM %.3f\n", complex ? "complex" : "simple", level, size, size, 100 * (sigLevel / sigRef - 1),
+                        diff.rmse, diff.psnrDb, diff.ssim);
+            double sig[2][2] = {{0, 0}, {0, 0}}, bgSum[2] = {0, 0};
+            for (int y = 0; y < size; ++y)
+                for (int x = 0; x < size; ++x) {
+                    const int half = y < size / 2 ? 0 : 1;
+                    sig[0][half] += luma(ref.pixel(x, y)) - luma(bg.pixel(x, y));
+                    sig[1][half] += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
+                    bgSum[half] += luma(bg.pixel(x, y));
+                }
+            const double n = 0.5 * size * size;
+            std::printf("[lod-err] %s level %d: rows 0..%d (background luma %.3f) signal ref %.3f level %.3f (%+.1f %%); "
+                        "rows %d.. (background %.3f) ref %.3f level %.3f (%+.1f %%); whole %+.1f %%\n",
+                        complex ? "complex" : "simple", level, size / 2 - 1, bgSum[0] / n, sig[0][0], sig[1][0],
+                        100 * (sig[1][0] / sig[0][0] - 1), size / 2, bgSum[1] / n, sig[0][1], sig[1][1],
+                        100 * (sig[1][1] / sig[0][1] - 1),
+                        100 * ((sig[1][0] + sig[1][1]) / (sig[0][0] + sig[0][1]) - 1));
+        }
+    }
+}
+
+// The twig overlap table (render::twigOverlapTable, read as the shaders read it) against the
+// exact union of the real twigs of both pines: their cone counts and the range of their
+// spacings, over the views.
+TEST(LodTreeErrorCpu, TwigOverlapTableOnTheRealTwigs) {
+    struct Twig { const char* pine; double l, r; int n; double dh; };
+    const Twig twigs[] = {{"simple", 0.35, 0.0035, 40, 0.0105}, {"simple", 0.35, 0.0035, 40, 0.063},
+                          {"simple", 0.35, 0.0035, 40, 0.084}, {"complex", 0.3, 0.003, 24, 0.02},
+                          {"complex", 0.3, 0.003, 24, 0.049}};
+    double worst = 0;
+    for (const Twig& t : twigs) {
+        forest::NeedleParams np;
+        np.needlesPerCone = 16;
+        np.needleLengthWorld = t.l;
+        np.needleRadiusWorld = t.r;
+        np.needleAngleRad = glm::radians(45.0);
+        const render::TwigOverlapTable table = render::twigOverlapTable(np);
+        for (double c : {-0.95, -0.7, -0.3, 0.0, 0.3, 0.7, 0.95}) {
+            double exact = 0, sum = 0;
+            for (double roll : {0.07, 0.31}) {
+                exact += render::twigUnionArea(np, t.n, t.dh, c, roll, 256);
+                sum += t.n * render::coneUnionArea(np, c, roll, 256);
+            }
+            const double fraction = render::twigUnionFraction(table, np, t.n, t.dh, c);
+            const double err = fraction / (exact / sum) - 1;
+            worst = std::max(worst, std::abs(err));
+            std::printf("[lod-err] %s twig n %d dh %.4f (dh/l %.3f) cos(phi_V) %+.2f: union/sum exact %.3f, table %.3f "
+                        "(%+.1f %%)\n", t.pine, t.n, t.dh, t.dh / t.l, c, exact / sum, fraction, 100 * err);
+        }
+    }
+    std::printf("[lod-err] twig overlap table on the real twigs: worst %.1f %%\n", 100 * worst);
+    // Measured 16.4 % (cos(phi_V) 0.95, dh/l 0.18: the view interpolation towards the exact
+    // axis, where the cones' images coincide); 61.8 % before the rows below dh/l = 0.05 and the
+    // far cone count.
+    EXPECT_LT(worst, 0.20);
+}
