@@ -9,10 +9,13 @@
 // (twigShade's light is per screen area, i.e. premultiplied by its opacity).
 #include "lib/phong.glsl"
 #include "lib/lod_shading.glsl"
-// No shadowing between needles: level 0's explicit needles and level 2's cones have none, and
-// with it level 3 was 15-30 % darker per covered area than level 0 on the whole tree
+// No shadowing between needles unless the scene asks for it (lod.twig_self_shadowing, set by
+// render/lod_pass): level 0's explicit needles and level 2's cones have none, and with it
+// level 3 was 15-30 % darker per covered area than level 0 on the whole tree
 // (tests/lod/test_lod_tree_error, docs/lod-accuracy.md).
+#ifndef TWIG_SELF_SHADOWING
 #define TWIG_SELF_SHADOWING 0
+#endif
 #include "lib/twig.glsl"
 #include "lod/lod_overlap.glsl"
 

@@ -132,13 +132,15 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
     lod_ = lod;
+    // A different level-3 shader variant: the level passes are rebuilt.
+    if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) lodPass_.reset();
     // The level passes' per-prototype tables are built here, once, not inside a frame.
     if (level_ != 0) ensureLodPass();
 }
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_);
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing);
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }

@@ -72,7 +72,8 @@ glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
 
 } // namespace
 
-LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : world_(world) {
+LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
+    : world_(world), twigSelfShadowing_(twigSelfShadowing) {
     bool specular = false;
     for (const world::Prototype& p : world.prototypes)
         specular = specular || glm::length(p.needle.specular) > 0 || glm::length(p.bark.specular) > 0;
@@ -80,7 +81,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world) : 
     const std::string spec = specular ? "1" : "0";
     needleProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}});
     woodProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}});
-    twigProgram_ = shaders.program({"lod/strip.vert", "lod/twig_strip.frag"}, {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}});
+    twigProgram_ = shaders.program({"lod/strip.vert", "lod/twig_strip.frag"},
+                                   {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", twigSelfShadowing ? "1" : "0"}});
     // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
     coneProgram_ = shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
                                    {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}});

@@ -78,7 +78,9 @@ struct LodPassFrameStats {
 
 class LodPass {
 public:
-    LodPass(const gl::ShaderLibrary& shaders, const world::World& world);
+    // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
     // frustum and the pixel angle (rad) cull the twig clusters of trees crossing it.
@@ -131,6 +133,7 @@ private:
     std::int64_t geometryBytes_ = 0;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
+    bool twigSelfShadowing_ = false;
     LodPassFrameStats frame_;
 };
 

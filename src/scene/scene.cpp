@@ -208,6 +208,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     if (s.lod.lim1World > 0 && s.lod.lim2World > 0 && s.lod.lim2World < s.lod.lim1World)
         lod.fail("lim2", "must not be less than lim1");
     s.lod.fadeBand = lod.number("fade_band", s.lod.fadeBand, 0.0, 1.0);
+    s.lod.twigSelfShadowing = lod.boolean("twig_self_shadowing", s.lod.twigSelfShadowing);
     lod.done();
 
     r.done();

@@ -84,6 +84,10 @@ struct LodSettings {
     double lim1World = 0;       // 0: derived from the primitives' projected size
     double lim2World = 0;
     double fadeBand = 0.15;     // fraction of the limit over which two levels blend
+    // Level 3: the twig medium shadows its needles along the light (seed §4.2.3). Off by
+    // default: the needles of levels 0-2 are lit without shadowing, and each level must
+    // reproduce the one below (with it level 3 is 14-30 % darker, docs/lod-accuracy.md).
+    bool twigSelfShadowing = false;
 };
 
 struct Scene {

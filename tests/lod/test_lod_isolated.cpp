@@ -280,3 +280,18 @@ TEST_F(LodIsolatedGl, OneTwigLevels1To3MatchExplicit) {
     // neither level 0 nor level 2 has; without it (lod/twig_strip.frag) measured -0.8 … +7.1 %.
     EXPECT_LT(wr[3], 0.09);
 }
+
+// lod.twig_self_shadowing reaches level 3: with it the twig medium shadows its needles along
+// the light, the same coverage and less light (seed §4.2.3); without it (the default) level 3
+// is lit as the needles below it (OneTwigLevels1To3MatchExplicit).
+TEST_F(LodIsolatedGl, TwigSelfShadowingIsAnOption) {
+    const forest::TreeModel m = isolatedTwig(16, 8, kViews[1].axis);
+    const auto shadowed = [](scene::Scene& s) { s.lod.twigSelfShadowing = true; };
+    const Measure plain = measure(m, 3, kDirToEye, 60, 0.9, 6, 16);
+    const Measure shadow = measure(m, 3, kDirToEye, 60, 0.9, 6, 16, shadowed);
+    const double cov = shadow.coverage / plain.coverage - 1, rad = shadow.meanRadiance() / plain.meanRadiance() - 1;
+    std::printf("[lod-iso] twig level 3 with self-shadowing vs without: coverage %+.2f %%, mean radiance %+.1f %%\n",
+                100 * cov, 100 * rad);
+    EXPECT_NEAR(cov, 0.0, 0.005);
+    EXPECT_LT(rad, -0.05);
+}

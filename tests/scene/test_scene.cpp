@@ -25,6 +25,8 @@ TEST(SceneCpu, EmptyObjectGivesDefaults) {
     EXPECT_EQ(s.terrain.subdivisions, 9);
     EXPECT_EQ(s.lights.suns.size(), 1u);
     EXPECT_EQ(s.lod.level, "auto");
+    EXPECT_FALSE(s.lod.twigSelfShadowing);
+    EXPECT_TRUE(scene::parseScene(R"({"lod": {"twig_self_shadowing": true}})", "s.json", ".").lod.twigSelfShadowing);
     EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
 }
 
@@ -49,6 +51,7 @@ TEST(SceneCpu, ErrorsNameFileKeyPathAndReason) {
     EXPECT_NE(errorOf(R"({"camera": {"fov": 1e999}})").find("number overflow"), std::string::npos);
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a", "grammar": "nope.lsys"}]})").rfind("s.json: prototypes[0].grammar: file 'nope.lsys' not found", 0), 0u);
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a"}, {"name": "a"}]})"), "s.json: prototypes[1].name: duplicate prototype name 'a'");
+    EXPECT_EQ(errorOf(R"({"lod": {"twig_self_shadowing": 1}})").rfind("s.json: lod.twig_self_shadowing: expected", 0), 0u);
     EXPECT_EQ(errorOf(R"({"forest": {"count": 3}})"), "s.json: forest.count: the forest has trees but the scene defines no prototypes");
 }
 
