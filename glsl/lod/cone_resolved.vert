@@ -2,11 +2,10 @@
 // Level 2, a needle cone larger than a few pixels (seed §4.2.2; the sprite of
 // lod/cone_point.* stands for cones below a pixel, where the level is meant to be used): a
 // quad facing the eye over the cone's bounding sphere, whose fragments intersect the eye ray
-// with the cone itself (lod/cone_resolved.frag). Drawn with glDrawArrays(GL_TRIANGLES, 0,
-// 6 items), the corners as lod/strip.vert's.
+// with the cone itself (lod/cone_resolved.frag). Drawn indexed as lod/strip.vert's strips.
 #include "lib/frame.glsl"
 #include "lib/shading_common.glsl"
-#define LOD_VERTICES_PER_ITEM 6
+#define LOD_VERTICES_PER_ITEM 4
 #include "lod/lod_items.glsl"
 
 struct ConeGpu {

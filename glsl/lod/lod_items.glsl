@@ -1,5 +1,7 @@
-// The per-tree item draws of the LOD passes: a draw is glDrawArrays of uItemsPerTree items,
-// LOD_VERTICES_PER_ITEM vertices each (1 for a cone point, 6 for a strip's two triangles);
+// The per-tree item draws of the LOD passes: a draw covers the kind's items,
+// LOD_VERTICES_PER_ITEM vertices each (1 for a cone point, glDrawArrays; 4 for a strip, drawn
+// indexed as two triangles (0, 1, 2), (2, 1, 3) so that the vertex cache shades each corner
+// once: 4 vertex invocations per strip instead of 6);
 // vertex v belongs to item itemOrder[uOrderOffset + v / LOD_VERTICES_PER_ITEM] of tree
 // uFirstTree, the order being one of the prototype's precomputed back-to-front orders
 // (render/lod_pass.hpp). Not instanced: llvmpipe runs each instance of a draw through its
@@ -43,11 +45,8 @@ void lodCullVertex() {
     gl_PointSize = 1.0;
 }
 
-// The strip corner of this vertex, c = (end c >> 1, side c & 1): triangles (0, 1, 2) and
-// (2, 1, 3), the two triangles of the strip 0 1 2 3.
-int lodStripCorner() {
-    const int corners[6] = int[6](0, 1, 2, 2, 1, 3);
-    return corners[gl_VertexID % 6];
-}
+// The strip corner of this vertex, c = (end c >> 1, side c & 1), of the strip 0 1 2 3
+// (render::LodPass's index buffer: triangles (0, 1, 2) and (2, 1, 3) of each item).
+int lodStripCorner() { return gl_VertexID % 4; }
 
 #endif

@@ -2,13 +2,13 @@
 // Levels 1-3: a cylinder (a needle, a wood segment or a twig's volume) drawn as a strip
 // facing the eye, over the cylinder's projected silhouette and never narrower than one
 // pixel. ITEM_KIND: 0 needle (NeedleGpu), 1 wood segment (SegmentGpu), 2 twig (TwigGpu).
-// Drawn with glDrawArrays(GL_TRIANGLES, 0, 6 items): corner c = lodStripCorner() is
+// Drawn indexed, 4 vertices per item (lod/lod_items.glsl): corner c = lodStripCorner() is
 // (end c >> 1, side c & 1). The fragment stage gets the fraction of the strip that the true
 // cylinder covers (vCoverage: projected area, seed Eq 5 with caps, over the strip's area), so
 // summed over the strip's pixels the coverage is the cylinder's own.
 #include "lib/frame.glsl"
 #include "lib/needle.glsl"
-#define LOD_VERTICES_PER_ITEM 6
+#define LOD_VERTICES_PER_ITEM 4
 #include "lod/lod_items.glsl"
 
 #ifndef ITEM_KIND
@@ -35,6 +35,10 @@ struct TwigGpu {
 };
 layout(std430, binding = 2) readonly buffer Items { TwigGpu items[]; };
 uniform float uTwigRadius; // R = l sin(phi), tree space
+// A twig narrower than a pixel is shaded here, once per vertex (lod/twig_strip.frag).
+#include "lod/twig_light.glsl"
+out vec4 vTwigLight;
+out float vTwigGain;
 #endif
 
 out vec3 vPositionWorld;
@@ -116,5 +120,15 @@ void main() {
     vTint = tree.tintRotation.rgb;
     vScale = s;
     vPositionWorld = p;
+#if ITEM_KIND == 2
+    vTwigLight = vec4(0.0);
+    vTwigGain = 0.0;
+    if (vResolved < 0.5) {
+        // V at this end of the twig: the strip interpolates the light between its two ends.
+        vec3 Ve = normalize(eye - pe);
+        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint);
+        vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
+    }
+#endif
     gl_Position = frame.viewProjection * vec4(p, 1.0);
 }

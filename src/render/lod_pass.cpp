@@ -139,6 +139,13 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glUseProgram(0);
+    // The strips' triangles (0, 1, 2), (2, 1, 3) of item i's corners 4i .. 4i + 3.
+    std::vector<std::uint32_t> indices;
+    indices.reserve(6 * maxItems);
+    for (std::uint32_t i = 0; i < maxItems; ++i)
+        for (std::uint32_t c : {0u, 1u, 2u, 2u, 1u, 3u}) indices.push_back(4 * i + c);
+    stripIndices_ = uploadItems(indices, geometryBytes_);
+    glVertexArrayElementBuffer(emptyVao_.id(), stripIndices_.id());
     // Two slots per tree: a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
     slotData_.reserve(slots);
@@ -158,7 +165,7 @@ void LodPass::setMaterial(const gl::Program& program, const scene::Material& m, 
 }
 
 void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                       GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset) {
+                       const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset) {
     if (kind.count <= 0) return;
     const GLuint id = program.id();
     glUseProgram(id);
@@ -186,8 +193,10 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
         glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), bucket * kind.count);
     }
-    // One vertex run over all the items (lod_items.glsl): no instancing.
-    glDrawArrays(mode, 0, vertices * kind.count);
+    // One vertex run over all the items (lod_items.glsl): no instancing. Strips indexed, 4
+    // vertices each, so that each corner is shaded once.
+    if (mode == GL_POINTS) glDrawArrays(GL_POINTS, 0, kind.count);
+    else glDrawElements(GL_TRIANGLES, 6 * kind.count, GL_UNSIGNED_INT, nullptr);
     ++frame_.drawCalls;
 }
 
@@ -262,7 +271,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         if (!draws[i].drawWood) continue;
         const PrototypeGpu& p = prototypes_[world_.instances[draws[i].instance].prototype];
         setMaterial(woodProgram_, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, 6, slotData_[i], eye, maskOffsets_[i]);
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, slotData_[i], eye, maskOffsets_[i]);
     }
 
     // Everything else blended back to front (premultiplied), without depth writes.
@@ -284,19 +293,19 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         };
         if (d.drawWood) {
             setMaterial(woodProgram_, p.bark, 1.0f);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
             countDrawn(p.wood, frame_.woodStrips);
         }
         if (d.level == 1) {
             setMaterial(needleProgram_, p.needle, d.weight);
             glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
             countDrawn(p.needles, frame_.needleStrips);
         } else if (d.level == 2 && coneResolved(d, pixelAngle, eye)) {
             setMaterial(coneResolvedProgram_, p.needle, d.weight);
             glProgramUniform4fv(coneResolvedProgram_.id(), glGetUniformLocation(coneResolvedProgram_.id(), "uNeedles"), 1,
                                 &p.needleParams.x);
-            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
             const std::int64_t before = frame_.conePoints;
             countDrawn(p.cones, frame_.conePoints);
             frame_.conesResolved += frame_.conePoints - before;
@@ -308,7 +317,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uTwigOverlap"),
                                 static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
-            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, 1, slotData_[i], eye, mask);
+            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, slotData_[i], eye, mask);
             countDrawn(p.cones, frame_.conePoints);
         } else {
             setMaterial(twigProgram_, p.needle, d.weight);
@@ -318,7 +327,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
                                 p.coneUnion.data());
             glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigOverlap"),
                                 static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, 6, slotData_[i], eye, mask);
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
             countDrawn(p.twigs, frame_.twigStrips);
         }
     }

@@ -112,8 +112,9 @@ private:
         TreeClusters clusters;
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
+    // mode GL_POINTS: one vertex per item; GL_TRIANGLES: strips, through stripIndices_.
     void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                  GLsizei vertices, const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset);
+                  const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset);
     // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
     bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
@@ -124,6 +125,7 @@ private:
     gl::Program needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
     gl::Buffer slots_, exactOrder_Buffer_;
+    gl::Buffer stripIndices_;           // 6 per item of the largest kind: (0, 1, 2), (2, 1, 3) + 4i
     gl::Buffer maskBuffer_;             // the frame's cluster masks (grown when a frame needs more)
     std::size_t maskCapacityWords_ = 0;
     std::vector<TreeInstanceGpu> slotData_;

@@ -1,0 +1,69 @@
+// Level 3's light, shared by lod/strip.vert (a twig narrower than a pixel: one evaluation per
+// vertex, as its width average does not change along the strip) and lod/twig_strip.frag (a
+// resolved twig: one chord per fragment).
+//   radiance = sum_suns E (kd/pi diffuse + ks specular) + kd skyAmbient <(1 + N.y)/2> opacity
+// (twigShade's light is per screen area, i.e. premultiplied by its opacity).
+#ifndef CONIFER_LOD_TWIG_LIGHT_GLSL
+#define CONIFER_LOD_TWIG_LIGHT_GLSL
+
+#include "lib/frame.glsl"
+#include "lib/phong.glsl"
+#include "lib/lod_shading.glsl"
+// No shadowing between needles unless the scene asks for it (lod.twig_self_shadowing, set by
+// render/lod_pass): level 0's explicit needles and level 2's cones have none, and with it
+// level 3 was 15-30 % darker per covered area than level 0 on the whole tree
+// (tests/lod/test_lod_tree_error, docs/lod-accuracy.md).
+#ifndef TWIG_SELF_SHADOWING
+#define TWIG_SELF_SHADOWING 0
+#endif
+#include "lib/twig.glsl"
+#include "lod/lod_overlap.glsl"
+
+uniform vec3 uDiffuse;
+uniform vec3 uSpecular;
+uniform float uShininess;
+uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+
+// The twig's premultiplied light (rgb) and opacity (a) seen along V: on the chord at offset
+// `across` (in [-1, 1] of R) when resolved, else averaged over the width (4 chords).
+vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd) {
+    TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
+                              uShininess);
+    float opacity = 0.0;
+    vec3 radiance = vec3(0.0);
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L = frame.sunDirToLight[i].xyz;
+        TwigShading t = resolved ? twigShade(L, V, axis, clamp(across, -1.0, 1.0), p)
+                                 : twigShadeWidthAveragedNodes(L, V, axis, p, 4);
+        opacity = t.opacity;
+        vec3 reflected = kd * (PHONG_INV_PI * t.diffuse);
+#if LOD_SPECULAR
+        reflected += uSpecular * t.specular;
+#endif
+        radiance += frame.sunRadiance[i].rgb * reflected;
+    }
+    if (frame.counts.x == 0) {
+        opacity = resolved ? twigShade(V, V, axis, clamp(across, -1.0, 1.0), p).opacity
+                           : twigShadeWidthAveragedNodes(V, V, axis, p, 4).opacity;
+    }
+    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, uNeedles.w) * opacity;
+    return vec4(radiance, opacity);
+}
+
+// Narrower than a pixel, the strip carries the whole twig: its coverage is normalised to the
+// explicit twig's union, n cones' unions (render::coneUnionTable) times the twig overlap U
+// (render::twigOverlapTable), instead of the medium's width-averaged opacity over the
+// cylinder's projected area (which treats the cones as independent layers). The returned
+// gain g multiplies the coverage; the light keeps its mean per covered area.
+float lodTwigUnionGain(vec3 V, vec3 axis, float lengthWorld, float coneSpacingWorld, float scale, float opacity) {
+    if (!(opacity > 0.0)) return 0.0;
+    float cv = dot(V, axis);
+    float n = max(floor(lengthWorld / max(coneSpacingWorld, 1e-30) + 0.5), 1.0);
+    float l = uNeedles.z * scale, r = uNeedles.y * scale;
+    float twigArea = twigUnionFraction(n, coneSpacingWorld / l, cv, uNeedles.w) * n * coneUnion(cv) * uNeedles.x * r * l;
+    float twigRadius = l * sin(uNeedles.w);
+    float mediumArea = opacity * needleProjectedArea(V, axis, twigRadius, lengthWorld);
+    return twigArea / max(mediumArea, 1e-30);
+}
+
+#endif
