@@ -1,6 +1,8 @@
 #include "bench/reference_cache.hpp"
 
 #include "core/error.hpp"
+#include "gl/shader_library.hpp"
+#include "render/tree_pass.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -26,6 +28,21 @@ std::string exact(float v) {
     return buf;
 }
 
+// What level 0 draws with: its shaders' sources (a change to them or to what they include
+// invalidates the cached references) and its prism.
+std::string level0Fingerprint() {
+    const std::filesystem::path glsl = gl::defaultGlslRoot();
+    std::string sources;
+    for (const char* f : {"tree/needle_explicit.vert", "tree/branch.vert", "tree/phong_surface.frag",
+                          "tree/tree_instances.glsl", "lib/phong.glsl", "lib/shading_common.glsl", "lib/frame.glsl",
+                          "sky.frag", "terrain.vert", "terrain.frag"})
+        sources += fileBytes(glsl / f);
+    std::ostringstream k;
+    k << "shaders " << scene::fnv1aHex(sources) << "; prism " << render::kNeedleSides << "/" << render::kWoodSides
+      << " sides, mean-width corners";
+    return k.str();
+}
+
 } // namespace
 
 std::string referenceKey(const scene::Scene& scene, const render::CameraView& camera, int width, int height,
@@ -38,7 +55,7 @@ std::string referenceKey(const scene::Scene& scene, const render::CameraView& ca
       << "; target " << exact(camera.target.x) << "," << exact(camera.target.y) << "," << exact(camera.target.z)
       << "; fov " << exact(camera.fovYDegrees) << "; near " << exact(camera.nearWorld) << "; far "
       << exact(camera.farWorld) << "; size " << width << "x" << height << "; spp " << samplesPerPixel
-      << "; level 0; renderer " << glRenderer;
+      << "; level 0 (" << level0Fingerprint() << "); renderer " << glRenderer;
     return k.str();
 }
 

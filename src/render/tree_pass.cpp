@@ -15,17 +15,24 @@ CylinderMesh unitCylinder(int sides) {
         m.vertices.insert(m.vertices.end(), {x, y, z, nx, ny, nz});
         return static_cast<std::uint32_t>(m.vertices.size() / 6 - 1);
     };
-    std::vector<float> c(sides), s(sides);
+    // The prism's corners at circumradius pi / (n sin(pi / n)) (1.0262 for 8 sides): its
+    // projected width averaged over the roll (perimeter / pi, Cauchy) is then the unit
+    // cylinder's, 2, so explicit needles cover what true cylinders cover on average (at
+    // circumradius 1 an octagon is 2.6 % thinner; per view now -5.2 .. +2.6 %).
+    const double circumradius = std::numbers::pi / (sides * std::sin(std::numbers::pi / sides));
+    std::vector<float> c(sides), s(sides), x(sides), z(sides); // unit direction, corner
     for (int i = 0; i < sides; ++i) {
         const double a = 2.0 * std::numbers::pi * i / sides;
         c[i] = static_cast<float>(std::cos(a));
         s[i] = static_cast<float>(std::sin(a));
+        x[i] = static_cast<float>(circumradius * std::cos(a));
+        z[i] = static_cast<float>(circumradius * std::sin(a));
     }
     // Side: two rings sharing radial normals, so the cylinder shades round between facets.
     const std::uint32_t side = static_cast<std::uint32_t>(m.vertices.size() / 6);
     for (int i = 0; i < sides; ++i) {
-        vertex(c[i], 0, s[i], c[i], 0, s[i]);
-        vertex(c[i], 1, s[i], c[i], 0, s[i]);
+        vertex(x[i], 0, z[i], c[i], 0, s[i]);
+        vertex(x[i], 1, z[i], c[i], 0, s[i]);
     }
     for (int i = 0; i < sides; ++i) {
         const std::uint32_t b0 = side + 2 * i, t0 = b0 + 1;
@@ -35,7 +42,7 @@ CylinderMesh unitCylinder(int sides) {
     // Caps: flat fans.
     for (float y : {0.0f, 1.0f}) {
         const std::uint32_t first = static_cast<std::uint32_t>(m.vertices.size() / 6);
-        for (int i = 0; i < sides; ++i) vertex(c[i], y, s[i], 0, y > 0 ? 1.0f : -1.0f, 0);
+        for (int i = 0; i < sides; ++i) vertex(x[i], y, z[i], 0, y > 0 ? 1.0f : -1.0f, 0);
         for (int i = 1; i + 1 < sides; ++i)
             m.indices.insert(m.indices.end(), {first, first + i, first + i + 1});
     }

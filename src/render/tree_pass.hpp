@@ -46,8 +46,10 @@ struct SegmentGpu {
 };
 static_assert(sizeof(SegmentGpu) == 48, "SegmentGpu must match glsl/tree/branch.vert");
 
-// A unit cylinder along +Y (radius 1, y in [0, 1]) with both caps: positions and normals
-// interleaved (6 floats per vertex), triangle indices. Side normals are radial; caps flat.
+// A unit cylinder along +Y (radius 1, y in [0, 1]) with both caps as an n-sided prism whose
+// mean projected width is the cylinder's (corners at radius pi / (n sin(pi / n))): positions
+// and normals interleaved (6 floats per vertex), triangle indices. Side normals are radial
+// (unit); caps flat.
 struct CylinderMesh {
     std::vector<float> vertices;
     std::vector<std::uint32_t> indices;

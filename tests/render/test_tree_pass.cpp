@@ -63,16 +63,36 @@ std::string flatScene(const std::string& trees, const std::string& camera, const
 TEST(TreeMeshCpu, UnitCylinderIsClosedAndRound) {
     const render::CylinderMesh m = render::unitCylinder(8);
     EXPECT_EQ(m.triangleCount(), 2u * 8 + 2u * 6);
-    // Every side vertex lies on the unit circle with its radial normal; caps point along ±Y.
+    // Every vertex lies on the circle of radius pi / (8 sin(pi / 8)), side vertices with their
+    // radial normal; caps point along ±Y.
+    const double circumradius = M_PI / (8 * std::sin(M_PI / 8));
     for (std::size_t v = 0; v < m.vertices.size() / 6; ++v) {
         const float* p = &m.vertices[v * 6];
-        EXPECT_NEAR(std::hypot(p[0], p[2]), 1.0, 1e-6);
+        EXPECT_NEAR(std::hypot(p[0], p[2]), circumradius, 1e-6);
         EXPECT_NEAR(std::hypot(std::hypot(p[3], p[4]), p[5]), 1.0, 1e-6);
         if (p[4] == 0) {
-            EXPECT_NEAR(p[3], p[0], 1e-7);
-            EXPECT_NEAR(p[5], p[2], 1e-7);
+            EXPECT_NEAR(p[3], p[0] / circumradius, 1e-6);
+            EXPECT_NEAR(p[5], p[2] / circumradius, 1e-6);
         }
     }
+    // Its projected width averaged over the roll is the unit cylinder's, 2 (brute force over
+    // 3600 rolls), and stays within -5.2 .. +2.6 % of it.
+    double sum = 0, lo = 1e9, hi = 0;
+    for (int k = 0; k < 3600; ++k) {
+        const double a = 2 * M_PI * k / 3600, dx = std::cos(a), dz = std::sin(a);
+        double mn = 1e9, mx = -1e9;
+        for (std::size_t v = 0; v < m.vertices.size() / 6; ++v) {
+            const double t = m.vertices[v * 6] * dx + m.vertices[v * 6 + 2] * dz;
+            mn = std::min(mn, t);
+            mx = std::max(mx, t);
+        }
+        sum += mx - mn;
+        lo = std::min(lo, mx - mn);
+        hi = std::max(hi, mx - mn);
+    }
+    EXPECT_NEAR(sum / 3600, 2.0, 1e-4);
+    EXPECT_GT(lo, 2 * 0.947);
+    EXPECT_LT(hi, 2 * 1.027);
     // Closed surface: every undirected edge is shared by exactly two triangles.
     std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
     auto key = [&](std::uint32_t a) { // weld vertices at equal positions
