@@ -174,9 +174,10 @@ TEST_F(LodIsolatedGl, OneNeedleLevel1MatchesExplicit) {
     }
     std::printf("[lod-iso] needle level 1: worst coverage %.1f %%, worst mean radiance %.1f %%\n", 100 * worstCov,
                 100 * worstRad);
-    // Level 0's needle is an 8-sided prism: its projected width is 0.924 .. 1 of 2r with the
-    // roll (level 1 models the true cylinder), and its smooth-normal facets brighten a needle
-    // lit from behind by up to 14 % (computed); measured worst 6.7 % / 6.3 %.
+    // Level 0's needle is an 8-sided prism: its projected width is 0.947 .. 1.026 of 2r with
+    // the roll (mean 1: render::unitCylinder; level 1 models the true cylinder), and its
+    // smooth-normal facets shade a needle lit from behind differently from a cylinder;
+    // measured worst 4.0 % / 7.3 % (6.7 % / 6.3 % with the prism's corners on the circle).
     EXPECT_LT(worstCov, 0.09);
     EXPECT_LT(worstRad, 0.09);
 }
@@ -209,10 +210,11 @@ TEST_F(LodIsolatedGl, OneNeedleLevel1LightTerms) {
     }
     for (int t = 0; t < 3; ++t)
         std::printf("[lod-iso] needle level 1, %s: worst mean radiance %.1f %%\n", terms[t].name, 100 * worst[t]);
-    // Measured worst 6.0 % (sky) and 7.3 % (sun diffuse), both in the "vertical" view lit
-    // from behind, where level 0's octagonal prism is brighter than a cylinder (see above);
-    // before the caps were shaded these were 16 % and 27 %. Specular: printed only (its
-    // values are 1e-4 of the diffuse in most of these views).
+    // Measured worst 6.4 % (sky) and 8.7 % (sun diffuse), both in the "vertical" view lit
+    // from behind, where level 0's octagonal prism shades differently from a cylinder (see
+    // above; 6.0 % and 7.3 % with the prism's corners on the circle); before the caps were
+    // shaded these were 16 % and 27 %. Specular: printed only (its values are 1e-4 of the
+    // diffuse in most of these views).
     EXPECT_LT(worst[0], 0.09);
     EXPECT_LT(worst[1], 0.10);
 }
