@@ -260,29 +260,34 @@ std::array<float, kConeUnionEntries> coneUnionTable(const forest::NeedleParams& 
     return t;
 }
 
-double twigUnionArea(const forest::NeedleParams& np, int coneCount, double spacingWorld, double cosPhiV,
-                     double roll, int rows) {
-    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
-    // Twig frame as coneUnionArea's: axis z, V = (s, 0, c); the roll turns the azimuth reference.
-    forest::NeedleCone cone = forest::deriveNeedleCone(np, "twigUnionArea");
+namespace {
+
+// The needles of a twig of `coneCount` cones in coneUnionArea's frame: axis z (V = (s, 0, c)),
+// the azimuth reference turned by `roll`.
+std::vector<forest::Needle> twigFrameNeedles(const forest::NeedleParams& np, int coneCount, double spacingWorld,
+                                             double roll) {
+    const forest::NeedleCone cone = forest::deriveNeedleCone(np, "twig overlap");
     forest::TwigPlacement twig;
     twig.axis = glm::dvec3(0, 0, 1);
     twig.reference = glm::dvec3(std::cos(roll), std::sin(roll), 0);
     twig.coneCount = coneCount;
     twig.coneSpacingWorld = spacingWorld;
-    return needlesUnionArea(forest::twigNeedles(cone, twig), glm::dvec3(0, 1, 0), glm::dvec3(c, 0, -s), rows);
+    return forest::twigNeedles(cone, twig);
+}
+
+} // namespace
+
+double twigUnionArea(const forest::NeedleParams& np, int coneCount, double spacingWorld, double cosPhiV,
+                     double roll, int rows) {
+    const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    return needlesUnionArea(twigFrameNeedles(np, coneCount, spacingWorld, roll), glm::dvec3(0, 1, 0),
+                            glm::dvec3(c, 0, -s), rows);
 }
 
 std::vector<double> twigUnionCurve(const forest::NeedleParams& np, int coneCount, double spacingWorld, double cosPhiV,
                                    double roll, int rows) {
     const double c = std::clamp(cosPhiV, -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
-    forest::NeedleCone cone = forest::deriveNeedleCone(np, "twigUnionCurve");
-    forest::TwigPlacement twig;
-    twig.axis = glm::dvec3(0, 0, 1);
-    twig.reference = glm::dvec3(std::cos(roll), std::sin(roll), 0);
-    twig.coneCount = coneCount;
-    twig.coneSpacingWorld = spacingWorld;
-    const std::vector<forest::Needle> needles = forest::twigNeedles(cone, twig);
+    const std::vector<forest::Needle> needles = twigFrameNeedles(np, coneCount, spacingWorld, roll);
     std::vector<int> group(needles.size());
     for (std::size_t i = 0; i < needles.size(); ++i) group[i] = static_cast<int>(i) / np.needlesPerCone;
     std::vector<double> byCone(static_cast<std::size_t>(coneCount), 0.0);

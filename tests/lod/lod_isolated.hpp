@@ -15,6 +15,7 @@
 #include "lod_test_scene.hpp"
 
 #include <cmath>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 #include <string>
@@ -61,12 +62,37 @@ struct Measure {
 
 inline double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
-// `model` at `level`, seen horizontally from +Z at distance d with the pixel footprint
+// `cam` rendered by `r` over a black and over a white sky (`s` is the scene `r` reads: its
+// sky is set here), an n x n image at `spp`, summed; the sums divided by scale^2 (an image
+// rendered `scale` times finer than the one it stands for).
+inline Measure measureOverBlackAndWhite(const gl::ShaderLibrary& shaders, render::FrameRenderer& r, scene::Scene& s,
+                                        const render::CameraView& cam, int n, int spp, int scale) {
+    render::Supersampler ss(shaders);
+    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
+    const image::LinearImage black = ss.render(r, cam, n, n, spp);
+    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
+    const image::LinearImage white = ss.render(r, cam, n, n, spp);
+    Measure m;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
+            m.radiance += luma(black.pixel(x, y));
+        }
+    m.coverage /= double(scale) * scale;
+    m.radiance /= double(scale) * scale;
+    return m;
+}
+
+// `model` at `level`, seen from `dirToEye` at distance d with the pixel footprint
 // `pixelWorld` there, on a size x size image at `spp`; rendered `scale` times finer (and its
 // sums divided by scale^2: level 0's thin needles need it, supersampling leaves too few hits).
-inline Measure measureIsolated(const gl::ShaderLibrary& shaders, const forest::TreeModel& model, int level, double d,
-                               double pixelWorld, int size, int spp, int scale, render::FrameStats* stats = nullptr) {
+// `edit` changes the scene (lights, materials, lod) before the world is built.
+inline Measure measureIsolated(const gl::ShaderLibrary& shaders, const forest::TreeModel& model, int level,
+                               glm::dvec3 dirToEye, double d, double pixelWorld, int size, int spp, int scale,
+                               render::FrameStats* stats = nullptr,
+                               const std::function<void(scene::Scene&)>& edit = {}) {
     scene::Scene s = scene::parseScene(lodPineScene(""), "isolated.json", CONIFER_TEST_SCENES "/../grammars");
+    if (edit) edit(s);
     world::World w = world::buildWorld(s);
     world::Prototype proto;
     proto.name = "isolated";
@@ -80,25 +106,13 @@ inline Measure measureIsolated(const gl::ShaderLibrary& shaders, const forest::T
     lod.level = std::to_string(level);
     r.setLod(lod);
     const glm::vec3 target(kIsolatedCentre);
-    const glm::vec3 eye = target + static_cast<float>(d) * glm::vec3(0, 0, 1);
+    const glm::vec3 eye = target + static_cast<float>(d) * glm::normalize(glm::vec3(dirToEye));
     const float fov = 2.0f * glm::degrees(std::atan(0.5f * static_cast<float>(pixelWorld / d) * size));
-    // Near plane at d/2: depth steps far below the needle radius at the element.
+    // Near plane at d/2: depth steps far below the needle radius at the element (with
+    // near = 0.05 m a 24-bit buffer's step was 4 mm > r and level 0 z-fought, 30 % dark).
     const render::CameraView cam{eye, target, fov, static_cast<float>(0.5 * d), static_cast<float>(2 * d)};
-    const int n = size * scale;
-    render::Supersampler ss(shaders);
-    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
-    const image::LinearImage black = ss.render(r, cam, n, n, spp);
-    s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
-    const image::LinearImage white = ss.render(r, cam, n, n, spp);
+    const Measure m = measureOverBlackAndWhite(shaders, r, s, cam, size * scale, spp, scale);
     if (stats) *stats = r.stats();
-    Measure m;
-    for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-            m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
-            m.radiance += luma(black.pixel(x, y));
-        }
-    m.coverage /= double(scale) * scale;
-    m.radiance /= double(scale) * scale;
     return m;
 }
 

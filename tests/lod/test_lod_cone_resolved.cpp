@@ -34,7 +34,8 @@ protected:
         const int size = static_cast<int>(std::ceil(2.5 * conePixels)) + 4;
         // Level 0 finer (needles 0.2 px wide at 14 px cones become >= 3 px), 1 spp per fine pixel.
         const int scale = level == 0 ? std::max(4, static_cast<int>(std::ceil(48.0 / conePixels))) : 1;
-        return lodtest::measureIsolated(*shaders_, m, level, 60, pixelWorld, size, level == 0 ? 1 : 16, scale, stats);
+        return lodtest::measureIsolated(*shaders_, m, level, {0, 0, 1}, 60, pixelWorld, size, level == 0 ? 1 : 16, scale,
+                                        stats);
     }
 };
 

@@ -18,6 +18,7 @@
 #include "scene/scene.hpp"
 #include "world/world.hpp"
 
+#include "lod_isolated.hpp"
 #include "lod_test_scene.hpp"
 #include "support/gl_suite.hpp"
 
@@ -34,99 +35,23 @@ using namespace conifer;
 
 namespace {
 
-// An empty flat world with the lights of tests/lod's pine scene.
-std::string emptyScene() { return lodPineScene(""); }
-
-// Where the element floats: high above the flat ground, which a horizontal view with a
-// small field of view never shows.
-const glm::dvec3 kCentre{0, 500, 0};
+using lodtest::isolatedTwig;
+using lodtest::Measure;
 
 constexpr int kReferenceScale = 128;
 
-// A "tree" that is one twig of `cones` cones of N needles (no wood), axis `axis`.
-forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
-    forest::TreeModel m;
-    forest::NeedleParams p;
-    p.needlesPerCone = needlesPerCone;
-    p.needleLengthWorld = 0.35;
-    p.needleRadiusWorld = 0.0035;
-    p.needleAngleRad = glm::radians(45.0);
-    m.needles = p;
-    m.cone = forest::deriveNeedleCone(p, "isolated");
-    forest::TwigPlacement t;
-    t.axis = glm::normalize(axis);
-    // Any reference normal to the axis.
-    const glm::dvec3 helper = std::abs(t.axis.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
-    t.reference = glm::normalize(glm::cross(helper, t.axis));
-    t.coneCount = cones;
-    const double length = cones * m.cone.coneSpacingWorld + m.cone.axialReachWorld;
-    t.base = kCentre - 0.5 * length * t.axis;
-    m.twigs = {t};
-    const double reach = 0.5 * length + m.cone.params.needleLengthWorld;
-    m.bounds = {kCentre - glm::dvec3(reach), kCentre + glm::dvec3(reach)};
-    m.sphereCentre = kCentre;
-    m.sphereRadiusWorld = reach * std::sqrt(3.0);
-    return m;
-}
-
-// Summed over an image: coverage (pixels) and premultiplied radiance (luma x pixels).
-struct Measure {
-    double coverage = 0;
-    double radiance = 0;
-    double meanRadiance() const { return coverage > 0 ? radiance / coverage : 0; }
-};
-
-double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-
 class LodIsolatedGl : public conifer::testing::GlSuite {
 protected:
-
     // Element `model` at `level`, seen from direction `dirToEye` at distance d, with the
-    // pixel footprint `pixelWorld` at that distance, on a size x size image.
+    // pixel footprint `pixelWorld` at that distance, on a size x size image. Level 0 is
+    // resolution-independent: rendered kReferenceScale times finer, one sample per fine pixel
+    // (a needle 0.07 px wide becomes 9 px wide). Supersampling it instead leaves ~40 sample
+    // hits on a lone needle at 256 spp: +-10 % noise (measured), more than the errors sought.
     Measure measure(const forest::TreeModel& model, int level, glm::dvec3 dirToEye, double d, double pixelWorld,
                     int size, int spp, const std::function<void(scene::Scene&)>& edit = {}) {
-        scene::Scene s = scene::parseScene(emptyScene(), "isolated.json", CONIFER_TEST_SCENES "/../grammars");
-        if (edit) edit(s);
-        world::World w = world::buildWorld(s);
-        world::Prototype proto;
-        proto.name = "isolated";
-        proto.model = model;
-        proto.needle = s.prototypes[0].needle;
-        proto.bark = s.prototypes[0].bark;
-        w.prototypes = {proto};
-        w.instances = {forest::TreeInstance{}};
-        render::FrameRenderer r(*shaders_, s, std::move(w));
-        scene::LodSettings lod = s.lod;
-        lod.level = std::to_string(level);
-        r.setLod(lod);
-        const glm::vec3 target(kCentre);
-        const glm::vec3 eye = target + static_cast<float>(d) * glm::normalize(glm::vec3(dirToEye));
-        const float fov = 2.0f * glm::degrees(std::atan(0.5f * static_cast<float>(pixelWorld / d) * size));
-        // Near plane at d/2: a 24-bit depth buffer then resolves 1e-5 m at the element, far below
-        // the needle radius (with near = 0.05 m the step is 4 mm > r and the needle's back faces
-        // z-fight through its front: level 0 came out 30 % dark, measured).
-        const render::CameraView cam{eye, target, fov, static_cast<float>(0.5 * d), static_cast<float>(2 * d)};
-        // Level 0 is resolution-independent: rendered kReferenceScale times finer, one sample
-        // per fine pixel (a needle 0.07 px wide becomes 9 px wide), its sums divided by the
-        // scale squared. Supersampling it instead leaves ~40 sample hits on a lone needle at
-        // 256 spp: +-10 % noise (measured), more than the errors sought here.
         const int scale = level == 0 ? kReferenceScale : 1;
-        const int n = size * scale;
-        if (level == 0) spp = 1;
-        render::Supersampler ss(*shaders_);
-        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
-        const image::LinearImage black = ss.render(r, cam, n, n, spp);
-        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
-        const image::LinearImage white = ss.render(r, cam, n, n, spp);
-        Measure m;
-        for (int y = 0; y < n; ++y)
-            for (int x = 0; x < n; ++x) {
-                m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
-                m.radiance += luma(black.pixel(x, y));
-            }
-        m.coverage /= double(scale) * scale;
-        m.radiance /= double(scale) * scale;
-        return m;
+        return lodtest::measureIsolated(*shaders_, model, level, dirToEye, d, pixelWorld, size, level == 0 ? 1 : spp,
+                                        scale, nullptr, edit);
     }
 };
 

@@ -18,6 +18,7 @@
 #include "scene/scene.hpp"
 #include "world/world.hpp"
 
+#include "lod_isolated.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -54,13 +55,8 @@ std::string pineScene(bool complex) {
 // The tree floats this high above the flat ground: the views never see the ground.
 constexpr float kLift = 500.0f;
 
-double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-
-struct Measure {
-    double coverage = 0; // pixels
-    double radiance = 0; // premultiplied luma x pixels
-    double mean() const { return coverage > 0 ? radiance / coverage : 0; }
-};
+using lodtest::luma;
+using lodtest::Measure;
 
 class LodTreeErrorGl : public conifer::testing::GlSuite {
 protected:
@@ -84,21 +80,7 @@ protected:
         // tree keeps level 0's needles from z-fighting).
         const render::CameraView cam{eye, target, fov, 0.5f * d, 2.0f * d};
         const int scale = level == 0 ? refScale : 1;
-        const int n = size * scale;
-        render::Supersampler ss(*shaders_);
-        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0); // the renderer reads `s`
-        const image::LinearImage black = ss.render(r, cam, n, n, spp);
-        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(1);
-        const image::LinearImage white = ss.render(r, cam, n, n, spp);
-        Measure m;
-        for (int y = 0; y < n; ++y)
-            for (int x = 0; x < n; ++x) {
-                m.coverage += 1.0 - (luma(white.pixel(x, y)) - luma(black.pixel(x, y)));
-                m.radiance += luma(black.pixel(x, y));
-            }
-        m.coverage /= double(scale) * scale;
-        m.radiance /= double(scale) * scale;
-        return m;
+        return lodtest::measureOverBlackAndWhite(*shaders_, r, s, cam, size * scale, spp, scale);
     }
 };
 
@@ -162,11 +144,11 @@ TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     std::printf("[lod-err] %-7s %-9s %-7s level %d: coverage %+6.1f %%, mean radiance %+6.1f %%, "
                                 "premultiplied %+6.1f %% (ref %.2f px, mean %.4f)\n", complex ? "complex" : "simple",
                                 sub.name, viewNames[v], level, 100 * (lv.coverage / ref.coverage - 1),
-                                100 * (lv.mean() / ref.mean() - 1), 100 * (lv.radiance / ref.radiance - 1),
-                                ref.coverage, ref.mean());
+                                100 * (lv.meanRadiance() / ref.meanRadiance() - 1), 100 * (lv.radiance / ref.radiance - 1),
+                                ref.coverage, ref.meanRadiance());
                     EXPECT_GT(ref.coverage, 0.0);
                     EXPECT_TRUE(std::isfinite(lv.coverage) && std::isfinite(lv.radiance));
-                    const double cov = lv.coverage / ref.coverage - 1, rad = lv.mean() / ref.mean() - 1;
+                    const double cov = lv.coverage / ref.coverage - 1, rad = lv.meanRadiance() / ref.meanRadiance() - 1;
                     const std::string name = sub.name;
                     // Regression guards at the measured worst (docs/lod-accuracy.md) plus a margin.
                     // Mean radiance per covered area: every level within a few % of the needles'
