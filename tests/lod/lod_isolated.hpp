@@ -30,11 +30,7 @@ inline const glm::dvec3 kIsolatedCentre{0, 500, 0};
 // A "tree" that is one twig of `cones` cones of N needles (no wood), axis `axis`.
 inline forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
     forest::TreeModel m;
-    forest::NeedleParams p;
-    p.needlesPerCone = needlesPerCone;
-    p.needleLengthWorld = 0.35;
-    p.needleRadiusWorld = 0.0035;
-    p.needleAngleRad = glm::radians(45.0);
+    const forest::NeedleParams p = lodPineNeedles(needlesPerCone);
     m.needles = p;
     m.cone = forest::deriveNeedleCone(p, "isolated");
     forest::TwigPlacement t;

@@ -137,11 +137,7 @@ bool rayHitsCappedCylinder(glm::dvec3 origin, glm::dvec3 dir, glm::dvec3 axis, d
 } // namespace
 
 TEST(LodCpu, ConeUnionMatchesBruteForce) {
-    forest::NeedleParams np;
-    np.needlesPerCone = 1;
-    np.needleLengthWorld = 0.35;
-    np.needleRadiusWorld = 0.0035;
-    np.needleAngleRad = glm::radians(45.0);
+    forest::NeedleParams np = lodPineNeedles(1);
     for (double c : {-0.9, -0.3, 0.0, 0.5, 0.99}) {
         // The needle a = (sin phi cos roll, sin phi sin roll, cos phi), V = (sqrt(1 - c^2), 0, c).
         const double roll = 0.3, s = std::sqrt(1 - c * c);
@@ -202,11 +198,7 @@ TEST(LodCpu, ConeUnionMatchesBruteForce) {
 // against a brute-force ray grid, and the table's fraction (1 + (n - 1) m) / n against the
 // exact union of whole twigs it was not fitted on (n = 8 and 40 cones, three spacings).
 TEST(LodCpu, TwigOverlapMatchesBruteForce) {
-    forest::NeedleParams np;
-    np.needlesPerCone = 16;
-    np.needleLengthWorld = 0.35;
-    np.needleRadiusWorld = 0.0035;
-    np.needleAngleRad = glm::radians(45.0);
+    const forest::NeedleParams np = lodPineNeedles(16);
     const forest::NeedleCone cone = forest::deriveNeedleCone(np, "test");
     const double dh = cone.coneSpacingWorld; // 2 pi R / N = 0.097 m
     {
