@@ -10,6 +10,8 @@
 #define CONIFER_LOD_SHADING_GLSL
 
 #include "lib/frame.glsl"
+#include "lib/phong.glsl"
+#include "lib/needle.glsl"
 #include "lib/shading_common.glsl"
 
 #ifndef LOD_SPECULAR
@@ -25,6 +27,21 @@ float lodNeedleSkyFactor(vec3 V, vec3 axis) {
     float sv = length(vPerp);
     float ey = sv > 1e-6 ? vPerp.y / sv : 0.0;
     return 0.5 + 0.5 * (PI / 4.0) * ey;
+}
+
+// The light of a needle of unit axis `axis` per unit of its projected lateral area (the level-1
+// needle shader, seed Eq 1, 3): sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>.
+vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess) {
+    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis);
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 L = frame.sunDirToLight[i].xyz;
+        vec3 reflected = kd * (PHONG_INV_PI * needleDiffuse(L, V, axis));
+#if LOD_SPECULAR
+        reflected += ks * needleSpecular(L, V, axis, shininess);
+#endif
+        radiance += frame.sunRadiance[i].rgb * reflected;
+    }
+    return radiance;
 }
 
 // The same averaged over the N needles of a cone (azimuths theta, 8-point midpoint rule),

@@ -101,8 +101,9 @@ void main() {
     float s = tree.positionScale.w;
     vec3 axis = treeDirToWorld(tree, c.axis.xyz);
     float l = uNeedles.z * s, r = uNeedles.y * s, phi = uNeedles.w;
-    vec3 centre = treeToWorld(tree, c.apex.xyz) + axis * (0.5 * l * cos(phi));
-    float radius = length(vec2(0.5 * l * cos(phi), l * sin(phi)));
+    vec3 centre;
+    float radius;
+    lodConeSphere(treeToWorld(tree, c.apex.xyz), axis, l, phi, centre, radius);
     vec3 toEye = frame.eyeWorld.xyz - centre;
     float pixelWorld = frame.viewport.z * length(toEye);
     float sizePixels = max(1.0, ceil(2.0 * radius / max(pixelWorld, 1e-30)));

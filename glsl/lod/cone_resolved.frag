@@ -47,16 +47,7 @@ ConeHit shadeHit(float t, vec3 eye, vec3 D, vec3 kd) {
     ConeHit hit;
     hit.t = t;
     hit.alpha = min(1.0, f * length(cross(T, V)) / max(abs(dot(n, V)), 1e-4));
-    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, T);
-    for (int i = 0; i < frame.counts.x; ++i) {
-        vec3 L = frame.sunDirToLight[i].xyz;
-        vec3 reflected = kd * (PHONG_INV_PI * needleDiffuse(L, V, T));
-#if LOD_SPECULAR
-        reflected += uSpecular * needleSpecular(L, V, T, uShininess);
-#endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
-    }
-    hit.radiance = radiance;
+    hit.radiance = lodNeedleRadiance(V, T, kd, uSpecular, uShininess);
     return hit;
 }
 

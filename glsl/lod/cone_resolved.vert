@@ -34,9 +34,9 @@ void main() {
     vScale = s;
     vTint = tree.tintRotation.rgb;
     float l = uNeedles.z * s, phi = uNeedles.w;
-    // The sphere the cone lies in (as lod/cone_point.vert's).
-    vec3 centre = vApexWorld + vAxisWorld * (0.5 * l * cos(phi));
-    float radius = length(vec2(0.5 * l * cos(phi), l * sin(phi)));
+    vec3 centre;
+    float radius;
+    lodConeSphere(vApexWorld, vAxisWorld, l, phi, centre, radius);
     vec3 toEye = frame.eyeWorld.xyz - centre;
     float d = length(toEye);
     int corner = lodStripCorner();

@@ -38,6 +38,13 @@ bool lodItemCulled(uint item) {
     return (clusterMask[uClusterMaskOffset + int(c >> 5u)] & (1u << (c & 31u))) == 0u;
 }
 
+// The sphere a needle cone lies in (slant l, half angle phi): centre half its axial reach past
+// the apex (render::treeClusters bounds the same sphere).
+void lodConeSphere(vec3 apexWorld, vec3 axisWorld, float l, float phi, out vec3 centre, out float radius) {
+    centre = apexWorld + axisWorld * (0.5 * l * cos(phi));
+    radius = length(vec2(0.5 * l * cos(phi), l * sin(phi)));
+}
+
 // A culled item's vertex: beyond the far plane (z > w), so its primitive is clipped whole
 // and nothing of it is rasterised or shaded.
 void lodCullVertex() {

@@ -53,15 +53,7 @@ void main() {
         outColor = uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess), 1.0);
         return;
     }
-    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis);
-    for (int i = 0; i < frame.counts.x; ++i) {
-        vec3 L = frame.sunDirToLight[i].xyz;
-        vec3 reflected = kd * (PHONG_INV_PI * needleDiffuse(L, V, axis));
-#if LOD_SPECULAR
-        reflected += uSpecular * needleSpecular(L, V, axis, uShininess);
-#endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
-    }
+    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess);
     // The end caps (seed Eq 5 neglects them; needleProjectedArea has them): the cap facing
     // the eye is a disc of normal +-axis and projected area pi r^2 |c_v|, shaded with level
     // 0's Phong. Per unit projected area the pixel's radiance is the area-weighted mean of
