@@ -3,7 +3,10 @@
 // destructor deletes, and a default-constructed handle is the explicit empty state.
 // Requires a current context for construction and destruction.
 #include <glad/gl.h>
+#include <algorithm>
+#include <cstdint>
 #include <utility>
+#include <vector>
 
 namespace conifer::gl {
 
@@ -81,5 +84,22 @@ using Texture2D = Handle<Texture2DTraits>;
 using TimerQuery = Handle<QueryTraits<GL_TIME_ELAPSED>>;
 using TimestampQuery = Handle<QueryTraits<GL_TIMESTAMP>>;
 using FragmentQuery = Handle<QueryTraits<GL_FRAGMENT_SHADER_INVOCATIONS_ARB>>;
+
+// An immutable buffer holding `items`, its size added to `bytes`. An empty vector still gets
+// one element's storage: a zero-sized store is a GL error.
+template <class T> Buffer staticBuffer(const std::vector<T>& items, std::int64_t& bytes) {
+    Buffer b = Buffer::create();
+    const auto size = static_cast<GLsizeiptr>(std::max<std::size_t>(items.size(), 1) * sizeof(T));
+    glNamedBufferStorage(b.id(), size, items.empty() ? nullptr : items.data(), 0);
+    bytes += static_cast<std::int64_t>(items.size() * sizeof(T));
+    return b;
+}
+
+// A buffer of `size` bytes rewritten with glNamedBufferSubData (per-frame data).
+inline Buffer dynamicBuffer(GLsizeiptr size) {
+    Buffer b = Buffer::create();
+    glNamedBufferStorage(b.id(), size, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    return b;
+}
 
 } // namespace conifer::gl

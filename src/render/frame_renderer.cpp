@@ -21,7 +21,7 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
     : FrameRenderer(shaders, scene, world::buildWorld(scene)) {}
 
 FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene, world::World world)
-    : scene_(scene), world_(std::move(world)), frameUniforms_(gl::Buffer::create()),
+    : scene_(scene), world_(std::move(world)), frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
       skyProgram_(shaders.program({"fullscreen.vert", "sky.frag"})),
       emptyVao_(gl::VertexArray::create()),
       terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
@@ -35,7 +35,6 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
     setLod(lod);
     visible_.reserve(world_.instances.size());
     draws_.reserve(2 * world_.instances.size());
-    glNamedBufferStorage(frameUniforms_.id(), sizeof(FrameUniforms), nullptr, GL_DYNAMIC_STORAGE_BIT);
     stats_.terrainTriangles = terrainPass_->triangleCount();
     const TreePassStats& t = treePass_->stats();
     stats_.geometryBytes = terrainPass_->geometryBytes() + static_cast<std::size_t>(t.geometryBytes);

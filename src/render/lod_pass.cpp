@@ -36,21 +36,13 @@ std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree) {
 
 namespace {
 
-template <class T> gl::Buffer uploadItems(const std::vector<T>& items, std::int64_t& bytes) {
-    gl::Buffer b = gl::Buffer::create();
-    const auto size = static_cast<GLsizeiptr>(std::max<std::size_t>(items.size(), 1) * sizeof(T));
-    glNamedBufferStorage(b.id(), size, items.empty() ? nullptr : items.data(), 0);
-    bytes += static_cast<std::int64_t>(items.size() * sizeof(T));
-    return b;
-}
-
 // The kind's items, their clusters, and its back-to-front orders for every bucket direction.
 template <class T, class Kind>
 void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, const std::vector<std::uint32_t>& clusters,
                std::uint32_t clusterCount, std::int64_t& bytes, Kind& kind) {
-    kind.items = uploadItems(items, bytes);
+    kind.items = gl::staticBuffer(items, bytes);
     kind.count = static_cast<GLint>(items.size());
-    kind.clusters = uploadItems(clusters, bytes);
+    kind.clusters = gl::staticBuffer(clusters, bytes);
     kind.perCluster.assign(clusterCount, 0);
     for (std::uint32_t c : clusters) ++kind.perCluster[c];
     std::vector<std::uint32_t> orders;
@@ -59,7 +51,7 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, co
         const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, dir);
         orders.insert(orders.end(), o.begin(), o.end());
     }
-    kind.orders = uploadItems(orders, bytes);
+    kind.orders = gl::staticBuffer(orders, bytes);
     kind.keyPoints = std::move(keyPoints);
 }
 
@@ -79,14 +71,20 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         specular = specular || glm::length(p.needle.specular) > 0 || glm::length(p.bark.specular) > 0;
     // Shader variants: a scene without specular materials skips the R_s evaluations.
     const std::string spec = specular ? "1" : "0";
-    needleProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}});
-    woodProgram_ = shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}});
-    twigProgram_ = shaders.program({"lod/strip.vert", "lod/twig_strip.frag"},
-                                   {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", twigSelfShadowing ? "1" : "0"}});
+    const std::string selfShadowing = twigSelfShadowing ? "1" : "0";
+    needleProgram_ = LodProgram(
+        shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}}));
+    woodProgram_ = LodProgram(
+        shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}}));
+    twigProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/twig_strip.frag"},
+                                              {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", selfShadowing}}));
     // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
-    coneProgram_ = shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
-                                   {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}});
-    coneResolvedProgram_ = shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"}, {{"LOD_SPECULAR", spec}});
+    coneProgram_ = LodProgram(
+        shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"}, {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}}));
+    coneResolvedProgram_ =
+        LodProgram(shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"}, {{"LOD_SPECULAR", spec}}));
+    // The needle strips draw every needle; the wood program's pass is set per pass in draw().
+    glProgramUniform1i(needleProgram_.program.id(), needleProgram_.woodPass, 0);
     emptyVao_ = gl::VertexArray::create();
     // The cone halves' light, tabulated once per prototype from the exact 8-point quadratures.
     const gl::Program coneTableProgram = shaders.program({"lod/cone_table.comp"}, {{"CONE_NODES", "8"}});
@@ -144,43 +142,61 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     indices.reserve(6 * maxItems);
     for (std::uint32_t i = 0; i < maxItems; ++i)
         for (std::uint32_t c : {0u, 1u, 2u, 2u, 1u, 3u}) indices.push_back(4 * i + c);
-    stripIndices_ = uploadItems(indices, geometryBytes_);
+    stripIndices_ = gl::staticBuffer(indices, geometryBytes_);
     glVertexArrayElementBuffer(emptyVao_.id(), stripIndices_.id());
     // Two slots per tree: a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
     slotData_.reserve(slots);
-    slots_ = gl::Buffer::create();
-    glNamedBufferStorage(slots_.id(), static_cast<GLsizeiptr>(slots * sizeof(TreeInstanceGpu)), nullptr, GL_DYNAMIC_STORAGE_BIT);
-    exactOrder_Buffer_ = gl::Buffer::create();
-    glNamedBufferStorage(exactOrder_Buffer_.id(), static_cast<GLsizeiptr>(maxItems * sizeof(std::uint32_t)), nullptr,
-                         GL_DYNAMIC_STORAGE_BIT);
+    slots_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(slots * sizeof(TreeInstanceGpu)));
+    exactOrder_Buffer_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(maxItems * sizeof(std::uint32_t)));
 }
 
-void LodPass::setMaterial(const gl::Program& program, const scene::Material& m, float weight) const {
+LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     const GLuint id = program.id();
-    glProgramUniform3fv(id, glGetUniformLocation(id, "uDiffuse"), 1, &m.diffuse.x);
-    glProgramUniform3fv(id, glGetUniformLocation(id, "uSpecular"), 1, &m.specular.x);
-    glProgramUniform1f(id, glGetUniformLocation(id, "uShininess"), m.shininess);
-    glProgramUniform1f(id, glGetUniformLocation(id, "uFade"), weight);
+    diffuse = glGetUniformLocation(id, "uDiffuse");
+    specular = glGetUniformLocation(id, "uSpecular");
+    shininess = glGetUniformLocation(id, "uShininess");
+    fade = glGetUniformLocation(id, "uFade");
+    firstTree = glGetUniformLocation(id, "uFirstTree");
+    clusterMaskOffset = glGetUniformLocation(id, "uClusterMaskOffset");
+    orderOffset = glGetUniformLocation(id, "uOrderOffset");
+    woodPass = glGetUniformLocation(id, "uWoodPass");
+    needles = glGetUniformLocation(id, "uNeedles");
+    twigRadius = glGetUniformLocation(id, "uTwigRadius");
+    coneUnion = glGetUniformLocation(id, "uConeUnion");
+    twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
 }
 
-void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                       const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset) {
+void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
+    const GLuint id = lp.program.id();
+    glProgramUniform1f(id, lp.fade, weight);
+    if (lp.prototype == index) return;
+    lp.prototype = index;
+    const PrototypeGpu& p = prototypes_[index];
+    glProgramUniform3fv(id, lp.diffuse, 1, &m.diffuse.x);
+    glProgramUniform3fv(id, lp.specular, 1, &m.specular.x);
+    glProgramUniform1f(id, lp.shininess, m.shininess);
+    // Only the programs that declare them (a location of -1 is not sent).
+    if (lp.needles >= 0) glProgramUniform4fv(id, lp.needles, 1, &p.needleParams.x);
+    if (lp.twigRadius >= 0) glProgramUniform1f(id, lp.twigRadius, p.twigRadius);
+    if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
+    if (lp.twigOverlap >= 0)
+        glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+}
+
+void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,
+                       const forest::TreeInstance& tree, glm::vec3 eye, int maskOffset) {
     if (kind.count <= 0) return;
-    const GLuint id = program.id();
+    const GLuint id = lp.program.id();
     glUseProgram(id);
-    glProgramUniform1i(id, glGetUniformLocation(id, "uFirstTree"), slot);
-    glProgramUniform1i(id, glGetUniformLocation(id, "uClusterMaskOffset"), maskOffset);
+    glProgramUniform1i(id, lp.firstTree, slot);
+    glProgramUniform1i(id, lp.clusterMaskOffset, maskOffset);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kItemClusterBinding, kind.clusters.id());
     if (exactOrder_) {
         // Exact: the items' own distances to the eye, farthest first.
-        const float c = std::cos(tree.tintRotation.w), s = std::sin(tree.tintRotation.w);
         std::vector<glm::vec3> world(kind.keyPoints.size());
-        for (std::size_t i = 0; i < world.size(); ++i) {
-            const glm::vec3 p = kind.keyPoints[i];
-            world[i] = glm::vec3(tree.positionScale) + tree.positionScale.w * glm::vec3(c * p.x + s * p.z, p.y, -s * p.x + c * p.z);
-        }
+        for (std::size_t i = 0; i < world.size(); ++i) world[i] = treePointToWorld(tree, kind.keyPoints[i]);
         std::vector<std::uint32_t> order(world.size());
         for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
         std::vector<float> d2(world.size());
@@ -188,10 +204,10 @@ void LodPass::drawKind(const gl::Program& program, const Kind& kind, int slot, i
         std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return d2[a] > d2[b]; });
         glNamedBufferSubData(exactOrder_Buffer_.id(), 0, static_cast<GLsizeiptr>(order.size() * sizeof(std::uint32_t)), order.data());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, exactOrder_Buffer_.id());
-        glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), 0);
+        glProgramUniform1i(id, lp.orderOffset, 0);
     } else {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
-        glProgramUniform1i(id, glGetUniformLocation(id, "uOrderOffset"), bucket * kind.count);
+        glProgramUniform1i(id, lp.orderOffset, bucket * kind.count);
     }
     // One vertex run over all the items (lod_items.glsl): no instancing. Strips indexed, 4
     // vertices each, so that each corner is shaded once.
@@ -242,9 +258,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         // Grown (doubling) only when a frame has more crossing trees than any before.
         if (maskData_.size() > maskCapacityWords_) {
             maskCapacityWords_ = std::max(2 * maskCapacityWords_, maskData_.size());
-            maskBuffer_ = gl::Buffer::create();
-            glNamedBufferStorage(maskBuffer_.id(), static_cast<GLsizeiptr>(maskCapacityWords_ * sizeof(std::uint32_t)), nullptr,
-                                 GL_DYNAMIC_STORAGE_BIT);
+            maskBuffer_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(maskCapacityWords_ * sizeof(std::uint32_t)));
         }
         glNamedBufferSubData(maskBuffer_.id(), 0, static_cast<GLsizeiptr>(maskData_.size() * sizeof(std::uint32_t)), maskData_.data());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kClusterMaskBinding, maskBuffer_.id());
@@ -254,8 +268,6 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
 
     auto bucketOf = [&](const LodTreeDraw& d) {
         const forest::TreeInstance& t = world_.instances[d.instance];
-        const PrototypeGpu& p = prototypes_[t.prototype];
-        (void)p;
         const glm::vec3 centre = treePointToWorld(t, glm::vec3(world_.prototypes[t.prototype].model.sphereCentre));
         const glm::vec3 view = centre - eye;
         const float len = glm::length(view);
@@ -266,12 +278,13 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     // (drawn later, blended) is hidden; the order does not matter here.
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
-    glProgramUniform1i(woodProgram_.id(), glGetUniformLocation(woodProgram_.id(), "uWoodPass"), 1);
+    glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
     for (std::size_t i = 0; i < draws.size(); ++i) {
         if (!draws[i].drawWood) continue;
-        const PrototypeGpu& p = prototypes_[world_.instances[draws[i].instance].prototype];
-        setMaterial(woodProgram_, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, slotData_[i], eye, maskOffsets_[i]);
+        const forest::TreeInstance& tree = world_.instances[draws[i].instance];
+        const PrototypeGpu& p = prototypes_[tree.prototype];
+        usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, tree, eye, maskOffsets_[i]);
     }
 
     // Everything else blended back to front (premultiplied), without depth writes.
@@ -279,10 +292,11 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
-    glProgramUniform1i(woodProgram_.id(), glGetUniformLocation(woodProgram_.id(), "uWoodPass"), 2);
+    glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     for (std::size_t i = 0; i < draws.size(); ++i) {
         const LodTreeDraw& d = draws[i];
-        const PrototypeGpu& p = prototypes_[world_.instances[d.instance].prototype];
+        const forest::TreeInstance& tree = world_.instances[d.instance];
+        const PrototypeGpu& p = prototypes_[tree.prototype];
         const int slot = static_cast<int>(i);
         const int bucket = bucketOf(d);
         const int mask = maskOffsets_[i];
@@ -292,42 +306,28 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             frame_.proxiesCulled += culled;
         };
         if (d.drawWood) {
-            setMaterial(woodProgram_, p.bark, 1.0f);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
+            usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             countDrawn(p.wood, frame_.woodStrips);
         }
         if (d.level == 1) {
-            setMaterial(needleProgram_, p.needle, d.weight);
-            glProgramUniform1i(needleProgram_.id(), glGetUniformLocation(needleProgram_.id(), "uWoodPass"), 0);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
+            usePrototype(needleProgram_, tree.prototype, p.needle, d.weight);
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             countDrawn(p.needles, frame_.needleStrips);
         } else if (d.level == 2 && coneResolved(d, pixelAngle, eye)) {
-            setMaterial(coneResolvedProgram_, p.needle, d.weight);
-            glProgramUniform4fv(coneResolvedProgram_.id(), glGetUniformLocation(coneResolvedProgram_.id(), "uNeedles"), 1,
-                                &p.needleParams.x);
-            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
+            usePrototype(coneResolvedProgram_, tree.prototype, p.needle, d.weight);
+            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             const std::int64_t before = frame_.conePoints;
             countDrawn(p.cones, frame_.conePoints);
             frame_.conesResolved += frame_.conePoints - before;
         } else if (d.level == 2) {
-            setMaterial(coneProgram_, p.needle, d.weight);
-            glProgramUniform4fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
-            glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uConeUnion"), kConeUnionEntries,
-                                p.coneUnion.data());
-            glProgramUniform1fv(coneProgram_.id(), glGetUniformLocation(coneProgram_.id(), "uTwigOverlap"),
-                                static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+            usePrototype(coneProgram_, tree.prototype, p.needle, d.weight);
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
-            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, slotData_[i], eye, mask);
+            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, tree, eye, mask);
             countDrawn(p.cones, frame_.conePoints);
         } else {
-            setMaterial(twigProgram_, p.needle, d.weight);
-            glProgramUniform4fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uNeedles"), 1, &p.needleParams.x);
-            glProgramUniform1f(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigRadius"), p.twigRadius);
-            glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uConeUnion"), kConeUnionEntries,
-                                p.coneUnion.data());
-            glProgramUniform1fv(twigProgram_.id(), glGetUniformLocation(twigProgram_.id(), "uTwigOverlap"),
-                                static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, slotData_[i], eye, mask);
+            usePrototype(twigProgram_, tree.prototype, p.needle, d.weight);
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             countDrawn(p.twigs, frame_.twigStrips);
         }
     }

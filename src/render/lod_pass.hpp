@@ -14,6 +14,7 @@
 // a mask of its visible clusters goes with its draws, and the vertex stage drops the rest.
 #include <array>
 #include <cstdint>
+#include <cstddef>
 #include <vector>
 
 #include "gl/objects.hpp"
@@ -101,6 +102,17 @@ private:
         GLint count = 0;
         std::vector<glm::vec3> keyPoints; // tree space, for the exact order
     };
+    // A level program, its uniform locations (looked up once), and the prototype whose material
+    // and tables it holds: uniforms persist in the program, so they are sent again only when a
+    // draw's prototype differs from the last one's (once in all for a one-prototype scene).
+    struct LodProgram {
+        gl::Program program;
+        GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
+              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+        std::size_t prototype = SIZE_MAX;
+        LodProgram() = default;
+        explicit LodProgram(gl::Program p);
+    };
     struct PrototypeGpu {
         Kind needles, wood, cones, twigs;
         scene::Material needle, bark;
@@ -113,16 +125,18 @@ private:
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
     // mode GL_POINTS: one vertex per item; GL_TRIANGLES: strips, through stripIndices_.
-    void drawKind(const gl::Program& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                  const TreeInstanceGpu& tree, glm::vec3 eye, int maskOffset);
+    void drawKind(const LodProgram& program, const Kind& kind, int slot, int bucket, GLenum mode,
+                  const forest::TreeInstance& tree, glm::vec3 eye, int maskOffset);
+    // Makes `program` hold prototype `index` (material `m`, needle parameters, tables) and the
+    // cross-fade weight.
+    void usePrototype(LodProgram& program, std::size_t index, const scene::Material& m, float weight) const;
     // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
     bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
-    void setMaterial(const gl::Program& program, const scene::Material& m, float weight) const;
 
     const world::World& world_;
-    gl::Program needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
+    LodProgram needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
     gl::Buffer slots_, exactOrder_Buffer_;
     gl::Buffer stripIndices_;           // 6 per item of the largest kind: (0, 1, 2), (2, 1, 3) + 4i

@@ -90,19 +90,6 @@ TreePass::Mesh TreePass::uploadMesh(const CylinderMesh& mesh, std::int64_t& byte
     return m;
 }
 
-namespace {
-
-template <class T> gl::Buffer uploadStatic(const std::vector<T>& items, std::int64_t& bytes) {
-    gl::Buffer b = gl::Buffer::create();
-    // A zero-sized store is an error in GL: keep one element's worth for empty prototypes.
-    const auto size = static_cast<GLsizeiptr>(std::max<std::size_t>(items.size(), 1) * sizeof(T));
-    glNamedBufferStorage(b.id(), size, items.empty() ? nullptr : items.data(), 0);
-    bytes += static_cast<std::int64_t>(items.size() * sizeof(T));
-    return b;
-}
-
-} // namespace
-
 TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world)
     : needleProgram_(shaders.program({"tree/needle_explicit.vert", "tree/phong_surface.frag"})),
       branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"})) {
@@ -123,8 +110,8 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world)
         const world::Prototype& src = world.prototypes[p];
         const std::vector<SegmentGpu> segments = branchSegments(src.model);
         const std::vector<NeedleGpu> needles = explicitNeedles(src.model);
-        proto.segments = uploadStatic(segments, stats_.geometryBytes);
-        proto.needles = uploadStatic(needles, stats_.geometryBytes);
+        proto.segments = gl::staticBuffer(segments, stats_.geometryBytes);
+        proto.needles = gl::staticBuffer(needles, stats_.geometryBytes);
         proto.segmentCount = static_cast<GLint>(segments.size());
         proto.needleCount = static_cast<GLint>(needles.size());
         proto.needle = src.needle;
@@ -140,7 +127,7 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world)
         }
         prototypes_.push_back(std::move(proto));
     }
-    instances_ = uploadStatic(gpu, stats_.instanceBytes);
+    instances_ = gl::staticBuffer(gpu, stats_.instanceBytes);
 }
 
 void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl::Buffer& items,
