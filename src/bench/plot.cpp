@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <cstdio>
 #include <limits>
 
@@ -234,20 +235,42 @@ image::LinearImage drawPlot(const PlotSpec& spec) {
     c.text((f.left + f.right) / 2 - Canvas::textWidth(spec.x.label) / 2, f.bottom + 26, spec.x.label, ink);
     // The y label above the axis (the font has no vertical text).
     c.text(4, f.top - 12, spec.y.label, ink);
-    // Legend, top right inside the data area, on a white box; drawn before the data,
-    // so that a point in the corner stays visible over it.
+    // Legend inside the data area on a white box, in the corner (top right, top left, bottom
+    // right, bottom left) over the fewest data points, so it hides none where it can; drawn
+    // before the data, so that a point under it still shows.
     int legendWidth = 0, legendRows = 0;
     for (const Series& s : spec.series)
         if (!s.name.empty()) {
             legendWidth = std::max(legendWidth, Canvas::textWidth(s.name) + 30);
             ++legendRows;
         }
-    for (int y = f.top + 2; y < f.top + 8 + 12 * legendRows && legendRows > 0; ++y)
-        for (int x = f.right - 8 - legendWidth; x < f.right - 2; ++x) c.set(x, y, {1, 1, 1});
-    int ly = f.top + 6;
+    const int boxWidth = legendWidth + 6, boxHeight = 6 + 12 * legendRows;
+    auto pointsUnder = [&](int x0, int y0) {
+        int n = 0;
+        for (const Series& s : spec.series)
+            for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+                const double px = f.toPixelX(s.x[i]), py = f.toPixelY(s.y[i]);
+                if (px >= x0 - 4 && px <= x0 + boxWidth + 4 && py >= y0 - 4 && py <= y0 + boxHeight + 4) ++n;
+            }
+        return n;
+    };
+    const int right = f.right - 2 - boxWidth, left = f.left + 4, top = f.top + 2, low = f.bottom - 4 - boxHeight;
+    int boxX = right, boxY = top, fewest = pointsUnder(right, top);
+    for (auto [x0, y0] : {std::pair{left, top}, std::pair{right, low}, std::pair{left, low}}) {
+        const int n = pointsUnder(x0, y0);
+        if (n < fewest) {
+            fewest = n;
+            boxX = x0;
+            boxY = y0;
+        }
+    }
+    if (legendRows > 0)
+        for (int y = boxY; y < boxY + boxHeight; ++y)
+            for (int x = boxX; x < boxX + boxWidth; ++x) c.set(x, y, {1, 1, 1});
+    int ly = boxY + 4;
     for (const Series& s : spec.series) {
         if (s.name.empty()) continue;
-        const int lx = f.right - 12 - Canvas::textWidth(s.name) - 24;
+        const int lx = boxX + boxWidth - 4 - Canvas::textWidth(s.name) - 24;
         if (s.lines) c.line(lx, ly + 3, lx + 16, ly + 3, s.color, 2);
         if (s.markers) c.disc(lx + 8, ly + 3, 3, s.color);
         c.text(lx + 22, ly, s.name, s.color);
