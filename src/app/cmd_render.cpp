@@ -35,7 +35,7 @@ struct RenderOptions {
     double fov = 0;
     bool stats = false;
     std::string level;
-    double lim1 = -1, lim2 = -1;
+    double lim1 = -1, lim2 = -1, lim3 = -1;
 };
 
 // Seed §5.1 counts as JSON.
@@ -61,7 +61,7 @@ int runRender(const RenderOptions& o) {
         scene.image.samplesPerPixel = o.spp;
     }
     if (!o.level.empty()) {
-        render::parseLodLevel(o.level, "--level"); // 0 = explicit needles, 1..3, auto
+        render::parseLodLevel(o.level, "--level"); // 0 = explicit needles, 1..4, auto
         scene.lod.level = o.level;
     }
     // Limits in metres of eye distance (seed §4.1.4); 0 = the default rule (render/lod.hpp).
@@ -75,6 +75,12 @@ int runRender(const RenderOptions& o) {
     }
     if (scene.lod.lim1World > 0 && scene.lod.lim2World > 0 && scene.lod.lim2World < scene.lod.lim1World)
         throw InputError("--lim2", "must not be less than lim1");
+    if (o.lim3 != -1) {
+        if (!(o.lim3 >= 0 && o.lim3 <= 1e6)) throw InputError("--lim3", "must be in [0, 1e6] metres");
+        scene.lod.lim3World = o.lim3;
+    }
+    if (scene.lod.lim3World > 0 && scene.lod.lim3World < std::max(scene.lod.lim1World, scene.lod.lim2World))
+        throw InputError("--lim3", "must not be less than lim1 and lim2");
     if (!o.path.empty()) {
         // A camera path rendered headless to a folder of frames (for a video or the bench).
         if (o.framesDir.empty()) throw InputError("--path", "needs --frames DIR, the folder for the frames");
@@ -135,8 +141,10 @@ int runRender(const RenderOptions& o) {
             {"fragments_shaded", s.fragmentsShaded < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.fragmentsShaded)},
             {"time_to_image_ms", totalMs},
             {"level", s.level < 0 ? nlohmann::json("auto") : nlohmann::json(s.level)},
-            {"lod", {{"lim1_m", s.lim1World}, {"lim2_m", s.lim2World}, {"fade_band", scene.lod.fadeBand},
-                     {"trees_level", {s.treesPerLevel[0], s.treesPerLevel[1], s.treesPerLevel[2], s.treesPerLevel[3]}},
+            {"lod", {{"lim1_m", s.lim1World}, {"lim2_m", s.lim2World}, {"lim3_m", s.lim3World}, {"fade_band", scene.lod.fadeBand},
+                     {"trees_level", {s.treesPerLevel[0], s.treesPerLevel[1], s.treesPerLevel[2], s.treesPerLevel[3],
+                                      s.treesPerLevel[4]}},
+                     {"tree_volumes", s.treeVolumes},
                      {"trees_fading", s.treesFading}, {"trees_culled", s.treesCulled},
                      {"proxies_drawn", s.proxiesDrawn}, {"needle_strips", s.needleStrips},
                      {"cone_points", s.conePoints}, {"cones_resolved", s.conesResolved},
@@ -192,9 +200,10 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--target", o->target, "Camera target x,y,z (overrides the scene)");
     cmd->add_option("--fov", o->fov, "Vertical field of view in degrees (overrides the scene)");
     cmd->add_option("--level", o->level,
-                    "Level of detail: auto (by distance), 0 explicit needles, 1 needle strips, 2 needle cones, 3 twigs");
+                    "Level of detail: auto (by distance), 0 explicit needles, 1 needle strips, 2 needle cones, 3 twigs, 4 whole trees");
     cmd->add_option("--lim1", o->lim1, "Eye distance (m) from which level 2 replaces level 1; 0 = derived");
     cmd->add_option("--lim2", o->lim2, "Eye distance (m) from which level 3 replaces level 2; 0 = derived");
+    cmd->add_option("--lim3", o->lim3, "Eye distance (m) from which level 4 (the whole tree) replaces level 3; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     cmd->callback([&action, o] { action = [o] { return runRender(*o); }; });
 }

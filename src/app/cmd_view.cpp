@@ -628,11 +628,11 @@ void Viewer::drawLodControls() {
     if (!ImGui::CollapsingHeader("Level of detail", ImGuiTreeNodeFlags_DefaultOpen)) return;
     scene::LodSettings lod = loaded_.renderer->lod();
     bool changed = false;
-    static const char* kLevels[] = {"auto", "0", "1", "2", "3"};
+    static const char* kLevels[] = {"auto", "0", "1", "2", "3", "4"};
     int current = 0;
-    for (int i = 0; i < 5; ++i)
+    for (int i = 0; i < 6; ++i)
         if (lod.level == kLevels[i]) current = i;
-    if (ImGui::Combo("level", &current, kLevels, 5)) {
+    if (ImGui::Combo("level", &current, kLevels, 6)) {
         lod.level = kLevels[current];
         changed = true;
     }
@@ -641,6 +641,8 @@ void Viewer::drawLodControls() {
     float lim1 = static_cast<float>(lod.lim1World), lim2 = static_cast<float>(lod.lim2World);
     changed |= ImGui::DragFloat("lim1 m (0 auto)", &lim1, 0.5f, 0.0f, 1e5f, "%.1f");
     changed |= ImGui::DragFloat("lim2 m (0 auto)", &lim2, 0.5f, 0.0f, 1e5f, "%.1f");
+    float lim3 = static_cast<float>(lod.lim3World);
+    changed |= ImGui::DragFloat("lim3 m (0 auto)", &lim3, 0.5f, 0.0f, 1e5f, "%.1f");
     float fade = static_cast<float>(lod.fadeBand);
     changed |= ImGui::SliderFloat("fade band", &fade, 0.0f, 1.0f, "%.2f");
     if (changed) {
@@ -648,6 +650,7 @@ void Viewer::drawLodControls() {
         lod.lim2World = std::max(0.0f, lim2);
         // The scene file's rule: lim2 not below lim1 when both are given.
         if (lod.lim1World > 0 && lod.lim2World > 0 && lod.lim2World < lod.lim1World) lod.lim2World = lod.lim1World;
+        lod.lim3World = std::max({0.0f, lim3, lim3 > 0 ? static_cast<float>(std::max(lod.lim1World, lod.lim2World)) : 0.0f});
         lod.fadeBand = std::clamp(static_cast<double>(fade), 0.0, 1.0);
         try {
             loaded_.renderer->setLod(lod);
@@ -657,9 +660,9 @@ void Viewer::drawLodControls() {
         }
     }
     const render::FrameStats& st = loaded_.renderer->stats();
-    ImGui::Text("in use: lim1 %.1f m  lim2 %.1f m", st.lim1World, st.lim2World);
-    ImGui::Text("trees per level  0: %zu  1: %zu  2: %zu  3: %zu", st.treesPerLevel[0], st.treesPerLevel[1],
-                st.treesPerLevel[2], st.treesPerLevel[3]);
+    ImGui::Text("in use: lim1 %.1f m  lim2 %.1f m  lim3 %.1f m", st.lim1World, st.lim2World, st.lim3World);
+    ImGui::Text("trees per level  0: %zu  1: %zu  2: %zu  3: %zu  4: %zu", st.treesPerLevel[0], st.treesPerLevel[1],
+                st.treesPerLevel[2], st.treesPerLevel[3], st.treesPerLevel[4]);
     ImGui::Text("fading %zu  culled %zu", st.treesFading, st.treesCulled);
     ImGui::Text("proxies %zu (needle strips %zu, cones %zu, twigs %zu, wood %zu)", st.proxiesDrawn, st.needleStrips,
                 st.conePoints, st.twigStrips, st.woodStrips);

@@ -66,6 +66,10 @@ struct Texture2DTraits {
     static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_2D, 1, &id); return id; }
     static void destroy(GLuint id) { glDeleteTextures(1, &id); }
 };
+struct Texture3DTraits {
+    static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_3D, 1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteTextures(1, &id); }
+};
 template <GLenum Target> struct QueryTraits {
     // glGenQueries, not glCreateQueries: llvmpipe rejects glCreateQueries for
     // GL_FRAGMENT_SHADER_INVOCATIONS_ARB with GL_INVALID_ENUM (the name gets its target at
@@ -81,6 +85,7 @@ using Renderbuffer = Handle<RenderbufferTraits>;
 using Program = Handle<ProgramTraits>;
 using Shader = Handle<ShaderTraits>;
 using Texture2D = Handle<Texture2DTraits>;
+using Texture3D = Handle<Texture3DTraits>;
 using TimerQuery = Handle<QueryTraits<GL_TIME_ELAPSED>>;
 using TimestampQuery = Handle<QueryTraits<GL_TIMESTAMP>>;
 using FragmentQuery = Handle<QueryTraits<GL_FRAGMENT_SHADER_INVOCATIONS_ARB>>;

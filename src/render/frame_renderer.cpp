@@ -191,12 +191,16 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         LodLimits lim = resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle);
         if (!(lod_.lim1World > 0)) lim.lim1World *= t.scale;
         if (!(lod_.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
+        if (!(lod_.lim3World > 0)) lim.lim3World = std::max(lim.lim3World * t.scale, lim.lim2World);
         const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
             ++stats_.treesFading;
             draws_.push_back({k.instance, choice.farLevel, choice.weightFar, true, k.crossesFrustum});
-            draws_.push_back({k.instance, choice.nearLevel, 1.0f - choice.weightFar, false, k.crossesFrustum});
+            // Level 4's volume holds its own wood: the nearer level draws its wood faded.
+            const bool nearWood = choice.farLevel == 4;
+            draws_.push_back({k.instance, choice.nearLevel, 1.0f - choice.weightFar, nearWood, k.crossesFrustum,
+                              nearWood ? 1.0f - choice.weightFar : 1.0f});
         } else {
             draws_.push_back({k.instance, choice.nearLevel, 1.0f, true, k.crossesFrustum});
         }
@@ -205,6 +209,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
         stats_.lim1World = lim.lim1World;
         stats_.lim2World = lim.lim2World;
+        stats_.lim3World = lim.lim3World;
     }
     lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
     const LodPassFrameStats& f = lodPass_->frameStats();
@@ -216,7 +221,8 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     stats_.conesResolved = static_cast<std::size_t>(f.conesResolved);
     stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
     stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
-    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips;
+    stats_.treeVolumes = static_cast<std::size_t>(f.treeVolumes);
+    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
     stats_.treeDrawCalls = static_cast<std::size_t>(f.drawCalls);
     stats_.trees = visible_.size();
     stats_.needlesDrawn = 0;

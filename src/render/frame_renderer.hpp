@@ -39,7 +39,7 @@ struct FrameStats {
     long long fragmentsShaded = -1;
     // Level of detail (per frame; level 0 frames: all trees at level 0, none culled).
     int level = 0;                   // the forced level, or -1 for auto
-    std::size_t treesPerLevel[4] = {0, 0, 0, 0}; // a fading tree counts at its nearer level
+    std::size_t treesPerLevel[5] = {0, 0, 0, 0, 0}; // a fading tree counts at its nearer level
     std::size_t treesFading = 0;     // trees drawn at two levels (cross-fade band)
     std::size_t treesCulled = 0;     // outside the view frustum
     std::size_t proxiesDrawn = 0;    // needle strips + cone points + twig strips + wood strips
@@ -49,6 +49,8 @@ struct FrameStats {
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
     std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
     double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
+    double lim3World = 0;                // level 4, likewise
+    std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
 };
 
 class FrameRenderer {
@@ -64,7 +66,7 @@ public:
     const FrameStats& stats() const { return stats_; }
     const terrain::FractalTerrain& terrain() const { return world_.terrain; }
     const world::World& world() const { return world_; }
-    // Level of detail: level ("auto", "0".."3"), lim1/lim2 (0 = default rule), fade band.
+    // Level of detail: level ("auto", "0".."4"), lim1/lim2/lim3 (0 = default rule), fade band.
     // Initially the scene's limits and fade band at level 0 (the reference, as before the
     // levels existed); setLod(scene.lod) follows the scene. Throws InputError for a bad level.
     void setLod(const scene::LodSettings& lod);

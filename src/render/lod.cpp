@@ -36,7 +36,18 @@ LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeMode
     if (lod.lim1World > 0) l.lim1World = lod.lim1World;
     if (lod.lim2World > 0) l.lim2World = lod.lim2World;
     l.lim2World = std::max(l.lim2World, l.lim1World);
+    l.lim3World = lod.lim3World > 0 ? lod.lim3World : defaultLim3World(tree, pixelAngleRad);
+    l.lim3World = std::max(l.lim3World, l.lim2World);
     return l;
+}
+
+double treeVolumeCellWorld(const forest::TreeModel& tree) {
+    const glm::dvec3 e = tree.bounds.max - tree.bounds.min;
+    return std::max({e.x, e.y, e.z, 1e-6}) / kTreeVolumeCells;
+}
+
+double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad) {
+    return treeVolumeCellWorld(tree) / std::max(pixelAngleRad, 1e-9);
 }
 
 LodChoice chooseLevel(double d, const LodLimits& limits, double fadeBand) {
@@ -56,10 +67,14 @@ LodChoice chooseLevel(double d, const LodLimits& limits, double fadeBand) {
             c.farLevel = nearLevel;
         }
     };
+    // Level 4 beyond lim3; a level whose range is empty (lim3 = lim2) is skipped.
+    const double lim3 = std::max(limits.lim3World, limits.lim2World);
     if (d < limits.lim1World) {
         fade(limits.lim1World, 1, 2);
+    } else if (d < limits.lim2World || limits.lim3World <= 0) {
+        fade(limits.lim2World, 2, lim3 > limits.lim2World || limits.lim3World <= 0 ? 3 : 4);
     } else {
-        fade(limits.lim2World, 2, 3);
+        fade(lim3, 3, 4);
     }
     if (c.weightFar == 0) c.farLevel = c.nearLevel;
     return c;
@@ -67,8 +82,8 @@ LodChoice chooseLevel(double d, const LodLimits& limits, double fadeBand) {
 
 int parseLodLevel(const std::string& text, const std::string& where) {
     if (text == "auto") return kLodLevelAuto;
-    if (text.size() == 1 && text[0] >= '0' && text[0] <= '3') return text[0] - '0';
-    throw InputError(where, "expected auto, 0, 1, 2 or 3, got '" + text + "'");
+    if (text.size() == 1 && text[0] >= '0' && text[0] <= '4') return text[0] - '0';
+    throw InputError(where, "expected auto, 0, 1, 2, 3 or 4, got '" + text + "'");
 }
 
 Frustum frustumOf(const glm::mat4& m) {

@@ -32,6 +32,7 @@ constexpr int kLodLevelAuto = -1;
 struct LodLimits {
     double lim1World = 0; // level 1 below, level 2 from here
     double lim2World = 0; // level 3 from here
+    double lim3World = 0; // level 4 (the whole tree, render/lod_tree.hpp) from here
 };
 
 // The two levels a tree is drawn at, and their weights (weightFar = 0: only `near`).
@@ -52,10 +53,21 @@ LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad);
 LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeModel& tree,
                            double pixelAngleRad);
 
+// Level 4 (seed §4.1.3, the whole tree as one volume, render/lod_tree.hpp) is used where the
+// tree is kTreeVolumeCells pixels across its largest extent or less,
+//   lim3 = max(lim2, cellWorld / pixelAngle),  cellWorld = largest extent / kTreeVolumeCells,
+// times the instance scale, as lim1 and lim2. Its density grid has kTreeVolumeGridCells
+// cells along that extent, two per pixel at lim3: one per pixel blurred the optical depth
+// of the complex pine's branches over two pixels and covered 6-10 % more than level 3.
+constexpr int kTreeVolumeCells = 24;
+constexpr int kTreeVolumeGridCells = 48;
+double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
+double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad);
+
 // Level choice at eye distance `distanceWorld` (fadeBand in [0, 1], a fraction of each limit).
 LodChoice chooseLevel(double distanceWorld, const LodLimits& limits, double fadeBand);
 
-// "auto" -> kLodLevelAuto, "0".."3" -> the level; anything else throws InputError(where, ...).
+// "auto" -> kLodLevelAuto, "0".."4" -> the level; anything else throws InputError(where, ...).
 int parseLodLevel(const std::string& text, const std::string& where);
 
 // The six planes of a view-projection's frustum (Gribb & Hartmann), each (n, d) with n unit

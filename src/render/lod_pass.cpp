@@ -135,6 +135,15 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         maxItems = std::max({maxItems, needles.size(), wood.size(), cones.size(), twigs.size()});
         prototypes_.push_back(std::move(p));
     }
+    // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).
+    std::vector<TreeVolumeInputs> volumeInputs;
+    for (std::size_t i = 0; i < world.prototypes.size(); ++i)
+        volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, world.prototypes[i].bark,
+                                prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+    treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs);
+    geometryBytes_ += treeVolumes_->bytes();
+    // Level 4 draws one strip-like square per tree through the same index buffer.
+    maxItems = std::max(maxItems, world.instances.size());
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glUseProgram(0);
     // The strips' triangles (0, 1, 2), (2, 1, 3) of item i's corners 4i .. 4i + 3.
@@ -280,7 +289,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     glDepthMask(GL_TRUE);
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
     for (std::size_t i = 0; i < draws.size(); ++i) {
-        if (!draws[i].drawWood) continue;
+        if (!draws[i].drawWood || draws[i].level == 4) continue;
         const forest::TreeInstance& tree = world_.instances[draws[i].instance];
         const PrototypeGpu& p = prototypes_[tree.prototype];
         usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
@@ -305,8 +314,22 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             drawn += kind.count - culled;
             frame_.proxiesCulled += culled;
         };
+        if (d.level == 4) {
+            // Level 4: consecutive trees of one prototype at one weight in one draw (their
+            // slots are consecutive, back to front).
+            std::size_t j = i + 1;
+            while (j < draws.size() && draws[j].level == 4 && draws[j].weight == d.weight &&
+                   world_.instances[draws[j].instance].prototype == tree.prototype)
+                ++j;
+            treeVolumes_->draw(tree.prototype, slot, static_cast<int>(j - i), d.weight);
+            ++frame_.drawCalls;
+            frame_.treeVolumes += static_cast<std::int64_t>(j - i);
+            i = j - 1;
+            glBindVertexArray(emptyVao_.id());
+            continue;
+        }
         if (d.drawWood) {
-            usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
+            usePrototype(woodProgram_, tree.prototype, p.bark, d.woodWeight);
             drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             countDrawn(p.wood, frame_.woodStrips);
         }

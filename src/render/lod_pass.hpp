@@ -15,12 +15,14 @@
 #include <array>
 #include <cstdint>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
 #include "render/lod_clusters.hpp"
+#include "render/lod_tree.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -59,10 +61,13 @@ std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree);
 // One tree to draw at one level: instance index into World::instances.
 struct LodTreeDraw {
     std::uint32_t instance = 0;
-    int level = 1;            // 1, 2 or 3
+    int level = 1;            // 1, 2, 3 or 4
     float weight = 1;         // cross-fade weight (premultiplied output scaled by it)
-    bool drawWood = true;     // the wood once per tree, with the first of its levels
+    bool drawWood = true;     // the wood once per tree, with the first of its levels (level 4's
+                              // volume has its own wood: a level-3 draw fading into level 4
+                              // draws its wood at its own weight, woodWeight)
     bool crossesFrustum = false; // its sphere is not wholly inside: cull its twig clusters
+    float woodWeight = 1;     // cross-fade weight of the thin (blended) wood
 };
 
 struct LodPassFrameStats {
@@ -75,6 +80,7 @@ struct LodPassFrameStats {
     std::int64_t clustersTested = 0; // clusters of trees crossing the frustum, per draw
     std::int64_t clustersCulled = 0;
     std::int64_t proxiesCulled = 0;  // items of culled clusters (not counted as drawn above)
+    std::int64_t treeVolumes = 0;    // level-4 proxies (one per tree drawn at level 4)
 };
 
 class LodPass {
@@ -93,6 +99,8 @@ public:
     void setExactOrder(bool exact) { exactOrder_ = exact; }
     const LodPassFrameStats& frameStats() const { return frame_; }
     std::int64_t geometryBytes() const { return geometryBytes_; }
+    // Level 4's per-prototype tables (render/lod_tree.hpp).
+    const TreeVolumePass& treeVolumes() const { return *treeVolumes_; }
 
 private:
     struct Kind {
@@ -146,6 +154,7 @@ private:
     std::vector<std::uint32_t> maskData_;
     std::vector<int> maskOffsets_;      // per draw
     std::vector<PrototypeGpu> prototypes_;
+    std::unique_ptr<TreeVolumePass> treeVolumes_;
     std::int64_t geometryBytes_ = 0;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;

@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 #include "scene/json_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -201,12 +202,16 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
 
     const JsonReader lod = r.object("lod");
     s.lod.level = lod.string("level", s.lod.level);
-    if (s.lod.level != "auto" && s.lod.level != "0" && s.lod.level != "1" && s.lod.level != "2" && s.lod.level != "3")
-        lod.fail("level", "expected \"auto\" or \"0\"..\"3\", got \"" + s.lod.level + "\"");
+    if (s.lod.level != "auto" && s.lod.level != "0" && s.lod.level != "1" && s.lod.level != "2" && s.lod.level != "3" &&
+        s.lod.level != "4")
+        lod.fail("level", "expected \"auto\" or \"0\"..\"4\", got \"" + s.lod.level + "\"");
     s.lod.lim1World = lod.number("lim1", 0.0, 0.0, 1e6);
     s.lod.lim2World = lod.number("lim2", 0.0, 0.0, 1e6);
     if (s.lod.lim1World > 0 && s.lod.lim2World > 0 && s.lod.lim2World < s.lod.lim1World)
         lod.fail("lim2", "must not be less than lim1");
+    s.lod.lim3World = lod.number("lim3", 0.0, 0.0, 1e6);
+    if (s.lod.lim3World > 0 && s.lod.lim3World < std::max(s.lod.lim1World, s.lod.lim2World))
+        lod.fail("lim3", "must not be less than lim1 and lim2");
     s.lod.fadeBand = lod.number("fade_band", s.lod.fadeBand, 0.0, 1.0);
     s.lod.twigSelfShadowing = lod.boolean("twig_self_shadowing", s.lod.twigSelfShadowing);
     lod.done();

@@ -80,9 +80,10 @@ struct ForestSettings {
 };
 
 struct LodSettings {
-    std::string level = "auto"; // "auto" or "0".."3"
+    std::string level = "auto"; // "auto" or "0".."4"
     double lim1World = 0;       // 0: derived from the primitives' projected size
     double lim2World = 0;
+    double lim3World = 0;       // level 4, the whole tree (0: where its volume cell is a pixel)
     double fadeBand = 0.15;     // fraction of the limit over which two levels blend
     // Level 3: the twig medium shadows its needles along the light (seed §4.2.3). Off by
     // default: the needles of levels 0-2 are lit without shadowing, and each level must

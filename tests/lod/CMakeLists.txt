@@ -22,3 +22,6 @@ conifer_lod_test(test_lod_tree_error 600)
 conifer_lod_test(test_lod_culling 300)
 # Level 2's resolved cones (larger than a few pixels) against the explicit needles.
 conifer_lod_test(test_lod_cone_resolved 300)
+# Level 4, the whole tree: its tables, the tree at lim3 against levels 3 and 0 for every
+# prototype of the list, the jump at lim3, sub-pixel trees keeping their coverage.
+conifer_lod_test(test_lod_tree 300)

@@ -80,7 +80,8 @@ TEST(LodCpu, DefaultLimitsPutEachPrimitiveAtOnePixel) {
 TEST(LodCpu, ParseLevel) {
     EXPECT_EQ(render::parseLodLevel("auto", "x"), render::kLodLevelAuto);
     EXPECT_EQ(render::parseLodLevel("3", "x"), 3);
-    EXPECT_THROW(render::parseLodLevel("4", "--level"), InputError);
+    EXPECT_EQ(render::parseLodLevel("4", "x"), 4); // level 4: tests/lod/test_lod_tree.cpp
+    EXPECT_THROW(render::parseLodLevel("5", "--level"), InputError);
     EXPECT_THROW(render::parseLodLevel("", "--level"), InputError);
 }
 

@@ -1,0 +1,127 @@
+// Level 4, the whole tree (seed §4.1.3, I_arbre: the branch shader integrated over the
+// branches, its Figure 8): the crown as one semi-opaque volume per prototype, built once at
+// start-up from level 3 (render/lod_tree.hpp, glsl/lod/tree_*.comp) and ray marched here.
+//
+// What it integrates, exactly (up to the tables' resolution):
+//  * Extinction. Level 3 draws each twig as a layer of coverage C_i(V) (its true union:
+//    n cones' unions times the twig overlap, glsl/lod/twig_light.glsl lodTwigUnionGain) and each
+//    thin wood segment as a layer of its projected area (seed Eq 5 with caps). Level 4 spreads
+//    each element's direction-mean coverage C̄_i along its axis into a density grid ρ(x)
+//    (area per volume, trilinear splats) and gives the direction dependence by one factor per
+//    prototype, G(V) = Σ C_i(V) / Σ C̄_i: σ(x, V) = ρ_twig(x) G_twig(V) + ρ_wood(x) G_wood(V).
+//    So ∫ σ dV = Σ C_i(V): the volume's total cross-section in every direction is level 3's
+//    summed coverage, exactly.
+//  * Light per covered area: level 3's width-averaged twig shader (twigShadeWidthAveragedNodes,
+//    lib/twig.glsl: its light over its opacity) and the needle shader on the wood (Eq 1, 3),
+//    averaged over the prototype's twigs weighted by their coverage C_i(V), for every (V, L),
+//    plus the sky term (lodConeSkyFactor, lodNeedleSkyFactor) weighted alike.
+//  * Compositing: Beer–Lambert along the eye ray, exact exponential per step, which is what
+//    level 3's independent layers tend to when each twig covers a small part of a pixel
+//    (1 − Π(1 − c_i) → 1 − exp(−Σ c_i)).
+// What it approximates:
+//  * The orientation of the twigs is the prototype's mean everywhere in the crown (one G(V),
+//    one light table), not cell by cell.
+//  * The light table is symmetrised about the trunk (+Y): the twigs are averaged over turns
+//    about it, so it depends on (V.y, L.y, the azimuth between them) only, as the cone table
+//    of level 2 does about the cone axis; the instance's own rotation then drops out.
+//  * Within a grid cell the density is smooth (no twig-scale structure, no hot spot): level 4
+//    is used where a cell is below a pixel (lim3, render/lod.hpp).
+//  * No self-shadowing, as levels 0-3 (lib/phong.glsl, lib/cone.glsl, TWIG_SELF_SHADOWING 0).
+// Shadows from the sun's view (issue #15) can use treeVolumeTransmittance() along L.
+#ifndef CONIFER_TREE_GLSL
+#define CONIFER_TREE_GLSL
+
+#ifndef TREE_MAX_STEPS
+#define TREE_MAX_STEPS 96
+#endif
+
+// The volume of one prototype in tree space (metres, Y up, the trunk's foot at the origin):
+// the density grid spans [gridMin, gridMax] (texel centres at cell centres, one empty cell
+// of padding on every side), sampled trilinearly; `cell` is its cell size.
+struct TreeVolume {
+    vec3 gridMin;
+    vec3 gridMax;
+    float cell;
+};
+
+// The ray's entry and exit distances through the box [lo, hi] (slab test); t1 < t0: missed.
+vec2 treeBoxInterval(vec3 lo, vec3 hi, vec3 origin, vec3 dir) {
+    vec3 inv = 1.0 / max(abs(dir), vec3(1e-12)) * sign(dir + vec3(1e-30));
+    vec3 a = (lo - origin) * inv, b = (hi - origin) * inv;
+    vec3 tNear = min(a, b), tFar = max(a, b);
+    float t0 = max(max(tNear.x, tNear.y), max(tNear.z, 0.0));
+    float t1 = min(min(tFar.x, tFar.y), tFar.z);
+    return vec2(t0, t1);
+}
+
+// (ρ_twig, ρ_wood) at tree-space point p: area per volume, tree units.
+vec2 treeDensity(sampler3D density, TreeVolume v, vec3 p) {
+    return texture(density, (p - v.gridMin) / (v.gridMax - v.gridMin)).rg;
+}
+
+// The eye ray's march: the transmittance through the whole crown, and the shares of the
+// covered fraction (1 − T) that come from twigs and from wood (x + y = 1 − T):
+// Σ_k T_k (1 − e^(−Δτ_k)) Δτ_twig,k / Δτ_k, and the same for wood. `gain` = (G_twig(V),
+// G_wood(V)), the direction factors of the extinction. Steps of half a cell at most.
+struct TreeMarch {
+    float transmittance;
+    float twig; // share of the covered fraction from twigs
+    float wood; // from wood
+};
+
+TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+    TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
+    vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
+    if (!(t.y > t.x)) return m;
+    int steps = clamp(int(ceil((t.y - t.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (t.y - t.x) / float(steps);
+    for (int k = 0; k < steps; ++k) {
+        vec2 rho = treeDensity(density, v, origin + (t.x + (float(k) + 0.5) * ds) * dir);
+        vec2 dTau = rho * gain * ds;
+        float dt = dTau.x + dTau.y;
+        if (dt <= 0.0) continue;
+        float absorbed = m.transmittance * (1.0 - exp(-dt));
+        m.twig += absorbed * dTau.x / dt;
+        m.wood += absorbed * dTau.y / dt;
+        m.transmittance *= exp(-dt);
+    }
+    return m;
+}
+
+// Optical depth along a ray through the crown (any direction: the eye's, or towards a sun
+// for shadows); `gain` as above for that direction.
+float treeVolumeDepth(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+    vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
+    if (!(t.y > t.x)) return 0.0;
+    int steps = clamp(int(ceil((t.y - t.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (t.y - t.x) / float(steps);
+    float tau = 0.0;
+    for (int k = 0; k < steps; ++k)
+        tau += dot(treeDensity(density, v, origin + (t.x + (float(k) + 0.5) * ds) * dir), gain) * ds;
+    return tau;
+}
+
+// Transmittance of a tree proxy along a direction (for shadows from the sun's view).
+float treeVolumeTransmittance(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+    return exp(-treeVolumeDepth(density, v, origin, dir, gain));
+}
+
+// The prototype's direction tables (render/lod_tree.hpp): TREE_DIR_AZIMUTH x TREE_DIR_COS
+// cells of equal solid angle, texel (ia, ic) for the direction of azimuth 2π (ia + ½)/na
+// (from +X towards +Z) and cos θ = −1 + 2 (ic + ½)/nc to +Y. Linear, repeating in azimuth.
+vec2 treeDirectionCoord(vec3 dirTree) {
+    float az = atan(dirTree.z, dirTree.x);
+    return vec2(az * (0.5 / 3.14159265358979) + (az < 0.0 ? 1.0 : 0.0), 0.5 * (clamp(dirTree.y, -1.0, 1.0) + 1.0));
+}
+
+// The light table (render/lod_tree.hpp): nodes at cos θ_V, cos θ_L in [−1, 1] and the
+// azimuth between V and L about +Y in [0, π]; texel centres at the nodes.
+vec3 treeLightCoord(vec3 V, vec3 L, ivec3 size) {
+    vec2 vp = V.xz, lp = L.xz;
+    float lv = length(vp), ll = length(lp);
+    float dAz = (lv > 1e-6 && ll > 1e-6) ? acos(clamp(dot(vp, lp) / (lv * ll), -1.0, 1.0)) : 0.0;
+    vec3 x = vec3(0.5 * (clamp(V.y, -1.0, 1.0) + 1.0), 0.5 * (clamp(L.y, -1.0, 1.0) + 1.0), dAz / 3.14159265358979);
+    return (x * vec3(size - 1) + 0.5) / vec3(size);
+}
+
+#endif

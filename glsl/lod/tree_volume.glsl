@@ -1,0 +1,35 @@
+// Level 4's proxy (lod/tree_volume.vert, .frag): the prototype's tables (render/lod_tree.hpp)
+// and its uniforms, shared by both stages.
+#ifndef CONIFER_LOD_TREE_VOLUME_GLSL
+#define CONIFER_LOD_TREE_VOLUME_GLSL
+
+#include "lib/frame.glsl"
+#include "lib/tree.glsl"
+#include "tree/tree_instances.glsl"
+
+layout(binding = 0) uniform sampler3D uDensity;    // (ρ_twig, ρ_wood), area per volume
+layout(binding = 1) uniform sampler2D uDirections; // (G_twig, sky_twig, G_wood, sky_wood)(V)
+layout(binding = 2) uniform sampler2D uOpacity;    // (A(V) tree units^2, twig share of it)
+layout(binding = 3) uniform sampler3D uLight;      // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
+
+uniform vec3 uGridMin;
+uniform vec3 uGridMax;
+uniform float uGridCell;
+uniform vec4 uSphere; // xyz centre (tree space), w radius
+
+TreeVolume treeVolume() { return TreeVolume(uGridMin, uGridMax, uGridCell); }
+
+// World direction -> tree space (the inverse of treeDirToWorld).
+vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
+    float c = cos(t.tintRotation.a), s = sin(t.tintRotation.a);
+    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+}
+
+// Below TREE_RESOLVED_PX0 pixels across the tree is drawn with its integrated coverage
+// (uOpacity) spread over its square of whole pixels, above TREE_RESOLVED_PX1 ray marched per
+// pixel, blended in between: the march alone, one ray per pixel, would let a tree of a few
+// pixels sparkle as it moves.
+#define TREE_RESOLVED_PX0 3.0
+#define TREE_RESOLVED_PX1 6.0
+
+#endif

@@ -1,0 +1,70 @@
+#version 450 core
+// Level 4: one proxy per tree, a square of whole pixels over the tree's bounding sphere
+// (4 vertices, indexed (0, 1, 2), (2, 1, 3) as the strips), at the depth of the sphere's
+// front. The tree is shaded here once (V from the eye to the sphere's centre, as level 3's
+// sub-pixel twigs are): its light per covered area for twigs and for wood, from the
+// prototype's light and direction tables, summed over the suns and the sky; the fragments
+// only march the coverage (lod/tree_volume.frag).
+#include "lod/tree_volume.glsl"
+#include "lib/phong.glsl"
+
+uniform vec3 uNeedleDiffuse;
+uniform vec3 uNeedleSpecular;
+uniform vec3 uBarkDiffuse;
+uniform vec3 uBarkSpecular;
+
+flat out vec3 vTwigLight;  // per covered area
+flat out vec3 vWoodLight;
+flat out vec2 vGain;       // (G_twig(V), G_wood(V))
+flat out vec2 vOpacity;    // (integrated coverage over the square's area, twig share)
+flat out float vResolved;  // weight of the marched coverage
+flat out int vTree;
+
+void main() {
+    vTree = uFirstTree + gl_VertexID / 4;
+    TreeInstanceGpu t = trees[vTree];
+    int corner = gl_VertexID % 4;
+    float scale = t.positionScale.w;
+    vec3 centre = treeToWorld(t, uSphere.xyz);
+    float radius = scale * uSphere.w;
+    vec3 toEye = frame.eyeWorld.xyz - centre;
+    float dist = length(toEye);
+    vec3 V = toEye / max(dist, 1e-30);
+    vec4 clipCentre = frame.viewProjection * vec4(centre, 1.0);
+    vec4 clipFront = frame.viewProjection * vec4(centre + V * min(radius, 0.999 * dist), 1.0);
+    if (dist <= radius || clipCentre.w <= 0.0 || clipFront.w <= 0.0) {
+        gl_Position = vec4(0.0, 0.0, 2.0, 1.0); // the eye inside the sphere: not drawn
+        return;
+    }
+    // The square: whole pixels about the centre's pixel, half a side h >= 1 px over the
+    // sphere's projected radius (plus one pixel: the sphere's image is wider off axis).
+    vec2 viewport = frame.viewport.xy;
+    float pixelWorld = frame.viewport.z * dist;
+    float radiusPx = radius / pixelWorld;
+    float h = ceil(radiusPx / sqrt(max(1.0 - (radius * radius) / (dist * dist), 1e-6)) + 1.0);
+    vec2 centrePx = (clipCentre.xy / clipCentre.w * 0.5 + 0.5) * viewport;
+    vec2 cornerPx = floor(centrePx + 0.5) + h * vec2((corner & 1) == 1 ? 1.0 : -1.0, corner >= 2 ? 1.0 : -1.0);
+    vec2 ndc = cornerPx / viewport * 2.0 - 1.0;
+    gl_Position = vec4(ndc * clipFront.w, clipFront.z, clipFront.w);
+
+    // Light per covered area (twigs, wood): the tables are in tree space.
+    vec3 Vt = worldDirToTree(t, V);
+    vec4 dirs = texture(uDirections, treeDirectionCoord(Vt));
+    vec3 tint = t.tintRotation.rgb;
+    vec3 kdN = uNeedleDiffuse * tint, kdB = uBarkDiffuse * tint;
+    vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
+    vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
+    for (int i = 0; i < frame.counts.x; ++i) {
+        vec3 Lt = worldDirToTree(t, frame.sunDirToLight[i].xyz);
+        vec4 l = texture(uLight, treeLightCoord(Vt, Lt, textureSize(uLight, 0)));
+        vec3 E = frame.sunRadiance[i].rgb;
+        vTwigLight += E * (kdN * (PHONG_INV_PI * l.x) + uNeedleSpecular * l.y);
+        vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + uBarkSpecular * l.w);
+    }
+    vGain = dirs.xz;
+    // The integrated coverage spread evenly over the square ((2h)^2 pixels at this distance).
+    vec2 opacity = texture(uOpacity, treeDirectionCoord(Vt)).rg;
+    float squareWorld = 2.0 * h * pixelWorld;
+    vOpacity = vec2(min(opacity.x * scale * scale / (squareWorld * squareWorld), 1.0), opacity.y);
+    vResolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
+}

@@ -1,0 +1,264 @@
+#include "render/lod_tree.hpp"
+
+#include "render/lod_pass.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+
+namespace conifer::render {
+
+std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree) {
+    std::vector<TreeElementGpu> out;
+    for (const forest::TwigPlacement& t : tree.twigs) {
+        if (t.coneCount <= 0) continue;
+        const double dh = forest::twigConeSpacingWorld(tree.cone, t);
+        out.push_back({glm::vec4(glm::vec3(t.base), static_cast<float>(t.coneCount * dh)),
+                       glm::vec4(glm::vec3(t.axis), 0.0f), glm::vec4(static_cast<float>(t.coneCount), static_cast<float>(dh), 0, 0)});
+    }
+    for (const forest::BranchSegment& s : tree.segments) {
+        if (!(s.lengthWorld > 0)) continue;
+        out.push_back({glm::vec4(glm::vec3(s.base), static_cast<float>(s.lengthWorld)), glm::vec4(glm::vec3(s.axis), 1.0f),
+                       glm::vec4(static_cast<float>(0.5 * (s.radiusBaseWorld + s.radiusTopWorld)), 0, 0, 0)});
+    }
+    return out;
+}
+
+glm::dvec2 TreeVolumeGrid::integral() const {
+    glm::dvec2 sum(0.0);
+    for (const glm::vec2& d : density) sum += glm::dvec2(d);
+    return sum * (double(cellWorld) * cellWorld * cellWorld);
+}
+
+TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
+                              const std::vector<float>& meanCoverage) {
+    TreeVolumeGrid g;
+    const glm::dvec3 lo = tree.bounds.min, hi = tree.bounds.max;
+    const double cell = treeVolumeCellWorld(tree) * kTreeVolumeCells / kTreeVolumeGridCells;
+    g.cellWorld = static_cast<float>(cell);
+    // Cells over the bounds, plus one empty cell each side: the density falls to zero at the
+    // grid's faces, where the trilinear lookup would otherwise clamp.
+    const glm::dvec3 extent = hi - lo;
+    for (int a = 0; a < 3; ++a) g.size[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell - 1e-9))) + 2;
+    const glm::dvec3 centre = 0.5 * (lo + hi);
+    g.min = glm::vec3(centre - 0.5 * cell * glm::dvec3(g.size));
+    g.max = glm::vec3(centre + 0.5 * cell * glm::dvec3(g.size));
+    g.density.assign(static_cast<std::size_t>(g.size.x) * g.size.y * g.size.z, glm::vec2(0.0f));
+    const double volume = cell * cell * cell;
+    auto at = [&](int x, int y, int z) -> glm::vec2& {
+        return g.density[(static_cast<std::size_t>(z) * g.size.y + y) * g.size.x + x];
+    };
+    for (std::size_t i = 0; i < elements.size(); ++i) {
+        const TreeElementGpu& e = elements[i];
+        const double c = i < meanCoverage.size() ? meanCoverage[i] : 0.0;
+        if (!(c > 0)) continue;
+        const int channel = e.axisKind.w > 0.5f ? 1 : 0;
+        const double len = e.baseLength.w;
+        const int samples = std::max(1, static_cast<int>(std::ceil(len / (0.5 * cell))));
+        for (int k = 0; k < samples; ++k) {
+            const glm::dvec3 p = glm::dvec3(e.baseLength) + glm::dvec3(e.axisKind) * ((k + 0.5) / samples * len);
+            // Continuous texel coordinates (texel centres at cell centres), trilinear weights.
+            const glm::dvec3 u = (p - glm::dvec3(g.min)) / cell - 0.5;
+            const glm::ivec3 i0 = glm::ivec3(glm::floor(u));
+            const glm::dvec3 f = u - glm::dvec3(i0);
+            for (int corner = 0; corner < 8; ++corner) {
+                const glm::ivec3 o(corner & 1, (corner >> 1) & 1, corner >> 2);
+                const glm::ivec3 j = glm::clamp(i0 + o, glm::ivec3(0), g.size - 1);
+                const double w = (o.x ? f.x : 1 - f.x) * (o.y ? f.y : 1 - f.y) * (o.z ? f.z : 1 - f.z);
+                at(j.x, j.y, j.z)[channel] += static_cast<float>(w * c / samples / volume);
+            }
+        }
+    }
+    return g;
+}
+
+namespace {
+
+// Runs `program` (bound) over `invocations` in groups of `local`, results into a new buffer
+// of `count` vec4, read back.
+std::vector<glm::vec4> dispatchRead(int invocations, int local, int count) {
+    gl::Buffer out = gl::Buffer::create();
+    glNamedBufferStorage(out.id(), static_cast<GLsizeiptr>(std::max(count, 1) * sizeof(glm::vec4)), nullptr, 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, out.id());
+    glDispatchCompute(static_cast<GLuint>((invocations + local - 1) / local), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    std::vector<glm::vec4> result(static_cast<std::size_t>(count));
+    glGetNamedBufferSubData(out.id(), 0, static_cast<GLsizeiptr>(count * sizeof(glm::vec4)), result.data());
+    return result;
+}
+
+void setOverlapUniforms(GLuint id, const TreeVolumeInputs& in) {
+    const forest::NeedleParams& np = in.model->cone.params;
+    const glm::vec4 needles(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
+                            static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
+    glProgramUniform4fv(id, glGetUniformLocation(id, "uNeedles"), 1, &needles.x);
+    glProgramUniform1fv(id, glGetUniformLocation(id, "uConeUnion"), kConeUnionEntries, in.coneUnion.data());
+    glProgramUniform1fv(id, glGetUniformLocation(id, "uTwigOverlap"), static_cast<GLsizei>(in.twigOverlap.size()),
+                        in.twigOverlap.data());
+}
+
+void linearTexture(GLuint id, GLenum wrapS) {
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_S, static_cast<GLint>(wrapS));
+    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+}
+
+gl::Texture2D directionTexture(const std::vector<glm::vec4>& cells) {
+    gl::Texture2D t = gl::Texture2D::create();
+    glTextureStorage2D(t.id(), 1, GL_RGBA32F, kTreeDirAzimuth, kTreeDirCos);
+    glTextureSubImage2D(t.id(), 0, 0, 0, kTreeDirAzimuth, kTreeDirCos, GL_RGBA, GL_FLOAT, cells.data());
+    linearTexture(t.id(), GL_REPEAT);
+    return t;
+}
+
+} // namespace
+
+TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& inputs) {
+    const gl::Program coverage = shaders.program({"lod/tree_coverage.comp"});
+    const gl::Program light = shaders.program({"lod/tree_light.comp"});
+    const gl::Program opacity = shaders.program({"lod/tree_opacity.comp"});
+    program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"});
+    const GLuint id = program_.id();
+    firstTree_ = glGetUniformLocation(id, "uFirstTree");
+    fade_ = glGetUniformLocation(id, "uFade");
+    gridMin_ = glGetUniformLocation(id, "uGridMin");
+    gridMax_ = glGetUniformLocation(id, "uGridMax");
+    gridCell_ = glGetUniformLocation(id, "uGridCell");
+    sphere_ = glGetUniformLocation(id, "uSphere");
+    needleDiffuse_ = glGetUniformLocation(id, "uNeedleDiffuse");
+    needleSpecular_ = glGetUniformLocation(id, "uNeedleSpecular");
+    barkDiffuse_ = glGetUniformLocation(id, "uBarkDiffuse");
+    barkSpecular_ = glGetUniformLocation(id, "uBarkSpecular");
+    const int dirCells = kTreeDirAzimuth * kTreeDirCos;
+    const glm::ivec2 dirSize(kTreeDirAzimuth, kTreeDirCos);
+
+    for (const TreeVolumeInputs& in : inputs) {
+        const forest::TreeModel& m = *in.model;
+        TreeVolumePrototype p;
+        p.needle = in.needle;
+        p.bark = in.bark;
+        p.sphere = glm::vec4(glm::vec3(m.sphereCentre), static_cast<float>(m.sphereRadiusWorld));
+        const std::vector<TreeElementGpu> elements = treeElements(m);
+        std::int64_t scratch = 0;
+        const gl::Buffer elementBuffer = gl::staticBuffer(elements, scratch);
+        const int count = static_cast<int>(elements.size());
+
+        // 2. Coverage per direction, and each element's mean over the sphere.
+        const GLuint cid = coverage.id();
+        setOverlapUniforms(cid, in);
+        glProgramUniform1i(cid, glGetUniformLocation(cid, "uCount"), count);
+        glProgramUniform2iv(cid, glGetUniformLocation(cid, "uDirSize"), 1, &dirSize.x);
+        glUseProgram(cid);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, elementBuffer.id());
+        glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 0);
+        const std::vector<glm::vec4> sums = dispatchRead(dirCells, 64, dirCells);
+        glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 1);
+        const std::vector<glm::vec4> means = dispatchRead(count, 64, count);
+        std::vector<float> meanCoverage(means.size());
+        glm::dvec2 meanSum(0.0);
+        for (std::size_t i = 0; i < means.size(); ++i) {
+            meanCoverage[i] = means[i].x;
+            meanSum[elements[i].axisKind.w > 0.5f ? 1 : 0] += means[i].x;
+        }
+        // G(V) = Σ C(V) / Σ C̄ (so that σ = ρ G integrates to Σ C(V)); the sky terms per
+        // covered area.
+        p.directionTable.resize(static_cast<std::size_t>(dirCells));
+        for (int k = 0; k < dirCells; ++k) {
+            const glm::vec4 s = sums[static_cast<std::size_t>(k)];
+            p.directionTable[static_cast<std::size_t>(k)] =
+                glm::vec4(meanSum.x > 0 ? s.x / meanSum.x : 0.0, s.x > 0 ? s.y / s.x : 0.5f,
+                          meanSum.y > 0 ? s.z / meanSum.y : 0.0, s.z > 0 ? s.w / s.z : 0.5f);
+        }
+        p.directions = directionTexture(p.directionTable);
+
+        // 3. The density grid.
+        p.grid = treeVolumeGrid(m, elements, meanCoverage);
+        p.density = gl::Texture3D::create();
+        glTextureStorage3D(p.density.id(), 1, GL_RG32F, p.grid.size.x, p.grid.size.y, p.grid.size.z);
+        glTextureSubImage3D(p.density.id(), 0, 0, 0, 0, p.grid.size.x, p.grid.size.y, p.grid.size.z, GL_RG, GL_FLOAT,
+                            p.grid.density.data());
+        linearTexture(p.density.id(), GL_CLAMP_TO_EDGE);
+
+        // 4. The light table over a sample of the twigs and of the wood.
+        std::vector<TreeElementGpu> sample;
+        std::size_t twigs = 0;
+        while (twigs < elements.size() && elements[twigs].axisKind.w < 0.5f) ++twigs;
+        auto pick = [&](std::size_t first, std::size_t n, int most) {
+            const std::size_t k = std::min<std::size_t>(n, static_cast<std::size_t>(most));
+            for (std::size_t j = 0; j < k; ++j) sample.push_back(elements[first + (2 * j + 1) * n / (2 * k)]);
+        };
+        pick(0, twigs, kTreeLightTwigs);
+        pick(twigs, elements.size() - twigs, kTreeLightWood);
+        const gl::Buffer sampleBuffer = gl::staticBuffer(sample, scratch);
+        const GLuint lid = light.id();
+        setOverlapUniforms(lid, in);
+        const glm::ivec3 lightSize(kTreeLightView, kTreeLightLight, kTreeLightAzimuth);
+        const int lightCells = lightSize.x * lightSize.y * lightSize.z;
+        glProgramUniform1i(lid, glGetUniformLocation(lid, "uCount"), static_cast<int>(sample.size()));
+        glProgramUniform3iv(lid, glGetUniformLocation(lid, "uSize"), 1, &lightSize.x);
+        glProgramUniform1f(lid, glGetUniformLocation(lid, "uNeedleShininess"), in.needle.shininess);
+        glProgramUniform1f(lid, glGetUniformLocation(lid, "uBarkShininess"), in.bark.shininess);
+        glUseProgram(lid);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sampleBuffer.id());
+        const std::vector<glm::vec4> lightTable = dispatchRead(lightCells, 32, lightCells);
+        p.light = gl::Texture3D::create();
+        glTextureStorage3D(p.light.id(), 1, GL_RGBA32F, lightSize.x, lightSize.y, lightSize.z);
+        glTextureSubImage3D(p.light.id(), 0, 0, 0, 0, lightSize.x, lightSize.y, lightSize.z, GL_RGBA, GL_FLOAT,
+                            lightTable.data());
+        linearTexture(p.light.id(), GL_CLAMP_TO_EDGE);
+
+        // 5. The integrated coverage per direction, marched through the grid.
+        const GLuint oid = opacity.id();
+        glProgramUniform2iv(oid, glGetUniformLocation(oid, "uDirSize"), 1, &dirSize.x);
+        glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMin"), 1, &p.grid.min.x);
+        glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMax"), 1, &p.grid.max.x);
+        glProgramUniform1f(oid, glGetUniformLocation(oid, "uGridCell"), p.grid.cellWorld);
+        glUseProgram(oid);
+        glBindTextureUnit(0, p.density.id());
+        glBindTextureUnit(1, p.directions.id());
+        p.opacityTable = dispatchRead(dirCells, 16, dirCells);
+        p.opacity = directionTexture(p.opacityTable);
+
+        p.bytes = static_cast<std::int64_t>(p.grid.density.size() * sizeof(glm::vec2) +
+                                            2 * dirCells * sizeof(glm::vec4) + lightCells * sizeof(glm::vec4));
+        prototypes_.push_back(std::move(p));
+    }
+    glBindTextureUnit(0, 0);
+    glBindTextureUnit(1, 0);
+    glUseProgram(0);
+}
+
+std::int64_t TreeVolumePass::bytes() const {
+    std::int64_t b = 0;
+    for (const TreeVolumePrototype& p : prototypes_) b += p.bytes;
+    return b;
+}
+
+void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fade) {
+    if (count <= 0) return;
+    const GLuint id = program_.id();
+    const TreeVolumePrototype& p = prototypes_[index];
+    glUseProgram(id);
+    glProgramUniform1i(id, firstTree_, firstSlot);
+    glProgramUniform1f(id, fade_, fade);
+    if (current_ != index) {
+        current_ = index;
+        glProgramUniform3fv(id, gridMin_, 1, &p.grid.min.x);
+        glProgramUniform3fv(id, gridMax_, 1, &p.grid.max.x);
+        glProgramUniform1f(id, gridCell_, p.grid.cellWorld);
+        glProgramUniform4fv(id, sphere_, 1, &p.sphere.x);
+        glProgramUniform3fv(id, needleDiffuse_, 1, &p.needle.diffuse.x);
+        glProgramUniform3fv(id, needleSpecular_, 1, &p.needle.specular.x);
+        glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);
+        glProgramUniform3fv(id, barkSpecular_, 1, &p.bark.specular.x);
+    }
+    glBindTextureUnit(0, p.density.id());
+    glBindTextureUnit(1, p.directions.id());
+    glBindTextureUnit(2, p.opacity.id());
+    glBindTextureUnit(3, p.light.id());
+    glDrawElements(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr);
+}
+
+} // namespace conifer::render
