@@ -3,12 +3,14 @@
 //   uMode 0, one invocation per direction cell k of the direction tables:
 //     out[k] = (Σ_twigs C(V_k), Σ_twigs C·sky, Σ_wood C, Σ_wood C·sky);
 //   uMode 1, one invocation per element i: out[i].x = its mean coverage over all the cells
-//     (equal solid angles, so the plain mean is the mean over the sphere).
+//     (equal solid angles, so the plain mean is the mean over the sphere), and every
+//     C_i(V_k) into perDirection[i * cells + k] (the CPU composites level 3's layers from it).
 #include "lod/tree_elements.glsl"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = 2) readonly buffer Elements { TreeElementGpu elements[]; };
 layout(std430, binding = 3) writeonly buffer Result { vec4 result[]; };
+layout(std430, binding = 4) writeonly buffer PerDirection { float perDirection[]; };
 uniform int uMode;
 uniform int uCount;     // elements
 uniform ivec2 uDirSize; // azimuth cells, cos cells
@@ -30,8 +32,11 @@ void main() {
     } else {
         if (idx >= uCount) return;
         float sum = 0.0;
-        for (int k = 0; k < cells; ++k)
-            sum += treeElementCoverage(elements[idx], treeTableDirection(k % uDirSize.x, k / uDirSize.x, uDirSize.x, uDirSize.y));
+        for (int k = 0; k < cells; ++k) {
+            float c = treeElementCoverage(elements[idx], treeTableDirection(k % uDirSize.x, k / uDirSize.x, uDirSize.x, uDirSize.y));
+            perDirection[idx * cells + k] = c;
+            sum += c;
+        }
         result[idx] = vec4(sum / float(cells), 0.0, 0.0, 0.0);
     }
 }

@@ -25,11 +25,14 @@ vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
     return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }
 
-// Below TREE_RESOLVED_PX0 pixels across the tree is drawn with its integrated coverage
-// (uOpacity) spread over its square of whole pixels, above TREE_RESOLVED_PX1 ray marched per
-// pixel, blended in between: the march alone, one ray per pixel, would let a tree of a few
-// pixels sparkle as it moves.
-#define TREE_RESOLVED_PX0 3.0
-#define TREE_RESOLVED_PX1 6.0
+// Below TREE_RESOLVED_PX0 pixels across (its bounding sphere) the tree is drawn with its
+// integrated coverage (uOpacity) spread over a square of whole pixels, TREE_TINY_FILL of
+// the sphere's diameter (the crown fills about that much of it); above TREE_RESOLVED_PX1 ray
+// marched per pixel; blended in between. The march alone, one ray per pixel, lets a tree of
+// a few pixels sparkle as it moves (1 spp, sub-pixel shifts: -20…+29 % coverage at 6 px,
+// -26…+16 % at 16 px; tests/lod/test_lod_tree), the integrated square does not (±0.03 %).
+#define TREE_RESOLVED_PX0 4.0
+#define TREE_RESOLVED_PX1 8.0
+#define TREE_TINY_FILL 0.6
 
 #endif

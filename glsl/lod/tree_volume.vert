@@ -1,5 +1,5 @@
 #version 450 core
-// Level 4: one proxy per tree, a square of whole pixels over the tree's bounding sphere
+// Level 4: one proxy per tree, a square of whole pixels about the tree's bounding sphere
 // (4 vertices, indexed (0, 1, 2), (2, 1, 3) as the strips), at the depth of the sphere's
 // front. The tree is shaded here once (V from the eye to the sphere's centre, as level 3's
 // sub-pixel twigs are): its light per covered area for twigs and for wood, from the
@@ -36,14 +36,16 @@ void main() {
         gl_Position = vec4(0.0, 0.0, 2.0, 1.0); // the eye inside the sphere: not drawn
         return;
     }
-    // The square: whole pixels about the centre's pixel, half a side h >= 1 px over the
-    // sphere's projected radius (plus one pixel: the sphere's image is wider off axis).
+    // The square, of whole pixels: over the sphere's projected radius (plus a pixel) where the
+    // fragments march, TREE_TINY_FILL of its diameter (at least one pixel) where the tree is
+    // drawn with its integrated coverage only, so a tree below a pixel is one pixel, not a blob.
     vec2 viewport = frame.viewport.xy;
     float pixelWorld = frame.viewport.z * dist;
-    float radiusPx = radius / pixelWorld;
-    float h = ceil(radiusPx / sqrt(max(1.0 - (radius * radius) / (dist * dist), 1e-6)) + 1.0);
+    float radiusPx = radius / pixelWorld / sqrt(max(1.0 - (radius * radius) / (dist * dist), 1e-6));
+    vResolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
+    float n = vResolved > 0.0 ? ceil(2.0 * radiusPx) + 2.0 : max(1.0, floor(2.0 * TREE_TINY_FILL * radiusPx + 0.5));
     vec2 centrePx = (clipCentre.xy / clipCentre.w * 0.5 + 0.5) * viewport;
-    vec2 cornerPx = floor(centrePx + 0.5) + h * vec2((corner & 1) == 1 ? 1.0 : -1.0, corner >= 2 ? 1.0 : -1.0);
+    vec2 cornerPx = floor(centrePx - 0.5 * n + 0.5) + n * vec2((corner & 1) == 1 ? 1.0 : 0.0, corner >= 2 ? 1.0 : 0.0);
     vec2 ndc = cornerPx / viewport * 2.0 - 1.0;
     gl_Position = vec4(ndc * clipFront.w, clipFront.z, clipFront.w);
 
@@ -62,9 +64,8 @@ void main() {
         vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + uBarkSpecular * l.w);
     }
     vGain = dirs.xz;
-    // The integrated coverage spread evenly over the square ((2h)^2 pixels at this distance).
+    // The integrated coverage spread evenly over the square (n^2 pixels at this distance).
     vec2 opacity = texture(uOpacity, treeDirectionCoord(Vt)).rg;
-    float squareWorld = 2.0 * h * pixelWorld;
+    float squareWorld = n * pixelWorld;
     vOpacity = vec2(min(opacity.x * scale * scale / (squareWorld * squareWorld), 1.0), opacity.y);
-    vResolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
 }

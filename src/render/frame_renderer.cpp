@@ -133,13 +133,15 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     lod_ = lod;
     // A different level-3 shader variant: the level passes are rebuilt.
     if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) lodPass_.reset();
+    // Level 4's tables are built only where level 4 may be drawn (auto, or forced).
+    if (lodPass_ && wholeTreesNeeded() && !lodPass_->hasTreeVolumes()) lodPass_.reset();
     // The level passes' per-prototype tables are built here, once, not inside a frame.
     if (level_ != 0) ensureLodPass();
 }
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing);
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, wholeTreesNeeded());
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }

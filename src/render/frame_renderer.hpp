@@ -78,6 +78,7 @@ public:
 
 private:
     void ensureLodPass();
+    bool wholeTreesNeeded() const { return level_ == kLodLevelAuto || level_ == 4; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
 
     const scene::Scene& scene_;

@@ -64,7 +64,7 @@ glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
 
 } // namespace
 
-LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
+LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing, bool wholeTrees)
     : world_(world), twigSelfShadowing_(twigSelfShadowing) {
     bool specular = false;
     for (const world::Prototype& p : world.prototypes)
@@ -136,12 +136,14 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         prototypes_.push_back(std::move(p));
     }
     // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).
-    std::vector<TreeVolumeInputs> volumeInputs;
-    for (std::size_t i = 0; i < world.prototypes.size(); ++i)
-        volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, world.prototypes[i].bark,
-                                prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
-    treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs);
-    geometryBytes_ += treeVolumes_->bytes();
+    if (wholeTrees) {
+        std::vector<TreeVolumeInputs> volumeInputs;
+        for (std::size_t i = 0; i < world.prototypes.size(); ++i)
+            volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, world.prototypes[i].bark,
+                                    prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+        treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs);
+        geometryBytes_ += treeVolumes_->bytes();
+    }
     // Level 4 draws one strip-like square per tree through the same index buffer.
     maxItems = std::max(maxItems, world.instances.size());
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
@@ -314,7 +316,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             drawn += kind.count - culled;
             frame_.proxiesCulled += culled;
         };
-        if (d.level == 4) {
+        if (d.level == 4 && treeVolumes_) {
             // Level 4: consecutive trees of one prototype at one weight in one draw (their
             // slots are consecutive, back to front).
             std::size_t j = i + 1;

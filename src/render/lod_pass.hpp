@@ -86,7 +86,9 @@ struct LodPassFrameStats {
 class LodPass {
 public:
     // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
-    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    // wholeTrees: build level 4's tables (render/lod_tree.hpp; a frame that draws level 4
+    // needs them), which takes a start-up cost the forced levels 1-3 need not pay.
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing, bool wholeTrees = true);
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
@@ -101,6 +103,7 @@ public:
     std::int64_t geometryBytes() const { return geometryBytes_; }
     // Level 4's per-prototype tables (render/lod_tree.hpp).
     const TreeVolumePass& treeVolumes() const { return *treeVolumes_; }
+    bool hasTreeVolumes() const { return treeVolumes_ != nullptr; }
 
 private:
     struct Kind {

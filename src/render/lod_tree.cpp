@@ -3,7 +3,10 @@
 #include "render/lod_pass.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <glm/geometric.hpp>
 
 namespace conifer::render {
@@ -72,18 +75,80 @@ TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<T
     return g;
 }
 
+std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
+                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel) {
+    const int cells = kTreeDirAzimuth * kTreeDirCos;
+    std::vector<double> out(static_cast<std::size_t>(cells), 0.0);
+    const glm::dvec3 centre = tree.sphereCentre;
+    const double radius = tree.sphereRadiusWorld + pixelWorld;
+    const double step = pixelWorld / samplesPerPixel;
+    const int n = static_cast<int>(std::ceil(2.0 * radius / step));
+    std::vector<float> transmittance(static_cast<std::size_t>(n) * n);
+    for (int k = 0; k < cells; ++k) {
+        const int ia = k % kTreeDirAzimuth, ic = k / kTreeDirAzimuth;
+        const double c = -1.0 + 2.0 * (ic + 0.5) / kTreeDirCos, sn = std::sqrt(std::max(0.0, 1.0 - c * c));
+        const double az = 2.0 * 3.14159265358979323846 * (ia + 0.5) / kTreeDirAzimuth;
+        const glm::dvec3 V(sn * std::cos(az), c, sn * std::sin(az));
+        const glm::dvec3 h = std::abs(V.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+        const glm::dvec3 e1 = glm::normalize(glm::cross(h, V)), e2 = glm::cross(V, e1);
+        std::fill(transmittance.begin(), transmittance.end(), 1.0f);
+        for (std::size_t i = 0; i < elements.size(); ++i) {
+            const TreeElementGpu& e = elements[i];
+            const double ci = coverage[i * static_cast<std::size_t>(cells) + static_cast<std::size_t>(k)];
+            if (!(ci > 0)) continue;
+            const glm::dvec3 a = glm::dvec3(e.axisKind), p0 = glm::dvec3(e.baseLength) - centre;
+            const double len = e.baseLength.w;
+            const double r = e.axisKind.w > 0.5f ? e.params.x : tree.cone.rimRadiusWorld;
+            // The strip (glsl/lod/strip.vert): half width max(r, half a pixel), its ends
+            // dilated by the half width, along the projected axis.
+            const glm::dvec2 q0(glm::dot(p0, e1), glm::dot(p0, e2));
+            glm::dvec2 along(glm::dot(a, e1), glm::dot(a, e2));
+            const double alongLen = glm::length(along) * len;
+            along = glm::length(along) > 1e-9 ? glm::normalize(along) : glm::dvec2(1, 0);
+            const glm::dvec2 across(-along.y, along.x);
+            const double hw = std::max(r, 0.5 * pixelWorld);
+            const double layer = std::min(1.0, ci / (2.0 * hw * (alongLen + 2.0 * hw)));
+            const glm::dvec2 mid = q0 + along * (0.5 * alongLen);
+            const double halfAlong = 0.5 * alongLen + hw;
+            const double reach = halfAlong + hw;
+            const int x0 = std::max(0, static_cast<int>((mid.x - reach + radius) / step));
+            const int x1 = std::min(n - 1, static_cast<int>((mid.x + reach + radius) / step));
+            const int y0 = std::max(0, static_cast<int>((mid.y - reach + radius) / step));
+            const int y1 = std::min(n - 1, static_cast<int>((mid.y + reach + radius) / step));
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    const glm::dvec2 s = glm::dvec2(-radius + (x + 0.5) * step, -radius + (y + 0.5) * step) - mid;
+                    if (std::abs(glm::dot(s, along)) <= halfAlong && std::abs(glm::dot(s, across)) <= hw)
+                        transmittance[static_cast<std::size_t>(y) * n + x] *= static_cast<float>(1.0 - layer);
+                }
+        }
+        double covered = 0;
+        for (float t : transmittance) covered += 1.0 - t;
+        out[static_cast<std::size_t>(k)] = covered * step * step;
+    }
+    return out;
+}
+
 namespace {
 
+constexpr int kClumpingSteps = 8; // glsl/lod/tree_opacity.comp, TREE_CLUMPING_STEPS
+
 // Runs `program` (bound) over `invocations` in groups of `local`, results into a new buffer
-// of `count` vec4, read back.
-std::vector<glm::vec4> dispatchRead(int invocations, int local, int count) {
-    gl::Buffer out = gl::Buffer::create();
+// of `count` vec4 at binding 3, read back; with `extra`, also `extra->size()` floats written
+// at binding 4.
+std::vector<glm::vec4> dispatchRead(int invocations, int local, int count, std::vector<float>* extra = nullptr) {
+    gl::Buffer out = gl::Buffer::create(), second = gl::Buffer::create();
     glNamedBufferStorage(out.id(), static_cast<GLsizeiptr>(std::max(count, 1) * sizeof(glm::vec4)), nullptr, 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, out.id());
+    const std::size_t extraCount = extra ? std::max<std::size_t>(extra->size(), 1) : 1;
+    glNamedBufferStorage(second.id(), static_cast<GLsizeiptr>(extraCount * sizeof(float)), nullptr, 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, second.id());
     glDispatchCompute(static_cast<GLuint>((invocations + local - 1) / local), 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     std::vector<glm::vec4> result(static_cast<std::size_t>(count));
     glGetNamedBufferSubData(out.id(), 0, static_cast<GLsizeiptr>(count * sizeof(glm::vec4)), result.data());
+    if (extra && !extra->empty())
+        glGetNamedBufferSubData(second.id(), 0, static_cast<GLsizeiptr>(extra->size() * sizeof(float)), extra->data());
     return result;
 }
 
@@ -134,7 +199,11 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
     const int dirCells = kTreeDirAzimuth * kTreeDirCos;
     const glm::ivec2 dirSize(kTreeDirAzimuth, kTreeDirCos);
 
+    const bool verbose = std::getenv("CONIFER_LOD4_TIMING") != nullptr;
+    auto now = [] { return std::chrono::steady_clock::now(); };
+    auto ms = [&](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     for (const TreeVolumeInputs& in : inputs) {
+        const auto t0 = now();
         const forest::TreeModel& m = *in.model;
         TreeVolumePrototype p;
         p.needle = in.needle;
@@ -155,7 +224,8 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 0);
         const std::vector<glm::vec4> sums = dispatchRead(dirCells, 64, dirCells);
         glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 1);
-        const std::vector<glm::vec4> means = dispatchRead(count, 64, count);
+        std::vector<float> perDirection(static_cast<std::size_t>(count) * dirCells);
+        const std::vector<glm::vec4> means = dispatchRead(count, 64, count, &perDirection);
         std::vector<float> meanCoverage(means.size());
         glm::dvec2 meanSum(0.0);
         for (std::size_t i = 0; i < means.size(); ++i) {
@@ -173,6 +243,8 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         }
         p.directions = directionTexture(p.directionTable);
 
+        glFinish();
+        const auto t1 = now();
         // 3. The density grid.
         p.grid = treeVolumeGrid(m, elements, meanCoverage);
         p.density = gl::Texture3D::create();
@@ -181,6 +253,7 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
                             p.grid.density.data());
         linearTexture(p.density.id(), GL_CLAMP_TO_EDGE);
 
+        const auto t2 = now();
         // 4. The light table over a sample of the twigs and of the wood.
         std::vector<TreeElementGpu> sample;
         std::size_t twigs = 0;
@@ -209,6 +282,7 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
                             lightTable.data());
         linearTexture(p.light.id(), GL_CLAMP_TO_EDGE);
 
+        const auto t3 = now();
         // 5. The integrated coverage per direction, marched through the grid.
         const GLuint oid = opacity.id();
         glProgramUniform2iv(oid, glGetUniformLocation(oid, "uDirSize"), 1, &dirSize.x);
@@ -218,8 +292,41 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         glUseProgram(oid);
         glBindTextureUnit(0, p.density.id());
         glBindTextureUnit(1, p.directions.id());
-        p.opacityTable = dispatchRead(dirCells, 16, dirCells);
+        std::vector<float> scaled(static_cast<std::size_t>(dirCells) * kClumpingSteps);
+        p.opacityTable = dispatchRead(dirCells, 16, dirCells, &scaled);
+
+        // 6. The clumping index: Ω(V) with the marched coverage A(Ω G) equal to level 3's
+        // layered composite at lim3's pixel (interpolated in log Ω between the factors the
+        // opacity pass tried, 2^((j - 4) / 2); clamped to their range).
+        const auto t4 = now();
+        p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, treeVolumeCellWorld(m), 2);
+        const auto t5 = now();
+        p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
+        for (int k = 0; k < dirCells; ++k) {
+            const float* a = &scaled[static_cast<std::size_t>(k) * kClumpingSteps];
+            const double target = p.layeredCoverage[static_cast<std::size_t>(k)];
+            double logOmega = 0.5 * (kClumpingSteps - 1 - 4);
+            if (target <= a[0]) logOmega = -2.0;
+            for (int j = 0; j + 1 < kClumpingSteps; ++j)
+                if (target > a[j] && target <= a[j + 1])
+                    logOmega = 0.5 * (j - 4) + 0.5 * (target - a[j]) / std::max(1e-30, double(a[j + 1] - a[j]));
+            p.clumping[static_cast<std::size_t>(k)] = static_cast<float>(std::exp2(logOmega));
+            // A(Ω G): the target where Ω is inside the tried range, else the nearest end's.
+            const double x = std::clamp(2.0 * logOmega + 4.0, 0.0, kClumpingSteps - 1.0);
+            const int j = std::min(static_cast<int>(x), kClumpingSteps - 2);
+            p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(a[j] + (x - j) * (a[j + 1] - a[j]));
+            p.directionTable[static_cast<std::size_t>(k)].x *= p.clumping[static_cast<std::size_t>(k)];
+            p.directionTable[static_cast<std::size_t>(k)].z *= p.clumping[static_cast<std::size_t>(k)];
+        }
+        glTextureSubImage2D(p.directions.id(), 0, 0, 0, kTreeDirAzimuth, kTreeDirCos, GL_RGBA, GL_FLOAT,
+                            p.directionTable.data());
         p.opacity = directionTexture(p.opacityTable);
+        const auto t6 = now();
+        p.buildMs = ms(t0, t6);
+        if (verbose)
+            std::fprintf(stderr, "[lod4] tables: %zu elements, coverage %.0f ms, grid %.0f ms, light %.0f ms, opacity %.0f ms, "
+                         "layered %.0f ms, clumping %.0f ms\n", elements.size(), ms(t0, t1), ms(t1, t2), ms(t2, t3),
+                         ms(t3, t4), ms(t4, t5), ms(t5, t6));
 
         p.bytes = static_cast<std::int64_t>(p.grid.density.size() * sizeof(glm::vec2) +
                                             2 * dirCells * sizeof(glm::vec4) + lightCells * sizeof(glm::vec4));

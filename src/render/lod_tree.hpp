@@ -9,7 +9,12 @@
 //      one empty cell of padding each side), so ∫ ρ dV = Σ C̄;
 //   4. glsl/lod/tree_light.comp: the light per covered area table over (V, L);
 //   5. glsl/lod/tree_opacity.comp: the crown's integrated coverage per direction, for trees
-//      of a few pixels.
+//      of a few pixels;
+//   6. the clumping index Ω(V) (as canopy models call it): the density grid's Beer–Lambert
+//      covers less than level 3's layers where twigs bunch (a whorl, a branch: −12…−16 %
+//      at two cells per pixel on both pines), so G(V) is scaled per direction until the
+//      marched coverage equals level 3's own composite at lim3 (level3LayeredCoverage); A(V)
+//      is then that composite (tests/lod/test_lod_tree checks it against the marched proxy).
 // Drawn by glsl/lod/tree_volume.*: one square of whole pixels per tree, ray marched.
 #include <array>
 #include <cstdint>
@@ -42,10 +47,11 @@ std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree);
 constexpr int kTreeDirAzimuth = 32;
 constexpr int kTreeDirCos = 16;
 // Light table nodes (treeLightCoord): cos θ_V, cos θ_L, azimuth between them.
-constexpr int kTreeLightView = 12, kTreeLightLight = 12, kTreeLightAzimuth = 9;
+constexpr int kTreeLightView = 10, kTreeLightLight = 10, kTreeLightAzimuth = 8;
 // How many twigs and wood segments (evenly spread over the prototype's lists) the light
-// table averages over; each is turned 8 times about the trunk (tree_light.comp).
-constexpr int kTreeLightTwigs = 24, kTreeLightWood = 8;
+// table averages over; each is turned TREE_TURNS = 6 times about the trunk (tree_light.comp).
+// (24 twigs, 8 turns, 12 x 12 x 9 nodes took 1.9 s at start-up on llvmpipe.)
+constexpr int kTreeLightTwigs = 12, kTreeLightWood = 6;
 
 // The crown's density grid (CPU, no GL): (ρ_twig, ρ_wood) per cell, x fastest.
 struct TreeVolumeGrid {
@@ -62,6 +68,15 @@ struct TreeVolumeGrid {
 TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                               const std::vector<float>& meanCoverage);
 
+// Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
+// of the direction tables, composited as level 3 draws it: every element a strip along its
+// projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
+// its coverage C_i(V) spread evenly (coverage[i * cells + k], glsl/lod/tree_coverage.comp),
+// the strips blended as independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld,
+// orthographic, samplesPerPixel^2 samples per pixel.
+std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
+                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel);
+
 // One prototype's level-4 tables on the GPU.
 struct TreeVolumePrototype {
     gl::Texture3D density, light;
@@ -69,9 +84,12 @@ struct TreeVolumePrototype {
     TreeVolumeGrid grid;           // density kept for tests and stats
     std::vector<glm::vec4> directionTable; // (G_twig, sky_twig, G_wood, sky_wood)
     std::vector<glm::vec4> opacityTable;   // (A(V), twig share)
+    std::vector<double> layeredCoverage;   // level 3's own composite per direction (step 6)
+    std::vector<float> clumping;           // Ω(V) per direction cell
     glm::vec4 sphere{0.0f};        // tree space centre, radius
     scene::Material needle, bark;
     std::int64_t bytes = 0;
+    double buildMs = 0; // start-up time of these tables (CONIFER_LOD4_TIMING=1 prints the steps)
 };
 
 // The inputs level 3 uses for one prototype (render/lod_pass.cpp computes them).

@@ -21,6 +21,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -178,12 +179,23 @@ TEST_F(LodTreeGl, TablesMatchTheirDefinitions) {
         const render::LodPass pass(*shaders_, w, false);
         const render::TreeVolumePrototype& p = pass.treeVolumes().prototype(0);
         glm::dvec2 meanG(0.0);
-        for (const glm::vec4& d : p.directionTable) meanG += glm::dvec2(d.x, d.z) / double(p.directionTable.size());
-        std::printf("[lod4] %s: grid %dx%dx%d cells of %.3f m, mean G twig %.5f wood %.5f, %lld bytes\n", c.name,
-                    p.grid.size.x, p.grid.size.y, p.grid.size.z, p.grid.cellWorld, meanG.x, meanG.y,
+        const std::size_t cells = p.directionTable.size();
+        double worstCalibration = 0, minOmega = 1e9, maxOmega = 0;
+        for (std::size_t k = 0; k < cells; ++k) {
+            const glm::vec4 d = p.directionTable[k];
+            meanG += glm::dvec2(d.x, d.z) / double(p.clumping[k]) / double(cells);
+            minOmega = std::min(minOmega, double(p.clumping[k]));
+            maxOmega = std::max(maxOmega, double(p.clumping[k]));
+            // The clumping index makes the marched coverage level 3's layered composite.
+            worstCalibration = std::max(worstCalibration, std::abs(p.opacityTable[k].x / p.layeredCoverage[k] - 1));
+        }
+        std::printf("[lod4] %s: grid %dx%dx%d cells of %.3f m, mean G/clumping twig %.5f wood %.5f, clumping %.3f..%.3f, "
+                    "marched vs layered coverage worst %.2f %%, %lld bytes\n", c.name, p.grid.size.x, p.grid.size.y,
+                    p.grid.size.z, p.grid.cellWorld, meanG.x, meanG.y, minOmega, maxOmega, 100 * worstCalibration,
                     static_cast<long long>(p.bytes));
         EXPECT_NEAR(meanG.x, 1.0, 1e-3);
         EXPECT_NEAR(meanG.y, 1.0, 1e-3);
+        EXPECT_LT(worstCalibration, 0.02);
     }
 }
 
@@ -200,7 +212,9 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
         const float pixel = static_cast<float>(render::treeVolumeCellWorld(tree));
         const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
         const int size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / pixel));
-        const int refScale = static_cast<int>(std::ceil(pixel / 0.05f));
+        // Level 0 at 8 cm pixels, 2 spp: ~10^6 samples over the tree, enough for its coverage
+        // (3 cm in tests/lod/test_lod_tree_error made this test 3 times longer for 0.3 %).
+        const int refScale = static_cast<int>(std::ceil(pixel / 0.08f));
         const float d = 300.0f;
         // The sky's luma behind the tree: the "tree signal" is radiance - coverage * sky.
         const glm::vec3 sky = 0.5f * (s.lights.skyHorizon + s.lights.skyZenith);
@@ -223,4 +237,91 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
         }
     }
+}
+
+// Trees of a few pixels and below keep their coverage and do not sparkle: one pine at level 4
+// at 16 down to 0.5 pixels across (its height x 1.3), each at 1 spp under 6 sub-pixel shifts
+// of the camera, against the same tree at 96 px (its fragments all marched, 4 spp): up to
+// 4 px coverage in world units within 3 % and the shifts' spread within 3 % (a tree that
+// vanished between pixel centres or popped into one would change by 100 %).
+TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
+    const TreeCase& c = kTreeCases[0];
+    const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
+    const world::World w = world::buildWorld(s);
+    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+    // From below the tree (500 m up): the ground is never behind it, whatever the image size.
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    const float d = 2000.0f;
+    const float big = 1.3f * height / 96; // pixel footprint of the 96-px reference
+    const Measure ref = measure(s, w, 4, dir, d, big, 96, 4, 1);
+    const double refArea = ref.coverage * big * big;
+    ASSERT_GT(refArea, 0.0);
+    for (float across : {16.0f, 6.0f, 3.0f, 1.5f, 1.0f, 0.5f}) {
+        const float pixel = 1.3f * height / across;
+        scene::Scene sc = s;
+        world::World wc = w;
+        wc.instances[0].position.y += kLift;
+        render::FrameRenderer r(*shaders_, sc, std::move(wc));
+        scene::LodSettings lod = sc.lod;
+        lod.level = "4";
+        r.setLod(lod);
+        const glm::vec3 target(0, kLift + 0.5f * height, 0);
+        const int size = std::max(8, static_cast<int>(std::ceil(across)) + 8);
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixel / d * size));
+        const glm::vec3 right = glm::normalize(glm::cross(-dir, glm::vec3(0, 1, 0))), up = glm::cross(right, -dir);
+        double lo = 1e30, hi = 0, mean = 0;
+        const glm::vec2 shifts[] = {{0, 0}, {0.5f, 0}, {0.25f, 0.5f}, {0.75f, 0.25f}, {0.1f, 0.9f}, {0.6f, 0.7f}};
+        for (const glm::vec2 sh : shifts) {
+            const glm::vec3 offset = pixel * (sh.x * right + sh.y * up);
+            const render::CameraView cam{target + offset + d * dir, target + offset, fov, 0.5f * d, 2.0f * d};
+            const Measure m = lodtest::measureOverBlackAndWhite(*shaders_, r, sc, cam, size, 1, 1);
+            const double area = m.coverage * pixel * pixel;
+            lo = std::min(lo, area);
+            hi = std::max(hi, area);
+            mean += area / std::size(shifts);
+        }
+        std::printf("[lod4] %s %.1f px across: coverage %+5.2f %% of the 96-px tree (shifts %+5.2f … %+5.2f %%)\n", c.name,
+                    across, 100 * (mean / refArea - 1), 100 * (lo / refArea - 1), 100 * (hi / refArea - 1));
+        // Up to 4 px the integrated coverage: exact, still. Marched at 1 spp (8 px and more,
+        // blended from 4 px) the pixel centres alias the crown's structure like any
+        // geometry; their mean over the shifts still holds the coverage.
+        EXPECT_LT(std::abs(mean / refArea - 1), across > 4 ? 0.08 : 0.03) << across << " px";
+        if (across <= 4) EXPECT_LT((hi - lo) / refArea, 0.03) << across << " px";
+    }
+}
+
+// The jump at lim3 (default limits, a 64-px image, the simple pine ~24 px tall): level 3 vs
+// level 4 at lim3 no larger than level 1 vs 2 at lim1 (tests/lod/test_lod: RMSE 0.0388), and
+// `auto` just before and just after lim3 continuous (the fade ends on level 4).
+TEST_F(LodTreeGl, TransitionAtLim3IsSmall) {
+    const TreeCase& c = kTreeCases[0];
+    const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 20 })"));
+    const world::World w = world::buildWorld(s);
+    const int size = 64;
+    const float fov = 12.0f;
+    const double pixelAngle = 2.0 * std::tan(glm::radians(0.5 * fov)) / size;
+    const render::LodLimits lim = render::resolveLodLimits(s.lod, w.prototypes[0].model, pixelAngle);
+    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+    auto renderAt = [&](const std::string& level, double distance) {
+        scene::Scene sc = s;
+        world::World wc = w;
+        wc.instances[0].position.y += kLift;
+        render::FrameRenderer r(*shaders_, sc, std::move(wc));
+        scene::LodSettings lod = sc.lod;
+        lod.level = level;
+        r.setLod(lod);
+        const glm::vec3 target(0, kLift + 0.5f * height, 0);
+        const glm::vec3 eye = target + static_cast<float>(distance) * glm::normalize(glm::vec3(0.2f, 0.1f, 1.0f));
+        render::Supersampler ss(*shaders_);
+        return ss.render(r, {eye, target, fov, 0.5f * static_cast<float>(distance), 4.0f * static_cast<float>(distance)},
+                         size, size, 4);
+    };
+    const image::DiffThresholds t{1.0f, 100.0f, 1e30f};
+    const image::DiffResult levels = image::diffImages(renderAt("3", lim.lim3World), renderAt("4", lim.lim3World), t);
+    const image::DiffResult autoJump =
+        image::diffImages(renderAt("auto", lim.lim3World * 0.9995), renderAt("auto", lim.lim3World * 1.0005), t);
+    std::printf("[lod4] lim3 = %.1f m (lim2 %.1f m): level 3 vs 4 RMSE %.4f (PSNR %.1f dB, SSIM %.3f); auto across lim3 "
+                "RMSE %.5f\n", lim.lim3World, lim.lim2World, levels.rmse, levels.psnrDb, levels.ssim, autoJump.rmse);
+    EXPECT_LT(levels.rmse, 0.0388);
+    EXPECT_LT(autoJump.rmse, 0.002);
 }
