@@ -17,6 +17,7 @@ std::vector<Policy> allPolicies() {
         {"level1", "1", 0, 0, 0},
         {"level2", "2", 0, 0, 0},
         {"level3", "3", 0, 0, 0},
+        {"level4", "4", 0, 0, 0},
         {"auto", "auto", 0, 0, 0},
         {"auto_lim_x0.5", "auto", 0, 0, 0.5},
         {"auto_lim_x2", "auto", 0, 0, 2.0},
@@ -105,6 +106,14 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
                                        "bench_" + std::to_string(trees) + "_trees.json", {});
         large.policies = fewPolicies;
         s.scenarios.push_back(large);
+    }
+    // Scale (level 4, issue #14): one terrain and one view, 10^3, 10^4, 10^5 trees, mostly in the
+    // far field (beyond lim3): frame time and fragments against the tree count.
+    for (int trees : {1000, 10000, 100000}) {
+        Scenario scale = sceneScenario(assets, "scale " + std::to_string(trees) + " trees", "scale",
+                                       "bench_scale_" + std::to_string(trees) + "_trees.json", {});
+        scale.policies = {"auto", "level4"};
+        s.scenarios.push_back(scale);
     }
     // Resolution: the 204-tree view at half, once and twice the bench size (the bench size
     // itself is the "5.2 204 trees" scenario).

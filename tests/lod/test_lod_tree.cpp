@@ -186,8 +186,12 @@ TEST_F(LodTreeGl, TablesMatchTheirDefinitions) {
             meanG += glm::dvec2(d.x, d.z) / double(p.clumping[k]) / double(cells);
             minOmega = std::min(minOmega, double(p.clumping[k]));
             maxOmega = std::max(maxOmega, double(p.clumping[k]));
-            // The clumping index makes the marched coverage level 3's layered composite.
+            // The clumping index makes the marched coverage level 3's layered composite: A(V)
+            // is that composite wherever Ω was found inside the range the opacity pass tried
+            // (2^-2 … 2^1.5), which it must be (test SubPixel checks A against the march).
             worstCalibration = std::max(worstCalibration, std::abs(p.opacityTable[k].x / p.layeredCoverage[k] - 1));
+            EXPECT_GT(p.clumping[k], 0.25f);
+            EXPECT_LT(p.clumping[k], 2.82f);
         }
         std::printf("[lod4] %s: grid %dx%dx%d cells of %.3f m, mean G/clumping twig %.5f wood %.5f, clumping %.3f..%.3f, "
                     "marched vs layered coverage worst %.2f %%, %lld bytes\n", c.name, p.grid.size.x, p.grid.size.y,
