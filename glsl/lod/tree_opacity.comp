@@ -3,8 +3,9 @@
 // (render/lod_tree.cpp): per direction cell k (lib/tree.glsl, treeDirectionCoord), the
 // integral over the image plane of the crown's opacity seen from V_k,
 //   A(V) = ∫∫ (1 − T(ray)) dA   (tree units^2),
-// by TREE_OPACITY_RAYS^2 parallel rays over the grid's bounding disc marched as the proxy's
-// fragments march them (treeVolumeMarch), and the twigs' share of it. A tree drawn as a
+// by TREE_OPACITY_RAYS^2 parallel rays over the grid's bounding disc, marched as the proxy's
+// fragments march them (treeVolumeMarch), and the twigs' share of it (24^2 rays made the
+// clumping index of one direction 4-6 % off on the simple pine: the rays alias its branches). A tree drawn as a
 // square of whole pixels then keeps exactly this coverage, at any size below a pixel.
 // Also, for the clumping calibration (render/lod_tree.cpp), A(V) with the extinction scaled
 // by each of TREE_CLUMPING_STEPS factors Ω_j = 2^((j - 4) / 2): clumping[k * 8 + j].
@@ -12,7 +13,7 @@
 #include "lod/tree_elements.glsl"
 
 #ifndef TREE_OPACITY_RAYS
-#define TREE_OPACITY_RAYS 24
+#define TREE_OPACITY_RAYS 40
 #endif
 
 layout(local_size_x = 16) in;

@@ -239,6 +239,12 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             EXPECT_LT(std::abs(rel(l4.meanRadiance(), l3.meanRadiance())), 0.05) << c.name << " " << viewNames[v];
             EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
+            // Against the needles, level 4 is no worse than level 3 by more than 5 points (the
+            // complex pine's level 3 over-covers by 2-17 %, docs/lod-accuracy.md; what level 3
+            // gains, level 4 inherits).
+            EXPECT_LT(std::abs(rel(l4.coverage, ref.coverage)), std::abs(rel(l3.coverage, ref.coverage)) + 0.05);
+            EXPECT_LT(std::abs(rel(l4.meanRadiance(), ref.meanRadiance())),
+                      std::abs(rel(l3.meanRadiance(), ref.meanRadiance())) + 0.05);
         }
     }
 }
