@@ -3,10 +3,15 @@ BUILD ?= build
 PRESET_FLAGS ?= -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 JOBS ?= $(shell nproc)
 
-.PHONY: setup configure build demo test test-asan update-golden bench fuzz fuzz-build fuzz-smoke clean
+.PHONY: setup check-programs configure build demo test test-asan update-golden bench fuzz fuzz-build fuzz-smoke clean
 
 setup:
 	@./scripts/setup.sh
+
+# Fails when a test, this Makefile, .ci/run or a script calls a program whose Debian package
+# setup does not install (scripts/packages.txt); CI runs it before `make test`.
+check-programs: setup
+	@python3 scripts/check_programs.py
 
 $(BUILD)/build.ninja:
 	@$(MAKE) --no-print-directory setup

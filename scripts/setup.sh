@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# Installs exactly the Debian 12 packages conifer needs that are missing; quiet and fast
-# when all are there. Needs root (or sudo) only when something must be installed.
+# Installs exactly the Debian 12 packages conifer needs that are missing (the list is
+# scripts/packages.txt); quiet and fast when all are there. Needs root (or sudo) only when
+# something must be installed. CONIFER_SETUP_FUZZ=1 adds the `fuzz:` packages.
 set -euo pipefail
 
-packages=(
-    build-essential cmake ninja-build pkg-config
-    libglfw3-dev libglm-dev libopenimageio-dev
-    libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev
-    python3-glad libimgui-dev libcli11-dev nlohmann-json3-dev
-    libgtest-dev libgmock-dev libbenchmark-dev
-    xvfb xauth
-)
-# clang with libFuzzer for `make fuzz` only.
-if [[ "${CONIFER_SETUP_FUZZ:-0}" == 1 ]]; then packages+=(clang libclang-rt-14-dev); fi
+packages=()
+while read -r line; do
+    line=${line%%#*}
+    [[ -z "${line// }" ]] && continue
+    if [[ $line == fuzz:* ]]; then
+        [[ "${CONIFER_SETUP_FUZZ:-0}" == 1 ]] || continue
+        line=${line#fuzz:}
+    fi
+    packages+=($line)
+done < "$(dirname "$0")/packages.txt"
 
 missing=()
 for p in "${packages[@]}"; do

@@ -90,12 +90,15 @@ LinearImage readImage(const std::string& path) {
     return image;
 }
 
-Metadata readMetadata(const std::string& path) {
+Metadata readMetadata(const std::string& path) { return readImageInfo(path).metadata; }
+
+ImageInfo readImageInfo(const std::string& path) {
     auto in = ImageInput::open(path);
     if (!in) throw InputError(path, "cannot read image: " + OIIO::geterror());
-    Metadata m;
-    for (const auto& p : in->spec().extra_attribs) m[p.name().string()] = p.get_string();
-    return m;
+    const ImageSpec& spec = in->spec();
+    ImageInfo info{in->format_name(), spec.width, spec.height, spec.channelnames, spec.format.c_str(), {}};
+    for (const auto& p : spec.extra_attribs) info.metadata[p.name().string()] = p.get_string();
+    return info;
 }
 
 } // namespace conifer::image

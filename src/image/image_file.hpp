@@ -25,4 +25,16 @@ void writeImage(const std::string& path, const LinearImage& image, const Metadat
 LinearImage readImage(const std::string& path); // decodes sRGB files to linear
 Metadata readMetadata(const std::string& path);
 
+// What a file holds without decoding its pixels (`conifer info IMAGE`, tests that check
+// an image's metadata without OpenImageIO's command-line tools).
+struct ImageInfo {
+    std::string format; // OpenImageIO's format name: "png", "openexr", ...
+    int width = 0;
+    int height = 0;
+    std::vector<std::string> channelNames;
+    std::string pixelType; // per channel: "uint8", "half", "float", ...
+    Metadata metadata;     // every attribute, as text
+};
+ImageInfo readImageInfo(const std::string& path); // throws InputError naming the path
+
 } // namespace conifer::image

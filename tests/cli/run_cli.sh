@@ -22,13 +22,13 @@ check "different images fail" 1 "$conifer" diff "$tmp/a.png" "$tmp/b.png" -o "$t
 [[ -s "$tmp/heat.png" ]] || { echo "FAIL: no heat map"; fail=1; }
 "$conifer" render -o "$tmp/c.png" --size 32x18 >/dev/null 2>&1
 check "size mismatch" 2 "$conifer" diff "$tmp/a.png" "$tmp/c.png"
-# Metadata: the scene hash, camera, backend and renderer.
-if command -v oiiotool >/dev/null; then
-    meta=$(oiiotool --info -v "$tmp/a.png" 2>&1)
-    for key in conifer:scene_hash conifer:camera conifer:backend conifer:renderer; do
-        [[ "$meta" == *"$key"* ]] || { echo "FAIL: PNG metadata lacks $key"; fail=1; }
-    done
-fi
+# Metadata: the scene hash, camera, backend and renderer (read by `conifer info IMAGE`).
+meta=$("$conifer" info "$tmp/a.png" 2>&1) || { echo "FAIL: info a.png: $meta"; fail=1; }
+for key in conifer:scene_hash conifer:camera conifer:backend conifer:renderer; do
+    [[ "$meta" == *"\"$key\""* ]] || { echo "FAIL: PNG metadata lacks $key"; fail=1; }
+done
+[[ "$meta" == *'"width": 64'* && "$meta" == *'"height": 36'* ]] || { echo "FAIL: info size: $meta"; fail=1; }
+check "info of a missing image is bad input" 2 "$conifer" info "$tmp/missing.png"
 # Without a display, view says so, exits 3 and points to render.
 out=$(env -u DISPLAY -u WAYLAND_DISPLAY "$conifer" view 2>&1); code=$?
 [[ $code -eq 3 && "$out" == *"render"* ]] || { echo "FAIL: view without display: exit $code: $out"; fail=1; }

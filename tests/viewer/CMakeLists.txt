@@ -10,7 +10,7 @@ target_link_libraries(test_viewer_render_path PRIVATE conifer_viewer conifer_ren
                       conifer_image GTest::gtest_main conifer_warnings)
 gtest_discover_tests(test_viewer_render_path TEST_PREFIX "viewer." DISCOVERY_TIMEOUT 60)
 
-# Needs Xvfb (skipped with a message otherwise): the real window against headless render.
+# Needs Xvfb (fails naming the package otherwise; setup installs it): the real window against headless render.
 add_test(NAME viewer.window_under_xvfb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_view_xvfb.sh $<TARGET_FILE:conifer> ${CMAKE_SOURCE_DIR})
-set_tests_properties(viewer.window_under_xvfb PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(viewer.window_under_xvfb PROPERTIES TIMEOUT 600)

@@ -8,11 +8,14 @@
 #  5. R on a scene file that no longer loads keeps the old scene and reports the error
 #  6. the panel's forest rebuild: a new forest, and a failing one that keeps the old
 #  7. bad input (path, script) exits 2 before a window opens
-# Exit 77 (skipped) without xvfb-run.
+# Without xvfb-run it fails, naming the package: setup installs it (scripts/packages.txt).
 set -u
 conifer=$1
 src=$2
-if ! command -v xvfb-run >/dev/null; then echo "SKIP: xvfb-run not installed (Debian: apt install xvfb)"; exit 77; fi
+for program in xvfb-run:xvfb xauth:xauth python3:python3; do
+    command -v "${program%%:*}" >/dev/null || {
+        echo "FAIL: ${program%%:*} is not installed: install the Debian package ${program#*:} (make setup does)"; exit 1; }
+done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -46,8 +49,7 @@ xrun "$forest" --level 0 --play "$tmp/path.json" --fixed-dt 0.1 --frames 15 --si
 "$conifer" diff "$tmp/window.png" "$tmp/render1.png" --fail 0.009 --fail-percent 0.5 > "$tmp/d2" \
     || { echo "FAIL: window pixels differ from render"; cat "$tmp/d2"; fail=1; }
 grep -h -E "max_abs|fail_fraction" "$tmp/d1" "$tmp/d2" | tr -d " ," | paste -sd " "
-command -v oiiotool >/dev/null || { echo "FAIL: oiiotool (OpenImageIO tools) is needed to read metadata"; exit 1; }
-oiiotool --info -v "$tmp/window.png" | grep -q 'conifer:capture: "window"' \
+"$conifer" info "$tmp/window.png" | grep -q '"conifer:capture": "window"' \
     || { echo "FAIL: window image lacks conifer:capture metadata"; fail=1; }
 
 # 3. Scripted flight: W for 10 frames of 0.1 s at the default 20 m/s from the scene camera:
@@ -57,7 +59,7 @@ cat > "$tmp/fly.json" <<'JSON'
 JSON
 xrun "$scene" --script "$tmp/fly.json" --fixed-dt 0.1 --size 160x90 --screenshot-at-end "$tmp/fly.png" \
     > "$tmp/log" 2>&1 || { echo "FAIL: view --script exited $?"; cat "$tmp/log"; fail=1; }
-cam=$(oiiotool --info -v "$tmp/fly.png" 2>/dev/null | grep 'conifer:camera' | sed 's/.*eye=\([^ ]*\) .*/\1/')
+cam=$("$conifer" info "$tmp/fly.png" | grep '"conifer:camera"' | sed 's/.*eye=\([^ ]*\) .*/\1/')
 python3 - "$cam" "$scene" <<'PY' || fail=1
 import json, math, sys
 got = [float(v) for v in sys.argv[1].split(",")]
