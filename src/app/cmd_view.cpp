@@ -6,6 +6,7 @@
 #include "app/render_path.hpp"
 #include "gl/shader_library.hpp"
 #include "image/color.hpp"
+#include "image/image_diff.hpp"
 #include "image/image_file.hpp"
 #include "platform/window.hpp"
 #include "render/frame_renderer.hpp"
@@ -14,6 +15,7 @@
 #include "scene/scene.hpp"
 #include "viewer/camera_path.hpp"
 #include "viewer/fly_camera.hpp"
+#include "viewer/frame_budget.hpp"
 #include "viewer/frame_time_history.hpp"
 #include "viewer/input_script.hpp"
 #include "world/world.hpp"
@@ -26,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -50,6 +53,7 @@ struct ViewOptions {
     std::string screenshotAtEnd, windowShotAtEnd;
     std::string recordTo;
     bool noPanel = false;
+    double budgetMs = 0; // 0: no frame budget (full quality limits)
 };
 
 // A scene and the renderer drawing it. The renderer keeps a reference to the scene (it reads
@@ -116,7 +120,8 @@ public:
           target_(1, 1), supersampler_(shaders_),
           camera_(poseOf(*loaded_.scene), 20.0f, {},
                   [this](float x, float z) { return loaded_.renderer->terrain().height(x, z); }),
-          play_(std::move(play)), script_(std::move(script)), showPanel_(!o.noPanel), grammars_(grammarChoices(*loaded_.scene)) {
+          play_(std::move(play)), script_(std::move(script)), showPanel_(!o.noPanel), budget_(o.budgetMs),
+          grammars_(grammarChoices(*loaded_.scene)) {
         resetEditors();
         IMGUI_CHECKVERSION();
         ImGui::CreateContext();
@@ -160,6 +165,8 @@ private:
     void toggleRecording();
     bool screenshot(const std::string& file);
     void windowShot(const std::string& file);
+    void applyBudget(float frameMs);
+    void measureBudgetError();
     void message(const std::string& m) {
         status_ = m;
         std::cout << "conifer view: " << m << std::endl;
@@ -183,6 +190,11 @@ private:
     bool showPanel_;
     std::string status_, error_;
     viewer::FrameTimeHistory frameMs_{300}, cpuMs_{300}, gpuMs_{300};
+    // Frame budget (--budget-ms, panel): the factor on the LOD limits, and what it costs
+    // against full quality, measured once each time the scale settles (measureBudgetError).
+    viewer::FrameBudget budget_;
+    double budgetMeasuredScale_ = 1;
+    std::string budgetError_;
     // Editors of settings that need a rebuild (applied with a button, not per keystroke).
     int treeCount_ = 0, seed_ = 1;
     std::vector<int> grammarIndex_;
@@ -258,8 +270,12 @@ bool Viewer::screenshot(const std::string& file) {
         const scene::Scene& s = *loaded_.scene;
         const render::CameraView cam = cameraViewOf(s, pose_);
         const glm::ivec2 size = window_.framebufferSize();
+        // Full quality whatever the frame budget: the budget is for flying, not for images.
+        const double scale = loaded_.renderer->lodScale();
+        loaded_.renderer->setLodScale(1);
         const image::LinearImage img = supersampler_.render(*loaded_.renderer, cam, size.x, size.y,
                                                             s.image.samplesPerPixel);
+        loaded_.renderer->setLodScale(scale);
         image::writeImage(file, img, captureMetadata(s, cam, s.image.samplesPerPixel, window_.info()));
         message("screenshot " + std::to_string(size.x) + "x" + std::to_string(size.y) + " written to " +
                 fs::absolute(file).string());
@@ -269,6 +285,41 @@ bool Viewer::screenshot(const std::string& file) {
         std::cerr << "conifer view: " << error_ << std::endl;
         return false;
     }
+}
+
+void Viewer::applyBudget(float frameMs) {
+    if (!budget_.active()) {
+        if (loaded_.renderer->lodScale() != 1) loaded_.renderer->setLodScale(1);
+        budgetMeasuredScale_ = 1;
+        return;
+    }
+    loaded_.renderer->setLodScale(budget_.update(frameMs));
+}
+
+// The budget's cost in image error: the frame just drawn (at the budget's scale) against the
+// same view at full quality, both one sample per pixel, PSNR and SSIM of the whole frame, and
+// how many trees went to a coarser level. Costs one extra frame, once per settled scale.
+void Viewer::measureBudgetError() {
+    const double scale = budget_.scale();
+    budgetMeasuredScale_ = scale;
+    const render::FrameStats cut = loaded_.renderer->stats();
+    const image::LinearImage cutImage = target_.read();
+    render::RenderTarget full(target_.width(), target_.height());
+    loaded_.renderer->setLodScale(1);
+    loaded_.renderer->render(cameraViewOf(*loaded_.scene, pose_), full);
+    const render::FrameStats fullStats = loaded_.renderer->stats();
+    loaded_.renderer->setLodScale(scale);
+    const image::DiffResult d = image::diffImages(full.read(), cutImage, image::DiffThresholds{1.0f, 100.0f, 1e30f});
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m), trees at levels 1/2/3 "
+                  "%zu/%zu/%zu (full quality %zu/%zu/%zu); vs full quality PSNR %.1f dB, SSIM %.4f, RMSE %.4f",
+                  budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.treesPerLevel[1], cut.treesPerLevel[2],
+                  cut.treesPerLevel[3], fullStats.treesPerLevel[1], fullStats.treesPerLevel[2],
+                  fullStats.treesPerLevel[3], d.psnrDb, d.ssim, d.rmse);
+    budgetError_ = scale < 1 ? text : "frame budget " + std::to_string(static_cast<int>(budget_.budgetMs())) +
+                                          " ms: met at full quality";
+    message(budgetError_);
 }
 
 void Viewer::windowShot(const std::string& file) {
@@ -405,8 +456,10 @@ int Viewer::run() {
         if (showPanel_) drawPanel();
         ImGui::Render();
 
+        applyBudget(wallDt * 1000.0f); // the last frame's time sets this frame's LOD scale
         target_.resize(size.x, size.y);
         loaded_.renderer->render(cameraViewOf(*loaded_.scene, pose_), target_);
+        if (budget_.active() && budget_.settled() && budget_.scale() != budgetMeasuredScale_) measureBudgetError();
         const render::FrameStats& st = loaded_.renderer->stats();
         frameMs_.push(wallDt * 1000.0f);
         cpuMs_.push(static_cast<float>(st.cpuMs));
@@ -643,6 +696,17 @@ void Viewer::drawLodControls() {
     changed |= ImGui::DragFloat("lim2 m (0 auto)", &lim2, 0.5f, 0.0f, 1e5f, "%.1f");
     float fade = static_cast<float>(lod.fadeBand);
     changed |= ImGui::SliderFloat("fade band", &fade, 0.0f, 1.0f, "%.2f");
+    // Frame budget: scales the limits so the frame fits; screenshots stay at full quality.
+    float budget = static_cast<float>(budget_.budgetMs());
+    if (ImGui::DragFloat("frame budget ms (0 off)", &budget, 1.0f, 0.0f, 2000.0f, "%.0f")) {
+        budget_.setBudget(std::max(0.0f, budget));
+        budgetMeasuredScale_ = budget_.active() ? -1 : 1; // measure again once settled
+        if (!budget_.active()) budgetError_.clear();
+    }
+    if (budget_.active()) {
+        ImGui::Text("budget scale x%.2f%s", budget_.scale(), budget_.settled() ? "" : " (adjusting)");
+        if (!budgetError_.empty()) ImGui::TextWrapped("%s", budgetError_.c_str());
+    }
     if (changed) {
         lod.lim1World = std::max(0.0f, lim1);
         lod.lim2World = std::max(0.0f, lim2);
@@ -684,6 +748,7 @@ int runView(const ViewOptions& o) {
     if (!o.size.empty()) parseSize("--size", o.size);
     if (!(o.fixedDt >= 0 && o.fixedDt <= 10)) throw InputError("--fixed-dt", "must be in [0, 10] seconds");
     if (o.frames < 0) throw InputError("--frames", "must be 0 (until closed) or more");
+    if (!(o.budgetMs >= 0 && o.budgetMs <= 60000)) throw InputError("--budget-ms", "must be in [0, 60000] ms (0: off)");
     for (const std::string* f : {&o.screenshotAtEnd, &o.windowShotAtEnd}) {
         if (f->empty()) continue;
         if (fs::path(*f).extension() != ".png") throw InputError(*f, "screenshots are .png");
@@ -727,6 +792,9 @@ void addViewCommand(CLI::App& app, Action& action) {
                     "At the last of --frames, write the window as shown (panel included) to a PNG");
     cmd->add_option("--level", o->level, "Level of detail: auto or 0..3 (overrides the scene's lod.level)");
     cmd->add_flag("--no-panel", o->noPanel, "Start with the panel hidden (F1 toggles it)");
+    cmd->add_option("--budget-ms", o->budgetMs,
+                    "Frame budget: scale the LOD limits down until a frame takes at most this long, printing the "
+                    "image error it costs (0: off; screenshots are always at full quality)");
     cmd->callback([&action, o] { action = [o] { return runView(*o); }; });
 }
 

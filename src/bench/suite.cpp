@@ -93,6 +93,8 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     for (const auto& p : p52)
         s.scenarios.push_back(sceneScenario(assets, "5.2 " + std::to_string(p.trees) + " trees", "5.2",
                                             "paper_5_2_" + std::to_string(p.trees) + "_trees.json", p.seconds));
+    // The scene `conifer view` and `render` open first (assets/scenes/default.json): every policy.
+    s.scenarios.push_back(sceneScenario(assets, "default scene", "default", "default.json", {}));
     const std::vector<std::string> fewPolicies = {"level0", "auto"};
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,

@@ -1,5 +1,7 @@
 #include "render/frame_renderer.hpp"
 
+#include "core/error.hpp"
+
 #include "render/frame_uniforms.hpp"
 #include "render/lod.hpp"
 #include "render/lod_clusters.hpp"
@@ -149,6 +151,11 @@ void FrameRenderer::setClusterCulling(bool on) {
     if (lodPass_) lodPass_->setClusterCulling(on);
 }
 
+void FrameRenderer::setLodScale(double scale) {
+    if (!(scale > 0 && scale <= 1)) throw InputError("lod scale", "must be in (0, 1], got " + std::to_string(scale));
+    lodScale_ = scale;
+}
+
 void FrameRenderer::setExactOrder(bool exact) {
     exactOrder_ = exact;
     if (lodPass_) lodPass_->setExactOrder(exact);
@@ -191,6 +198,8 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         LodLimits lim = resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle);
         if (!(lod_.lim1World > 0)) lim.lim1World *= t.scale;
         if (!(lod_.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
+        lim.lim1World *= lodScale_; // the frame budget's factor (1: full quality)
+        lim.lim2World *= lodScale_;
         const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
@@ -203,9 +212,10 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     }
     if (!world_.prototypes.empty()) {
         const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
-        stats_.lim1World = lim.lim1World;
-        stats_.lim2World = lim.lim2World;
+        stats_.lim1World = lim.lim1World * lodScale_;
+        stats_.lim2World = lim.lim2World * lodScale_;
     }
+    stats_.lodScale = lodScale_;
     lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
     const LodPassFrameStats& f = lodPass_->frameStats();
     stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);

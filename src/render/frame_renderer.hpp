@@ -48,7 +48,8 @@ struct FrameStats {
     std::size_t treesCrossing = 0, clustersTested = 0, clustersCulled = 0, proxiesCulled = 0;
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
     std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
-    double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
+    double lim1World = 0, lim2World = 0; // of the first prototype at scale 1, times lodScale
+    double lodScale = 1;                 // the frame budget's factor on the limits (setLodScale)
 };
 
 class FrameRenderer {
@@ -69,6 +70,11 @@ public:
     // levels existed); setLod(scene.lod) follows the scene. Throws InputError for a bad level.
     void setLod(const scene::LodSettings& lod);
     const scene::LodSettings& lod() const { return lod_; }
+    // A frame budget's factor on the auto limits (lim1 and lim2, derived or given), in (0, 1]:
+    // below 1 each level is used nearer the eye, so more trees are drawn at coarser levels
+    // (viewer::FrameBudget). 1 is full quality; a screenshot sets 1 for its capture.
+    void setLodScale(double scale);
+    double lodScale() const { return lodScale_; }
     // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
@@ -89,6 +95,7 @@ private:
     const gl::ShaderLibrary& shaders_;
     scene::LodSettings lod_;
     int level_ = 0;
+    double lodScale_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };

@@ -23,10 +23,12 @@ double meanTwigLengthWorld(const forest::TreeModel& tree) {
 LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad) {
     const double pixel = std::max(pixelAngleRad, 1e-9);
     LodLimits l;
-    l.lim1World = 2.0 * tree.cone.rimRadiusWorld / pixel;
+    // lim1 where a needle (width 2r) is kLevel1NeedlePixels wide, never beyond lim2 (below).
+    l.lim1World = 2.0 * tree.cone.params.needleRadiusWorld / (kLevel1NeedlePixels * pixel);
     // A twig shorter than its cone is wide (no twig of cones to speak of): keep level 2 to
     // where the cone itself is a pixel.
     l.lim2World = std::max(meanTwigLengthWorld(tree), 2.0 * tree.cone.rimRadiusWorld) / pixel;
+    l.lim1World = std::min(l.lim1World, l.lim2World);
     return l;
 }
 

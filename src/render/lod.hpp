@@ -7,10 +7,18 @@
 // and over a band of fadeBand * lim on the near side of each limit the two levels are
 // cross-faded (weight of the farther level rising linearly from 0 to 1), so nothing pops.
 //
-// Default limits (a scene's lod.lim1 / lim2 > 0 override them): each level is used where its
-// primitive is slightly below a pixel, a primitive of size s world units being one pixel at
-// d = s / pixelAngle:
-//   lim1 = 2R / pixelAngle  (beyond it a needle cone, diameter 2R = 2 l sin φ, is < 1 pixel),
+// Default limits (a scene's lod.lim1 / lim2 > 0 override them), from what each level costs and
+// how wrong it is at a pixel footprint (measured in tests/lod/test_lod_limits, docs/lod.md
+// "Default limits"); a length s in world units is one pixel at d = s / pixelAngle:
+//   lim1 = 2r / (kLevel1NeedlePixels pixelAngle): level 1 (a strip per needle, widened to a
+//          pixel) only while a needle is at least 0.4 px wide. Level 1 is the more accurate at
+//          every footprint measured, but its strips are widened to a pixel, so a sub-pixel
+//          needle costs a pixel per pixel of its length: its fragments grow as 1 / width, while
+//          level 2, whose cones of 3 px and more are drawn resolved (eye ray against the cone,
+//          the needle shader at each hit), costs its cones' area once. Below about half a pixel
+//          level 2 is both within the error target and the cheaper. (The cone used to be the
+//          criterion, lim1 = 2R / pixelAngle: 16 strips of a pixel where one cone of 2.5 px
+//          sufficed, 10x level 2's time on the default scene.)
 //   lim2 = Lt / pixelAngle  (beyond it a twig, of mean axis length Lt = n dh, is < 1 pixel),
 // both times the tree's instance scale (which scales needles too), so the limits follow the
 // image resolution and the field of view through pixelAngle.
@@ -44,6 +52,9 @@ struct LodChoice {
 // Mean twig axis length of a tree (n dh averaged over its twigs), metres in tree space; 0
 // for a tree without twigs.
 double meanTwigLengthWorld(const forest::TreeModel& tree);
+
+// Needle width in pixels below which level 2 replaces level 1 (lim1 above).
+constexpr double kLevel1NeedlePixels = 0.4;
 
 // The default rule above for one prototype at instance scale 1.
 LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad);

@@ -22,3 +22,6 @@ conifer_lod_test(test_lod_tree_error 600)
 conifer_lod_test(test_lod_culling 300)
 # Level 2's resolved cones (larger than a few pixels) against the explicit needles.
 conifer_lod_test(test_lod_cone_resolved 300)
+# Where lim1 belongs: levels 1 and 2 against level 0 over needle footprints, and the default
+# limits' choice against those errors.
+conifer_lod_test(test_lod_limits 300)

@@ -54,17 +54,20 @@ TEST(LodCpu, LevelsByDistanceWithFadeBands) {
     EXPECT_EQ(render::chooseLevel(99.9, lim, 0).nearLevel, 1);
 }
 
-TEST(LodCpu, DefaultLimitsPutEachPrimitiveAtOnePixel) {
+TEST(LodCpu, DefaultLimitsFollowTheNeedleAndTheTwig) {
     forest::TreeModel tree;
     tree.cone.rimRadiusWorld = 0.1;
     tree.cone.coneSpacingWorld = 0.05;
+    tree.cone.params.needleRadiusWorld = 0.001;
     forest::TwigPlacement t;
     t.coneCount = 8;
     tree.twigs = {t, t};
-    const double pixel = 1e-3;
+    const double pixel = 1e-4;
     const render::LodLimits l = render::defaultLodLimits(tree, pixel);
-    // At lim1 the cone (2R = 0.2 m) subtends exactly a pixel; at lim2 the twig (8 x 0.05 m).
-    EXPECT_NEAR(l.lim1World * pixel, 0.2, 1e-12);
+    // At lim1 a needle (2r = 2 mm) is kLevel1NeedlePixels wide (tests/lod/test_lod_limits:
+    // level 2 within the error target and cheaper below that); at lim2 the twig (8 x 0.05 m) is
+    // a pixel.
+    EXPECT_NEAR(l.lim1World * pixel / 0.002, 1.0 / render::kLevel1NeedlePixels, 1e-12);
     EXPECT_NEAR(l.lim2World * pixel, 0.4, 1e-12);
     // Twice the resolution (half the pixel angle): twice the distances.
     EXPECT_NEAR(render::defaultLodLimits(tree, pixel / 2).lim1World, 2 * l.lim1World, 1e-9);
@@ -72,9 +75,13 @@ TEST(LodCpu, DefaultLimitsPutEachPrimitiveAtOnePixel) {
     s.lim1World = 50;
     const render::LodLimits o = render::resolveLodLimits(s, tree, pixel);
     EXPECT_EQ(o.lim1World, 50);
-    EXPECT_NEAR(o.lim2World, 400, 1e-9);
-    s.lim1World = 1000; // beyond the derived lim2: lim2 follows
-    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 1000);
+    EXPECT_NEAR(o.lim2World, 4000, 1e-9);
+    s.lim1World = 10000; // beyond the derived lim2: lim2 follows
+    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 10000);
+    // Needles so thick that lim1 would pass lim2: lim1 stops at lim2 (no level 1 beyond level 3).
+    tree.cone.params.needleRadiusWorld = 0.5;
+    const render::LodLimits thick = render::defaultLodLimits(tree, pixel);
+    EXPECT_EQ(thick.lim1World, thick.lim2World);
 }
 
 TEST(LodCpu, ParseLevel) {

@@ -1,5 +1,5 @@
-# CPU only: camera controller, camera paths, input scripts, frame-time statistics.
-add_executable(test_viewer test_fly_camera.cpp)
+# CPU only: camera controller, camera paths, input scripts, frame-time statistics, frame budget.
+add_executable(test_viewer test_fly_camera.cpp test_frame_budget.cpp)
 target_link_libraries(test_viewer PRIVATE conifer_viewer GTest::gtest_main)
 gtest_discover_tests(test_viewer TEST_PREFIX "viewer." DISCOVERY_TIMEOUT 60)
 
