@@ -17,10 +17,12 @@ struct BenchOptions {
     bool quick = false;
     std::string out = "out/bench";
     std::string size;
-    int frames = 0, warmup = -1, refSpp = 0, flythroughSamples = 6;
+    int frames = 0, warmup = -1, refSpp = 0, flythroughSamples = 6, flickerFrames = 6;
     std::string only;
     std::string backend = "auto";
     bool noCache = false;
+    bool noPlots = false;
+    bool images = false;
     bool list = false;
 };
 
@@ -32,8 +34,10 @@ std::string commandLine(const BenchOptions& o) {
     if (o.warmup >= 0) c << " --warmup " << o.warmup;
     if (o.refSpp > 0) c << " --ref-spp " << o.refSpp;
     if (!o.only.empty()) c << " --only '" << o.only << "'";
-    if (!o.quick) c << " --flythrough-samples " << o.flythroughSamples;
+    if (!o.quick) c << " --flythrough-samples " << o.flythroughSamples << " --flicker-frames " << o.flickerFrames;
     if (o.noCache) c << " --no-cache";
+    if (o.noPlots) c << " --no-plots";
+    if (o.images) c << " --images";
     if (o.backend != "auto") c << " --backend " << o.backend;
     return c.str();
 }
@@ -44,7 +48,9 @@ int runBenchCommand(const BenchOptions& o) {
     bench::RunOptions run;
     if (!(o.flythroughSamples >= 1 && o.flythroughSamples <= 1000))
         throw InputError("--flythrough-samples", "must be in 1..1000");
-    run.suite = o.quick ? bench::quickSuite(assets) : bench::fullSuite(assets, o.flythroughSamples, &run.flythroughFromFile);
+    if (!(o.flickerFrames >= 1 && o.flickerFrames <= 120)) throw InputError("--flicker-frames", "must be in 1..120");
+    run.suite = o.quick ? bench::quickSuite(assets)
+                        : bench::fullSuite(assets, o.flythroughSamples, &run.flythroughFromFile, o.flickerFrames);
     run.suiteName = o.quick ? "quick" : "full";
     bench::filterScenarios(run.suite, o.only);
     if (!o.size.empty()) std::tie(run.suite.width, run.suite.height) = parseSize("--size", o.size);
@@ -79,6 +85,7 @@ int runBenchCommand(const BenchOptions& o) {
     std::filesystem::create_directories(out, ec);
     if (!std::filesystem::is_directory(out, ec)) throw InputError(o.out, "cannot create the output folder");
     run.cacheDir = o.noCache ? std::filesystem::path() : out / "cache";
+    if (o.images) run.imagesDir = out / "images";
     run.backend = backend;
     run.command = commandLine(o);
     ProgressBar progress("bench");
@@ -87,7 +94,6 @@ int runBenchCommand(const BenchOptions& o) {
 
     const bench::BenchResults res = bench::runBench(run);
     bench::writeResults(out, res);
-    const auto plots = bench::writeBenchPlots(out / "plots", res.records);
 
     std::cout << "conifer bench (" << res.settings.suite << ") on " << res.machine.glRenderer << " ("
               << res.machine.backend << "), " << res.machine.cpuModel << ", " << res.machine.threads << " threads; "
@@ -102,8 +108,11 @@ int runBenchCommand(const BenchOptions& o) {
         if (r.level != "0" && !r.lodDrawn && r.treesPerLevelMean[0] > 0)
             std::cout << "note: " << r.scenario << " / " << r.policy
                       << ": every tree was drawn at level 0 (the renderer has no analytic level here)\n";
-    std::cout << "wrote " << (out / "results.json").string() << ", results.csv, results.md and " << plots.size()
-              << " plot(s) in " << (out / "plots").string() << "\n";
+    std::cout << "wrote " << (out / "results.json").string() << ", results.csv and results.md\n";
+    if (o.noPlots) return 0;
+    // After the results are on disk: a missing matplotlib costs no measurement.
+    const auto plots = bench::writeBenchPlots(out / "plots", out / "results.csv");
+    std::cout << "wrote " << plots.size() << " plot(s) in " << (out / "plots").string() << " (matplotlib)\n";
     return 0;
 }
 
@@ -123,8 +132,13 @@ void addBenchCommand(CLI::App& app, Action& action) {
                     "Comma-separated groups (5.1, 5.2, flythrough, large, resolution, look_away) or scenario names");
     cmd->add_option("--flythrough-samples", o->flythroughSamples, "Poses sampled along the fly-through path")
         ->capture_default_str();
+    cmd->add_option("--flicker-frames", o->flickerFrames,
+                    "Frames rendered from each fly-through pose on, 1/30 s apart, for flicker (1: none)")
+        ->capture_default_str();
     cmd->add_option("--backend", o->backend, "Headless GL backend: auto, egl or osmesa")->capture_default_str();
     cmd->add_flag("--no-cache", o->noCache, "Render every reference afresh (and do not store it)");
+    cmd->add_flag("--no-plots", o->noPlots, "Skip the plot step (python3-matplotlib)");
+    cmd->add_flag("--images", o->images, "Write each scenario's reference, tree mask and policy frames to DIR/images");
     cmd->add_flag("--list", o->list, "Print the scenarios and policies that would run, and exit");
     cmd->callback([&action, o] { action = [o] { return runBenchCommand(*o); }; });
 }

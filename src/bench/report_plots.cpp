@@ -1,127 +1,103 @@
 #include "bench/report_plots.hpp"
 
-#include "bench/frame_statistics.hpp"
 #include "core/error.hpp"
-#include "image/image_file.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <map>
-#include <set>
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <spawn.h>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
 
 namespace conifer::bench {
 
-PlotSpec timeVsErrorPlot(const std::vector<Record>& records, const std::string& scenario) {
-    PlotSpec p;
-    p.title = "time vs error: " + scenario;
-    std::vector<const Record*> rs;
-    for (const Record& r : records)
-        if (r.scenario == scenario) rs.push_back(&r);
-    std::vector<double> xs, ys;
-    std::vector<CostErrorPoint> points;
-    for (std::size_t i = 0; i < rs.size(); ++i) {
-        Series s;
-        s.name = rs[i]->policy;
-        s.color = seriesColor(i);
-        s.lines = false;
-        s.x = {rs[i]->frameMsMedian};
-        s.y = {rs[i]->rmse};
-        xs.push_back(rs[i]->frameMsMedian);
-        ys.push_back(rs[i]->rmse);
-        points.push_back({rs[i]->frameMsMedian, rs[i]->rmse});
-        p.series.push_back(s);
-    }
-    Series front;
-    front.name = "pareto front";
-    front.color = {0.55f, 0.55f, 0.55f};
-    front.markers = false;
-    for (std::size_t i : paretoFront(points)) {
-        front.x.push_back(points[i].costMs);
-        front.y.push_back(points[i].error);
-    }
-    p.series.insert(p.series.begin(), front);
-    p.x = fitAxis("frame time median (ms)", xs, true);
-    p.y = fitAxis("rmse vs reference", ys, true);
-    if (!rs.empty())
-        p.notes = {std::to_string(rs.front()->width) + "x" + std::to_string(rs.front()->height) +
-                       ", lower left is better; rmse in linear radiance against the level 0 reference",
-                   "each marker one policy"};
-    return p;
+namespace {
+
+constexpr const char* kPackage = "python3-matplotlib";
+
+std::string fileText(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
-PlotSpec timeVsTreesPlot(const std::vector<Record>& records) {
-    PlotSpec p;
-    p.title = "frame time vs trees";
-    std::map<std::string, std::vector<const Record*>> byPolicy;
-    std::vector<std::string> order;
-    for (const Record& r : records) {
-        if (r.group != "5.2" && r.group != "large") continue;
-        if (!byPolicy.count(r.policy)) order.push_back(r.policy);
-        byPolicy[r.policy].push_back(&r);
-    }
-    std::vector<double> xs, ys;
-    for (std::size_t i = 0; i < order.size(); ++i) {
-        auto& rs = byPolicy[order[i]];
-        std::sort(rs.begin(), rs.end(), [](auto* a, auto* b) { return a->trees < b->trees; });
-        Series s;
-        s.name = order[i];
-        s.color = seriesColor(i);
-        for (const Record* r : rs) {
-            s.x.push_back(static_cast<double>(r->trees));
-            s.y.push_back(r->frameMsMedian);
-            xs.push_back(static_cast<double>(r->trees));
-            ys.push_back(r->frameMsMedian);
-        }
-        p.series.push_back(s);
-    }
-    p.x = fitAxis("trees in the scene", xs, true);
-    p.y = fitAxis("frame time median (ms)", ys, true);
-    p.notes = {"seed 5.2 relief (36..204 trees) and the 1,000 / 10,000 tree forests, scene cameras"};
-    return p;
+// Runs argv (searched on PATH) with stdout and stderr into `log`; the exit status, or -1
+// with `spawnError` set when it could not start.
+int runLogged(const std::vector<std::string>& args, const std::filesystem::path& log, int& spawnError) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    pid_t pid = 0;
+    spawnError = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawnError != 0) return -1;
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-std::string fileSlug(const std::string& name) {
-    std::string s;
-    for (char c : name) {
-        const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
-        if (keep) s += c;
-        else if (!s.empty() && s.back() != '_') s += '_';
-    }
-    while (!s.empty() && s.back() == '_') s.pop_back();
-    return s.empty() ? "scenario" : s;
+} // namespace
+
+std::string plotPython() {
+    const char* p = std::getenv("CONIFER_PYTHON");
+    if (p && *p) return p;
+    // The interpreter Debian's python3-matplotlib installs for; a python3 earlier on PATH (a
+    // pyenv or venv one) may not have it.
+    std::error_code ec;
+    if (std::filesystem::exists("/usr/bin/python3", ec)) return "/usr/bin/python3";
+    return "python3";
 }
 
-std::vector<std::filesystem::path> writeBenchPlots(const std::filesystem::path& dir, const std::vector<Record>& records) {
+std::filesystem::path plotScript() {
+    const char* p = std::getenv("CONIFER_BENCH_PLOT_SCRIPT");
+    return p && *p ? std::filesystem::path(p) : std::filesystem::path(CONIFER_BENCH_PLOT_SCRIPT);
+}
+
+std::vector<std::filesystem::path> writeBenchPlots(const std::filesystem::path& dir,
+                                                   const std::filesystem::path& resultsCsv) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw InputError(dir.string(), "cannot create the plot folder: " + ec.message());
+    const std::filesystem::path script = plotScript();
+    if (!std::filesystem::is_regular_file(script, ec))
+        throw CheckFailed("plot step: " + script.string() +
+                          " not found (set CONIFER_BENCH_PLOT_SCRIPT to src/bench/bench_plots.py)");
+    const std::filesystem::path log = dir / "plots.log";
+    const std::filesystem::path manifest = dir / "plots.json";
+    std::filesystem::remove(manifest, ec);
+    const std::string python = plotPython();
+    int spawnError = 0;
+    const int rc = runLogged({python, script.string(), resultsCsv.string(), dir.string()}, log, spawnError);
+    std::string output = fileText(log);
+    while (!output.empty() && (output.back() == '\n' || output.back() == '\r')) output.pop_back();
+    if (rc == -1)
+        throw CheckFailed("plot step: cannot run '" + python + "' (" + std::strerror(spawnError) +
+                          "): the plots need Python 3 with matplotlib, Debian package " + kPackage +
+                          " (results.json, .csv and .md are written; --no-plots skips this step)");
+    if (rc == 3)
+        throw CheckFailed("plot step: " + output + " (results.json, .csv and .md are written)");
+    if (rc != 0)
+        throw CheckFailed("plot step: " + python + " " + script.string() + " exited with " + std::to_string(rc) +
+                          ": " + output);
     std::vector<std::filesystem::path> written;
-    std::map<std::string, int> policies, trees;
-    std::vector<std::string> order;
-    for (const Record& r : records) {
-        if (!policies.count(r.scenario)) order.push_back(r.scenario);
-        ++policies[r.scenario];
-        trees[r.scenario] = static_cast<int>(r.trees);
-    }
-    // The overview: the scenario with the most policies, then the most trees.
-    std::string best;
-    for (const std::string& s : order) {
-        if (policies[s] < 2) continue;
-        if (best.empty() || policies[s] > policies[best] || (policies[s] == policies[best] && trees[s] > trees[best])) best = s;
-        const auto file = dir / ("time_vs_error_" + fileSlug(s) + ".png");
-        image::writeImage(file.string(), drawPlot(timeVsErrorPlot(records, s)), {{"Software", "conifer bench"}});
-        written.push_back(file);
-    }
-    if (!best.empty()) {
-        const auto file = dir / "time_vs_error.png";
-        image::writeImage(file.string(), drawPlot(timeVsErrorPlot(records, best)), {{"Software", "conifer bench"}});
-        written.push_back(file);
-    }
-    const PlotSpec trees_ = timeVsTreesPlot(records);
-    if (!trees_.series.empty()) {
-        const auto file = dir / "time_vs_trees.png";
-        image::writeImage(file.string(), drawPlot(trees_), {{"Software", "conifer bench"}});
-        written.push_back(file);
+    try {
+        const nlohmann::json j = nlohmann::json::parse(fileText(manifest));
+        for (const auto& p : j.at("plots")) written.push_back(dir / p.at("file").get<std::string>());
+    } catch (const nlohmann::json::exception& e) {
+        throw CheckFailed("plot step: " + manifest.string() + ": " + e.what());
     }
     return written;
 }

@@ -1,27 +1,24 @@
 #pragma once
-// The bench's plots, drawn with bench/plot.hpp and written as PNG, without GL:
-//   time_vs_error.png (and time_vs_error_<scenario>.png for each scenario with two or more
-//   policies): frame time median (x, log) against RMSE to the reference (y, log), one
-//   marker per policy, the Pareto front (bench/frame_statistics.hpp) as a grey line;
-//   time_vs_trees.png: frame time median against tree count (both log), one line per policy,
-//   over the §5.2 scenes and the large forests.
-#include "bench/plot.hpp"
-#include "bench/results.hpp"
-
+// The bench's plots: src/bench/bench_plots.py draws them with matplotlib from results.csv
+// (time against the tree error per scenario, time against trees, flicker per policy) and
+// lists them in plots.json. The measurements never need Python: only this step does, and it
+// fails with the package to install (python3-matplotlib) when it cannot run.
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace conifer::bench {
 
-PlotSpec timeVsErrorPlot(const std::vector<Record>& records, const std::string& scenario);
-PlotSpec timeVsTreesPlot(const std::vector<Record>& records);
+// The interpreter: $CONIFER_PYTHON, else /usr/bin/python3 (where Debian's python3-matplotlib
+// installs), else "python3" on PATH.
+std::string plotPython();
+// The script: $CONIFER_BENCH_PLOT_SCRIPT, else src/bench/bench_plots.py of the source tree.
+std::filesystem::path plotScript();
 
-// "5.2 36 trees" -> "5_2_36_trees".
-std::string fileSlug(const std::string& name);
-
-// Writes the plots into `dir` (created); returns the files written.
+// Runs the script on `resultsCsv` into `dir` and returns the files it wrote (from its
+// plots.json). Throws CheckFailed naming python3-matplotlib when Python or matplotlib is
+// missing, or with the script's message when it fails.
 std::vector<std::filesystem::path> writeBenchPlots(const std::filesystem::path& dir,
-                                                   const std::vector<Record>& records);
+                                                   const std::filesystem::path& resultsCsv);
 
 } // namespace conifer::bench

@@ -22,6 +22,15 @@ std::string fixed(double v, int decimals) {
     return buf;
 }
 
+std::string signedPercent(double v) {
+    if (!std::isfinite(v)) return "n/a";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%+.1f %%", 100 * v);
+    return buf;
+}
+
+nlohmann::json reason(const std::string& why) { return why.empty() ? nlohmann::json(nullptr) : nlohmann::json(why); }
+
 std::string csvField(const nlohmann::json& v) {
     if (v.is_null()) return "";
     if (v.is_string()) {
@@ -58,10 +67,12 @@ void writeText(const std::filesystem::path& file, const std::string& text) {
 
 } // namespace
 
-void computeSpeedups(std::vector<Record>& records) {
+void computeLevel0Ratios(std::vector<Record>& records) {
     for (Record& r : records) {
         const Record* base = find(records, r.scenario, "level0");
         r.speedupVsLevel0 = base && r.frameMsMedian > 0 ? base->frameMsMedian / r.frameMsMedian : NAN;
+        // NaN propagates from a still view; a level 0 with no excess at all leaves no ratio.
+        r.flickerExcessVsLevel0 = base && base->flickerExcess != 0 ? r.flickerExcess / base->flickerExcess : NAN;
     }
 }
 
@@ -74,8 +85,13 @@ std::vector<std::string> headlineLines(const std::vector<Record>& records) {
         std::ostringstream s;
         s << a.scenario << " @" << a.width << "x" << a.height << ": level0 " << fixed(z->frameMsMedian, 1)
           << " ms / auto " << fixed(a.frameMsMedian, 1) << " ms = " << fixed(z->frameMsMedian / a.frameMsMedian, 2)
-          << "x; error vs reference: level0 PSNR " << fixed(z->psnrDb, 1) << " dB SSIM " << fixed(z->ssim, 3)
-          << ", auto PSNR " << fixed(a.psnrDb, 1) << " dB SSIM " << fixed(a.ssim, 3)
+          << "x; on the trees (" << fixed(100 * a.treeCoverage, 1) << " % of the frame): level0 PSNR "
+          << fixed(z->treePsnrDb, 1) << " dB SSIM " << fixed(z->treeSsim, 3) << " signal "
+          << signedPercent(z->treeSignalError) << ", auto PSNR " << fixed(a.treePsnrDb, 1) << " dB SSIM "
+          << fixed(a.treeSsim, 3) << " signal " << signedPercent(a.treeSignalError)
+          << (std::isfinite(a.flickerExcessVsLevel0)
+                  ? "; auto's excess flicker " + fixed(100 * a.flickerExcessVsLevel0, 0) + " % of level0's"
+                  : "")
           << (a.lodDrawn || !(a.treesPerLevelMean[0] > 0) ? "" : " (auto drew every tree at level 0: no LOD in this renderer)");
         lines.push_back(s.str());
     }
@@ -151,12 +167,24 @@ nlohmann::json toJson(const Record& r) {
         {"frame_ms_median", number(r.frameMsMedian)},
         {"frame_ms_p95", number(r.frameMsP95)},
         {"gpu_ms_median", number(r.gpuMsMedian)},
+        {"gpu_ms_null_reason", reason(r.gpuMsNullReason)},
         {"fragments_median", number(r.fragmentsMedian)},
-        {"rmse", number(r.rmse)},
-        {"psnr_db", number(r.psnrDb)},
-        {"perceptual", number(r.ssim)},
+        {"tree_coverage", number(r.treeCoverage)},
+        {"tree_rmse", number(r.treeRmse)},
+        {"tree_psnr_db", number(r.treePsnrDb)},
+        {"tree_ssim", number(r.treeSsim)},
+        {"tree_signal_error", number(r.treeSignalError)},
         {"alpha_error", number(r.alphaRmse)},
+        {"alpha_error_null_reason", reason(r.alphaNullReason)},
+        {"image_rmse", number(r.imageRmse)},
+        {"image_psnr_db", number(r.imagePsnrDb)},
+        {"image_ssim", number(r.imageSsim)},
         {"max_abs_error", number(r.maxAbs)},
+        {"flicker_pairs", r.flickerPairs},
+        {"flicker", number(r.flicker)},
+        {"flicker_reference", number(r.flickerReference)},
+        {"flicker_excess", number(r.flickerExcess)},
+        {"flicker_excess_vs_level0", number(r.flickerExcessVsLevel0)},
         {"speedup_vs_level0", number(r.speedupVsLevel0)},
         {"paper_seconds", number(r.paperSeconds)},
     };
@@ -194,8 +222,10 @@ const std::vector<std::string>& csvColumns() {
         "scenario", "group", "policy", "level", "lim1_m", "lim2_m", "width", "height", "views", "frames",
         "trees", "trees_drawn_mean", "trees_level0_mean", "trees_level1_mean", "trees_level2_mean",
         "trees_level3_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
-        "fragments_median", "rmse", "psnr_db", "perceptual", "alpha_error", "max_abs_error",
-        "speedup_vs_level0", "paper_seconds"};
+        "gpu_ms_null_reason", "fragments_median", "tree_coverage", "tree_rmse", "tree_psnr_db", "tree_ssim",
+        "tree_signal_error", "alpha_error", "alpha_error_null_reason", "image_rmse", "image_psnr_db",
+        "image_ssim", "max_abs_error", "flicker_pairs", "flicker", "flicker_reference", "flicker_excess",
+        "flicker_excess_vs_level0", "speedup_vs_level0", "paper_seconds"};
     return columns;
 }
 
@@ -215,19 +245,43 @@ std::string toCsv(const std::vector<Record>& records) {
 std::string markdownTable(const std::vector<Record>& records) {
     std::ostringstream t;
     t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3 | frame ms median | p95 | GPU ms | "
-         "fragments | PSNR dB | SSIM | alpha RMSE | speed-up vs L0 | paper s (cone-tracer, 1 image) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "fragments | tree pixels % | tree PSNR dB | tree SSIM | tree signal | image PSNR dB | alpha RMSE | "
+         "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Record& r : records) {
+        std::string flicker = "n/a";
+        if (std::isfinite(r.flickerExcess)) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "%.4f", r.flickerExcess);
+            flicker = buf;
+            if (std::isfinite(r.flickerExcessVsLevel0)) flicker += " (" + fixed(r.flickerExcessVsLevel0, 2) + ")";
+        }
         t << "| " << r.scenario << " | " << r.policy << " | " << r.width << "x" << r.height << " | " << r.trees
           << " (" << fixed(r.treesDrawnMean, 0) << ") | " << fixed(r.treesPerLevelMean[0], 0) << "/"
           << fixed(r.treesPerLevelMean[1], 0) << "/" << fixed(r.treesPerLevelMean[2], 0) << "/"
           << fixed(r.treesPerLevelMean[3], 0) << " | " << fixed(r.frameMsMedian, 1) << " | "
           << fixed(r.frameMsP95, 1) << " | " << fixed(r.gpuMsMedian, 1) << " | "
           << (std::isfinite(r.fragmentsMedian) ? fixed(r.fragmentsMedian / 1e6, 2) + " M" : "n/a") << " | "
-          << fixed(r.psnrDb, 1) << " | " << fixed(r.ssim, 3) << " | " << fixed(r.alphaRmse, 4) << " | "
+          << fixed(100 * r.treeCoverage, 1) << " | " << fixed(r.treePsnrDb, 1) << " | " << fixed(r.treeSsim, 3)
+          << " | " << signedPercent(r.treeSignalError) << " | " << fixed(r.imagePsnrDb, 1) << " | "
+          << fixed(r.alphaRmse, 4) << " | " << flicker << " | "
           << (std::isfinite(r.speedupVsLevel0) ? fixed(r.speedupVsLevel0, 2) + "x" : "n/a") << " | "
           << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " |\n";
     }
+    // The reasons for the null columns, once each.
+    std::vector<std::string> reasons;
+    for (const Record& r : records)
+        for (const std::string& why : {r.gpuMsNullReason.empty() ? "" : "GPU ms n/a: " + r.gpuMsNullReason,
+                                       r.alphaNullReason.empty() ? "" : "alpha RMSE n/a: " + r.alphaNullReason}) {
+            // The measured figure inside a reason differs per record: keep the first of each kind.
+            const std::string kind = why.substr(0, why.find(':'));
+            if (!why.empty() && std::none_of(reasons.begin(), reasons.end(), [&](const std::string& x) {
+                    return x.compare(0, kind.size(), kind) == 0;
+                }))
+                reasons.push_back(why);
+        }
+    if (!reasons.empty()) t << "\n";
+    for (const std::string& why : reasons) t << why << "\n";
     return t.str();
 }
 
@@ -238,6 +292,17 @@ void writeResults(const std::filesystem::path& dir, const BenchResults& results)
     writeText(dir / "results.json", toJson(results).dump(2) + "\n");
     writeText(dir / "results.csv", toCsv(results.records));
     writeText(dir / "results.md", markdownTable(results.records));
+}
+
+std::string fileSlug(const std::string& name) {
+    std::string s;
+    for (char c : name) {
+        const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+        if (keep) s += c;
+        else if (!s.empty() && s.back() != '_') s += '_';
+    }
+    while (!s.empty() && s.back() == '_') s.pop_back();
+    return s.empty() ? "scenario" : s;
 }
 
 std::string cpuModel() {

@@ -1,9 +1,12 @@
 #pragma once
 // Bench results, without GL: one record per scenario x policy, the machine, the headline
 // (level 0 against auto at the same view and size) and the scaling ratios; written as
-// results.json, results.csv and a Markdown table. Unmeasurable values (GPU time without
-// timer queries, fragments without GL_ARB_pipeline_statistics_query, a speed-up without a
-// level-0 record) are NaN in memory and null in JSON, empty in CSV, "n/a" in tables.
+// results.json, results.csv and a Markdown table. Unmeasurable values (GPU time where the
+// driver's timestamps do not bracket the work, alpha where the reference is opaque
+// everywhere, fragments without GL_ARB_pipeline_statistics_query, a speed-up without a
+// level-0 record, flicker of a still view) are NaN in memory and null in JSON, empty in CSV,
+// "n/a" in tables; GPU time and alpha carry the reason beside them.
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -25,9 +28,23 @@ struct Record {
     bool lodDrawn = false;       // some tree was drawn at a level other than 0 (false also
                                  // when every tree was culled: see treesPerLevelMean)
     double frameMsMedian = 0, frameMsP95 = 0;
-    double gpuMsMedian = 0;      // NaN: no timer queries
+    double gpuMsMedian = 0;      // NaN: not measurable, and gpuMsNullReason says why
+    std::string gpuMsNullReason; // "" when gpuMsMedian is measured
     double fragmentsMedian = 0;  // fragment shader invocations per frame; NaN: not countable
-    double rmse = 0, psnrDb = 0, ssim = 0, alphaRmse = 0, maxAbs = 0; // against the reference
+    // Against the reference, on the tree pixels (bench/tree_metrics.hpp), pooled over views:
+    double treeCoverage = 0;     // fraction of the frame in the tree mask, mean over views
+    double treeRmse = 0, treePsnrDb = 0; // linear RGB over the tree pixels
+    double treeSsim = 0;         // mean SSIM map over the tree pixels (the perceptual error)
+    double treeSignalError = 0;  // tree signal / the reference's - 1
+    double alphaRmse = 0;        // on the tree pixels; NaN where alpha means nothing:
+    std::string alphaNullReason; // why ("" when measured)
+    // Against the reference, over the whole frame (mostly terrain and sky):
+    double imageRmse = 0, imagePsnrDb = 0, imageSsim = 0, maxAbs = 0;
+    // Flicker along the views' camera motions (NaN for still views): mean |frame-to-frame
+    // luma change| over the tree pixels of each frame pair, of this policy at 1 spp and of the
+    // reference over the same frames; excess = the difference; vsLevel0 = excess / level0's.
+    int flickerPairs = 0;
+    double flicker = NAN, flickerReference = NAN, flickerExcess = NAN, flickerExcessVsLevel0 = NAN;
     double speedupVsLevel0 = 0;  // frameMsMedian(level0) / frameMsMedian; NaN without level0
     double paperSeconds = 0;     // the seed's time for this scene; NaN: none
 };
@@ -53,8 +70,9 @@ struct BenchResults {
     std::vector<Record> records;
 };
 
-// Fills speedupVsLevel0 of every record from the "level0" record of the same scenario.
-void computeSpeedups(std::vector<Record>& records);
+// Fills speedupVsLevel0 and flickerExcessVsLevel0 of every record from the "level0" record
+// of the same scenario (NaN without one).
+void computeLevel0Ratios(std::vector<Record>& records);
 
 // Lines like "5.2 36 trees @320x180: level0 812 ms / auto 95 ms = 8.5x; PSNR 31.2 / 29.8 dB ...".
 std::vector<std::string> headlineLines(const std::vector<Record>& records);
@@ -71,6 +89,9 @@ std::string markdownTable(const std::vector<Record>& records);
 
 // Writes results.json and results.csv into `dir` (created); InputError when it cannot.
 void writeResults(const std::filesystem::path& dir, const BenchResults& results);
+
+// "5.2 36 trees" -> "5_2_36_trees" (file names; bench_plots.py's slug() is the same rule).
+std::string fileSlug(const std::string& name);
 
 // "model name" of /proc/cpuinfo, or "unknown".
 std::string cpuModel();

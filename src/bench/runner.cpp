@@ -2,6 +2,7 @@
 
 #include "bench/frame_statistics.hpp"
 #include "bench/reference_cache.hpp"
+#include "bench/tree_metrics.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_diff.hpp"
 #include "render/lod.hpp"
@@ -99,24 +100,64 @@ BenchResults runBench(const RunOptions& o) {
         scene.image.height = height;
         render::FrameRenderer renderer(shaders, scene);
         render::RenderTarget target(width, height);
+        // The same scene without its trees: the backgrounds the tree mask and the tree signal
+        // are measured against (bench/tree_metrics.hpp). Level 0, as the renderer starts.
+        world::World bareWorld = renderer.world();
+        bareWorld.instances.clear();
+        render::FrameRenderer bare(shaders, scene, std::move(bareWorld));
 
-        std::vector<render::CameraView> cameras;
-        std::vector<image::LinearImage> references;
+        // Per view, its frames (the view and the frames of its camera motion): the reference,
+        // the reference without trees (both cached), their tree mask, and the 1-spp frame
+        // without trees that each policy's own frame is compared with.
+        struct Frame {
+            render::CameraView camera;
+            image::LinearImage reference, referenceBare, bareOneSample;
+            TreeMask mask;
+        };
+        std::vector<std::vector<Frame>> views;
+        bool alphaMeaningful = false;
         for (const BenchView& v : sc.views) {
-            const render::CameraView camera = viewCamera(v, scene);
-            cameras.push_back(camera);
-            const std::string key = referenceKey(scene, camera, width, height, suite.referenceSpp, info.renderer);
-            references.push_back(cache.get(key, [&] {
-                scene::LodSettings lod = scene.lod;
-                lod.level = "0";
-                renderer.setLod(lod);
-                return supersampler.render(renderer, camera, width, height, suite.referenceSpp);
-            }));
+            std::vector<Frame> frames;
+            for (const render::CameraView& camera : viewFrames(v, scene)) {
+                Frame f;
+                f.camera = camera;
+                const std::string key = referenceKey(scene, camera, width, height, suite.referenceSpp, info.renderer);
+                f.reference = cache.get(key, [&] {
+                    scene::LodSettings lod = scene.lod;
+                    lod.level = "0";
+                    renderer.setLod(lod);
+                    return supersampler.render(renderer, camera, width, height, suite.referenceSpp);
+                });
+                f.referenceBare = cache.get(key + "; without trees", [&] {
+                    return supersampler.render(bare, camera, width, height, suite.referenceSpp);
+                });
+                f.bareOneSample = supersampler.render(bare, camera, width, height, 1);
+                f.mask = treeMask(f.reference, f.referenceBare);
+                alphaMeaningful = alphaMeaningful || alphaVaries(f.reference);
+                frames.push_back(std::move(f));
+            }
+            views.push_back(std::move(frames));
             step();
+        }
+        const std::string slug = fileSlug(sc.name);
+        auto saveImage = [&](const std::string& what, const image::LinearImage& img) {
+            if (o.imagesDir.empty()) return;
+            std::error_code ec;
+            std::filesystem::create_directories(o.imagesDir, ec);
+            image::writeImage((o.imagesDir / (slug + "_" + what + ".png")).string(), img, {{"Software", "conifer bench"}});
+        };
+        if (!o.imagesDir.empty()) {
+            const Frame& f = views.front().front();
+            saveImage("reference", f.reference);
+            image::LinearImage masked = f.reference;
+            for (std::size_t i = 0; i < f.mask.covered.size(); ++i)
+                if (!f.mask.covered[i])
+                    for (int c = 0; c < 3; ++c) masked.rgba[i * 4 + c] *= 0.15f;
+            saveImage("tree_mask", masked);
         }
 
         for (const Policy* p : scenarioPolicies(suite, sc)) {
-            renderer.setLod(policyLod(*p, scene, renderer.world(), cameras.front(), width, height));
+            renderer.setLod(policyLod(*p, scene, renderer.world(), views.front().front().camera, width, height));
             renderer.setClusterCulling(p->clusterCulling);
             Record r;
             r.scenario = sc.name;
@@ -125,17 +166,21 @@ BenchResults runBench(const RunOptions& o) {
             r.level = p->level;
             r.width = width;
             r.height = height;
-            r.views = static_cast<int>(cameras.size());
+            r.views = static_cast<int>(views.size());
             r.trees = renderer.world().instances.size();
             r.paperSeconds = sc.paperSeconds ? *sc.paperSeconds : NAN;
             std::vector<double> frameMs, gpuMs, fragments;
-            double sumSquaredRmse = 0, sumSquaredAlpha = 0, sumSsim = 0, maxAbs = 0;
-            for (std::size_t v = 0; v < cameras.size(); ++v) {
-                for (int i = 0; i < suite.warmupFrames; ++i) renderer.render(cameras[v], target);
+            double sumSquaredRmse = 0, sumSsim = 0, maxAbs = 0;
+            TreeErrorSums tree;
+            double flickerSum = 0, flickerReferenceSum = 0;
+            std::size_t flickerPixels = 0;
+            for (const std::vector<Frame>& frames : views) {
+                const render::CameraView& camera = frames.front().camera;
+                for (int i = 0; i < suite.warmupFrames; ++i) renderer.render(camera, target);
                 glFinish();
                 for (int i = 0; i < suite.timedFrames; ++i) {
                     const auto t0 = Clock::now();
-                    renderer.render(cameras[v], target);
+                    renderer.render(camera, target);
                     glFinish();
                     frameMs.push_back(msSince(t0));
                     if (renderer.stats().gpuMs >= 0) gpuMs.push_back(renderer.stats().gpuMs);
@@ -144,41 +189,76 @@ BenchResults runBench(const RunOptions& o) {
                         fragments.push_back(static_cast<double>(renderer.stats().fragmentsShaded));
                 }
                 const render::FrameStats& st = renderer.stats();
-                r.treesDrawnMean += static_cast<double>(st.level == 0 ? r.trees : st.trees) / cameras.size();
-                for (int l = 0; l < 4; ++l) r.treesPerLevelMean[l] += static_cast<double>(st.treesPerLevel[l]) / cameras.size();
+                r.treesDrawnMean += static_cast<double>(st.level == 0 ? r.trees : st.trees) / views.size();
+                for (int l = 0; l < 4; ++l) r.treesPerLevelMean[l] += static_cast<double>(st.treesPerLevel[l]) / views.size();
                 for (int l = 1; l < 4; ++l) r.lodDrawn = r.lodDrawn || st.treesPerLevel[l] > 0;
                 r.lim1World = st.lim1World;
                 r.lim2World = st.lim2World;
                 // The policy's own image at one sample per pixel, as a frame of the viewer
-                // would show it, against the level-0 many-sample reference.
-                const image::LinearImage img = supersampler.render(renderer, cameras[v], width, height, 1);
-                const image::DiffResult d = image::diffImages(img, references[v], image::DiffThresholds{},
-                                                              p->name, "reference");
-                sumSquaredRmse += d.rmse * d.rmse;
-                sumSquaredAlpha += d.alphaRmse * d.alphaRmse;
-                sumSsim += d.ssim;
-                maxAbs = std::max(maxAbs, d.maxAbs);
+                // would show it, against the level-0 many-sample reference: over the whole
+                // frame, and on the tree pixels.
+                image::LinearImage previous;
+                for (std::size_t k = 0; k < frames.size(); ++k) {
+                    const Frame& f = frames[k];
+                    image::LinearImage img = supersampler.render(renderer, f.camera, width, height, 1);
+                    if (k == 0 && &frames == &views.front()) saveImage(p->name, img);
+                    if (k == 0) {
+                        const image::DiffResult d = image::diffImages(img, f.reference, image::DiffThresholds{},
+                                                                      p->name, "reference");
+                        sumSquaredRmse += d.rmse * d.rmse;
+                        sumSsim += d.ssim;
+                        maxAbs = std::max(maxAbs, d.maxAbs);
+                        tree += treeErrorSums(img, f.bareOneSample, f.reference, f.referenceBare, f.mask);
+                        r.treeCoverage += f.mask.fraction() / static_cast<double>(views.size());
+                    } else {
+                        // Flicker: the change from the frame before on the tree pixels of
+                        // both, the policy's and the reference's over the same frames.
+                        const TreeMask pair = maskUnion(frames[k - 1].mask, f.mask);
+                        flickerSum += frameChangeSum(previous, img, pair);
+                        flickerReferenceSum += frameChangeSum(frames[k - 1].reference, f.reference, pair);
+                        flickerPixels += pair.count;
+                        ++r.flickerPairs;
+                    }
+                    previous = std::move(img);
+                }
                 step();
             }
-            const double n = static_cast<double>(cameras.size());
+            const double n = static_cast<double>(views.size());
             r.frames = static_cast<int>(frameMs.size());
             r.frameMsMedian = median(frameMs);
             r.frameMsP95 = percentile(frameMs, 95);
             r.gpuMsMedian = gpuMs.empty() ? NAN : median(gpuMs);
+            r.gpuMsNullReason = gpuTimeNullReason(info.renderer, r.gpuMsMedian, r.frameMsMedian);
+            if (!r.gpuMsNullReason.empty()) r.gpuMsMedian = NAN;
             r.fragmentsMedian = fragments.empty() ? NAN : median(fragments);
-            r.rmse = std::sqrt(sumSquaredRmse / n);
+            r.imageRmse = std::sqrt(sumSquaredRmse / n);
             // PSNR of the pooled RMSE (image/image_diff.hpp's definition, peak 1 in linear
             // radiance); +inf for identical images becomes null in JSON.
-            r.psnrDb = r.rmse > 0 ? 20.0 * std::log10(1.0 / r.rmse) : INFINITY;
-            r.ssim = sumSsim / n;
-            r.alphaRmse = std::sqrt(sumSquaredAlpha / n);
+            r.imagePsnrDb = r.imageRmse > 0 ? 20.0 * std::log10(1.0 / r.imageRmse) : INFINITY;
+            r.imageSsim = sumSsim / n;
             r.maxAbs = maxAbs;
+            r.treeRmse = tree.rmse();
+            r.treePsnrDb = tree.psnrDb();
+            r.treeSsim = tree.meanSsim();
+            r.treeSignalError = tree.signalError();
+            if (alphaMeaningful) {
+                r.alphaRmse = tree.alphaRmse();
+            } else {
+                r.alphaRmse = NAN;
+                r.alphaNullReason = "the reference is opaque at every pixel (the sky writes alpha 1): no coverage "
+                                    "to compare in alpha";
+            }
+            if (flickerPixels > 0) {
+                r.flicker = flickerSum / static_cast<double>(flickerPixels);
+                r.flickerReference = flickerReferenceSum / static_cast<double>(flickerPixels);
+                r.flickerExcess = r.flicker - r.flickerReference;
+            }
             res.records.push_back(r);
         }
         if (o.warn)
             for (const std::string& e : context->takeErrors()) o.warn(sc.name + ": GL: " + e);
     }
-    computeSpeedups(res.records);
+    computeLevel0Ratios(res.records);
     res.settings.referencesCached = cache.hits();
     res.settings.referencesRendered = cache.misses();
     res.settings.wallSeconds = msSince(wallStart) / 1000.0;

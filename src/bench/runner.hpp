@@ -1,9 +1,12 @@
 #pragma once
 // Runs a bench suite through a headless GL context: for each scenario, its level-0
-// references (cached, bench/reference_cache.hpp), then for each policy and view warm-up
-// frames, timed frames (CPU wall time of render + glFinish, GPU time from the renderer's
-// GL_TIMESTAMP queries), one frame counted with GL_FRAGMENT_SHADER_INVOCATIONS_ARB where
-// GL_ARB_pipeline_statistics_query exists, and one 1-spp image compared with the reference.
+// references and the same views without trees (cached, bench/reference_cache.hpp; their
+// difference is the tree mask, bench/tree_metrics.hpp), then for each policy and view
+// warm-up frames, timed frames (CPU wall time of render + glFinish, GPU time from the
+// renderer's GL_TIMESTAMP queries where they bracket the work, fragment shader invocations
+// where GL_ARB_pipeline_statistics_query exists), one 1-spp image compared with the
+// reference on the tree pixels and over the whole frame, and, for a view with a camera
+// motion, its following frames at 1 spp for flicker against the references' own.
 #include "bench/results.hpp"
 #include "bench/suite.hpp"
 #include "platform/gl_context.hpp"
@@ -18,6 +21,9 @@ struct RunOptions {
     Suite suite;
     std::string suiteName = "full";
     std::filesystem::path cacheDir;   // empty: no cache
+    // Non-empty: per scenario, its first view's reference, tree mask (the reference with the
+    // other pixels dimmed) and each policy's 1-spp frame as PNG, to look at.
+    std::filesystem::path imagesDir;
     platform::Backend backend = platform::Backend::Auto;
     std::string command;              // recorded in results.json
     bool flythroughFromFile = true;   // recorded

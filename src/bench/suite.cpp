@@ -30,7 +30,7 @@ Scenario sceneScenario(const std::filesystem::path& assets, std::string name, st
     s.name = std::move(name);
     s.group = std::move(group);
     s.sceneFile = assets / "scenes" / file;
-    s.views = {{"scene camera", BenchView::Kind::SceneCamera, {}}};
+    s.views = {{"scene camera", BenchView::Kind::SceneCamera, {}, {}}};
     // Every level policy; the cluster-culling comparison only where trees cross the frustum.
     for (const Policy& p : allPolicies())
         if (p.clusterCulling) s.policies.push_back(p.name);
@@ -69,10 +69,19 @@ Suite quickSuite(const std::filesystem::path& assets) {
         sceneScenario(assets, "5.1 one 16/8/16", "5.1", "paper_5_1_one_16_8_16.json", 3.0),
         sceneScenario(assets, "5.2 36 trees", "5.2", "paper_5_2_36_trees.json", 85.0),
     };
+    // The 36-tree view walks (two frames at 1.4 m/s): the smoke run measures flicker too.
+    Scenario& walk = s.scenarios.back();
+    const scene::Scene scene = scene::loadScene(walk.sceneFile);
+    BenchView view{"scene camera, walking", BenchView::Kind::Fixed, {}, {}};
+    view.camera = {scene.camera.eye, scene.camera.target, static_cast<float>(scene.camera.fovDegrees)};
+    const auto frames = walkFrames(view.camera, 2, static_cast<float>(1.4 * kFrameSeconds));
+    view.following.assign(frames.begin() + 1, frames.end());
+    walk.views = {view};
     return s;
 }
 
-Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool* flythroughFromFile) {
+Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool* flythroughFromFile,
+                int flickerFrames) {
     Suite s;
     s.policies = allPolicies();
     // Seed §5.1: one tree 3 s, 4 s, 21 s; four trees 61 s, 26 s, 66 s, 159 s (one image each,
@@ -96,9 +105,10 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     const std::vector<std::string> fewPolicies = {"level0", "auto"};
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
-                                flythroughFromFile);
-    // Among the trees, many cross the frustum: what twig-cluster culling saves, measured here.
-    fly.policies = {"level0", "auto", "auto_no_cluster_cull"};
+                                flythroughFromFile, flickerFrames);
+    // Flicker of every level along the path (each sample is followed by flickerFrames - 1
+    // frames); among the trees many cross the frustum: what twig-cluster culling saves.
+    fly.policies = {"level0", "level1", "level2", "level3", "auto", "auto_no_cluster_cull"};
     s.scenarios.push_back(fly);
     for (int trees : {1000, 10000}) {
         Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",
@@ -116,7 +126,7 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
         s.scenarios.push_back(r);
     }
     Scenario away = sceneScenario(assets, "204 trees looking away", "look_away", "paper_5_2_204_trees.json", {});
-    away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}}};
+    away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}, {}}};
     away.policies = fewPolicies;
     s.scenarios.push_back(away);
     return s;
@@ -145,24 +155,55 @@ void filterScenarios(Suite& suite, const std::string& only) {
     });
 }
 
-std::vector<BenchView> flythroughViews(const std::filesystem::path& pathFile, int samples, bool* fromFile) {
+std::vector<BenchView> flythroughViews(const std::filesystem::path& pathFile, int samples, bool* fromFile,
+                                       int framesPerSample) {
     const bool exists = std::filesystem::exists(pathFile);
     if (fromFile) *fromFile = exists;
     const viewer::CameraPath path = exists ? viewer::loadCameraPath(pathFile) : builtinFlythrough();
     const int n = std::max(1, samples);
-    std::vector<BenchView> views;
-    for (int i = 0; i < n; ++i) {
-        const double t = n == 1 ? 0.0 : path.durationSeconds() * i / (n - 1);
+    const int frames = std::max(1, framesPerSample);
+    const double motionSeconds = (frames - 1) * kFrameSeconds;
+    // A recorded path holds its last pose (viewer::PathRecorder::stop): the motion ends at the
+    // first keyframe of that hold, and the last sample's frames must end there to move.
+    double motionEnd = path.durationSeconds();
+    for (std::size_t i = path.keyframes.size(); i-- > 1;) {
+        const viewer::CameraPose& a = path.keyframes[i].pose;
+        const viewer::CameraPose& b = path.keyframes[i - 1].pose;
+        if (a.eye != b.eye || a.target != b.target || a.fovYDegrees != b.fovYDegrees) break;
+        motionEnd = path.keyframes[i - 1].timeSeconds;
+    }
+    auto camera = [&](double t) {
         const viewer::CameraPose pose = path.sample(t);
-        std::ostringstream name;
-        name << "path t=" << t << " s";
         render::CameraView c;
         c.eye = pose.eye;
         c.target = pose.target;
         c.fovYDegrees = pose.fovYDegrees;
-        views.push_back({name.str(), BenchView::Kind::Fixed, c});
+        return c;
+    };
+    std::vector<BenchView> views;
+    for (int i = 0; i < n; ++i) {
+        double t = n == 1 ? 0.0 : path.durationSeconds() * i / (n - 1);
+        if (frames > 1) t = std::max(0.0, std::min(t, motionEnd - motionSeconds));
+        std::ostringstream name;
+        name << "path t=" << t << " s";
+        BenchView v{name.str(), BenchView::Kind::Fixed, camera(t), {}};
+        for (int k = 1; k < frames; ++k) v.following.push_back(camera(t + k * kFrameSeconds));
+        views.push_back(v);
     }
     return views;
+}
+
+std::vector<render::CameraView> walkFrames(const render::CameraView& start, int frames, float metresPerFrame) {
+    std::vector<render::CameraView> out;
+    const glm::vec3 d = start.target - start.eye;
+    const glm::vec3 step = glm::length(d) > 0 ? metresPerFrame * glm::normalize(d) : glm::vec3(0);
+    for (int k = 0; k < frames; ++k) {
+        render::CameraView c = start;
+        c.eye += static_cast<float>(k) * step;
+        c.target += static_cast<float>(k) * step;
+        out.push_back(c);
+    }
+    return out;
 }
 
 render::CameraView viewCamera(const BenchView& view, const scene::Scene& scene) {
@@ -189,6 +230,17 @@ render::CameraView viewCamera(const BenchView& view, const scene::Scene& scene) 
         break;
     }
     return c;
+}
+
+std::vector<render::CameraView> viewFrames(const BenchView& view, const scene::Scene& scene) {
+    std::vector<render::CameraView> frames = {viewCamera(view, scene)};
+    for (const render::CameraView& f : view.following) {
+        BenchView next = view;
+        next.kind = BenchView::Kind::Fixed;
+        next.camera = f;
+        frames.push_back(viewCamera(next, scene));
+    }
+    return frames;
 }
 
 } // namespace conifer::bench

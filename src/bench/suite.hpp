@@ -22,7 +22,13 @@ struct BenchView {
     std::string name;
     Kind kind = Kind::SceneCamera;
     render::CameraView camera; // for Kind::Fixed
+    // The next frames of a camera motion after `camera`, kFrameSeconds apart (Kind::Fixed
+    // only): the bench renders them too, to measure flicker. Empty: a still view.
+    std::vector<render::CameraView> following;
 };
+
+// The frame step of the camera motions the bench measures flicker along (30 frames/s).
+constexpr double kFrameSeconds = 1.0 / 30.0;
 
 // A level-of-detail policy. It goes to the renderer only through scene::LodSettings
 // (level "0".."3" / "auto", lim1World / lim2World), so that the bench measures whatever
@@ -66,20 +72,33 @@ struct Suite {
 // file is missing: `flythroughFromFile` says which), 1,000 and 10,000 trees, three sizes,
 // and the 204-tree scene looked at away from the forest; policies level0..3, auto at the
 // derived limits and at 0.5x and 2x of them.
+// The quick suite's 36-tree view moves: it is the scene camera followed by one frame of a
+// walk towards its target (1.4 m/s), so that the smoke run measures flicker too.
+// `flickerFrames`: frames of each fly-through sample (itself and the ones after it, 1/30 s
+// apart; 1 = a still view, no flicker).
 Suite quickSuite(const std::filesystem::path& assetsRoot);
 Suite fullSuite(const std::filesystem::path& assetsRoot, int flythroughSamples = 6,
-                bool* flythroughFromFile = nullptr);
+                bool* flythroughFromFile = nullptr, int flickerFrames = 6);
 
 // Keeps the scenarios whose group or name is in `only` (comma-separated; empty keeps all).
 // Throws InputError("--only", ...) naming an unknown entry.
 void filterScenarios(Suite& suite, const std::string& only);
 
 // The fly-through poses: `samples` evenly spaced times over the path in `pathFile` (start and
-// end included), or over the built-in keyframes when the file does not exist.
+// end included), or over the built-in keyframes when the file does not exist. With
+// `framesPerSample` > 1 each pose is followed by that many frames minus one, kFrameSeconds
+// apart (a pose too near the end of the path's motion starts early enough for all of them
+// to move: a recorded path holds its last pose).
 std::vector<BenchView> flythroughViews(const std::filesystem::path& pathFile, int samples,
-                                       bool* fromFile = nullptr);
+                                       bool* fromFile = nullptr, int framesPerSample = 1);
+
+// `frames` cameras walking from `start` towards its target, `metresPerFrame` apart (the
+// first is `start`).
+std::vector<render::CameraView> walkFrames(const render::CameraView& start, int frames, float metresPerFrame);
 
 // The camera of a view in a loaded scene.
 render::CameraView viewCamera(const BenchView& view, const scene::Scene& scene);
+// The view's camera and then its following frames, each with the scene's near and far planes.
+std::vector<render::CameraView> viewFrames(const BenchView& view, const scene::Scene& scene);
 
 } // namespace conifer::bench

@@ -30,7 +30,7 @@ std::vector<float> encodedLuma(const LinearImage& image) {
 }
 } // namespace
 
-double ssim(const std::vector<float>& x, const std::vector<float>& y, int width, int height) {
+std::vector<float> ssimMap(const std::vector<float>& x, const std::vector<float>& y, int width, int height) {
     // Gaussian window sigma 1.5, radius 5; C1 = (0.01 L)^2, C2 = (0.03 L)^2 with L = 1.
     constexpr int radius = 5;
     float weights[2 * radius + 1];
@@ -65,16 +65,25 @@ double ssim(const std::vector<float>& x, const std::vector<float>& y, int width,
     }
     const auto mx = blur(x), my = blur(y), sxx = blur(xx), syy = blur(yy), sxy = blur(xy);
     constexpr double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-    double total = 0;
+    std::vector<float> map(n);
     for (size_t i = 0; i < n; ++i) {
         const double vx = sxx[i] - double(mx[i]) * mx[i];
         const double vy = syy[i] - double(my[i]) * my[i];
         const double cxy = sxy[i] - double(mx[i]) * my[i];
-        total += ((2 * double(mx[i]) * my[i] + c1) * (2 * cxy + c2)) /
-                 ((double(mx[i]) * mx[i] + double(my[i]) * my[i] + c1) * (vx + vy + c2));
+        map[i] = static_cast<float>(((2 * double(mx[i]) * my[i] + c1) * (2 * cxy + c2)) /
+                                    ((double(mx[i]) * mx[i] + double(my[i]) * my[i] + c1) * (vx + vy + c2)));
     }
-    return n ? total / static_cast<double>(n) : 1.0;
+    return map;
 }
+
+double ssim(const std::vector<float>& x, const std::vector<float>& y, int width, int height) {
+    const std::vector<float> map = ssimMap(x, y, width, height);
+    double total = 0;
+    for (float v : map) total += v;
+    return map.empty() ? 1.0 : total / static_cast<double>(map.size());
+}
+
+std::vector<float> encodedLumaOf(const LinearImage& image) { return encodedLuma(image); }
 
 DiffResult diffImages(const LinearImage& a, const LinearImage& b, const DiffThresholds& t,
                       const std::string& nameA, const std::string& nameB) {

@@ -31,7 +31,12 @@ DiffResult diffImages(const LinearImage& a, const LinearImage& b, const DiffThre
 // Heat map: black where equal, through blue, green, yellow, red up to `scale` and beyond.
 LinearImage diffHeatMap(const LinearImage& a, const LinearImage& b, float scale);
 
-// SSIM of two single-channel images of the same size (values in [0, 1]).
+// SSIM of two single-channel images of the same size (values in [0, 1]): the mean of ssimMap.
 double ssim(const std::vector<float>& x, const std::vector<float>& y, int width, int height);
+// The SSIM index at each pixel (its 11x11 Gaussian window), row-major: for means over a
+// subset of the pixels (the bench's tree mask).
+std::vector<float> ssimMap(const std::vector<float>& x, const std::vector<float>& y, int width, int height);
+// sRGB-encoded luma per pixel, row-major: what ssim() compares.
+std::vector<float> encodedLumaOf(const LinearImage& image);
 
 } // namespace conifer::image

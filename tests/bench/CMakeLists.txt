@@ -1,6 +1,8 @@
 # bench.*: the bench's GL-free parts (BenchCpu: percentiles against brute force, the Pareto
 # front against a quadratic scan, reference keys, the cache round trip through EXR, results
-# writers, plot geometry and font), and the smoke run of `conifer bench --quick` through the
+# writers, the tree mask, tree errors and flicker against their definitions, null reasons,
+# the fly-through's frame sequences; BenchPlots: the matplotlib step on a results.csv, and
+# its failure without matplotlib), the smoke run of `conifer bench --quick` through the
 # real binary into a temporary folder (bench.quick_smoke: results complete and finite; never
 # its speed), and bad options through the binary (bench.bad_options: exit 2, the option named).
 add_executable(test_bench test_bench.cpp)

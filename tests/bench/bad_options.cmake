@@ -9,6 +9,7 @@ set(cases
     "--warmup -2|--warmup: must be in 0..10000"
     "--ref-spp 5000|--ref-spp: must be in 1..4096"
     "--flythrough-samples 0|--flythrough-samples: must be in 1..1000"
+    "--flicker-frames 0|--flicker-frames: must be in 1..120"
     "--backend vulkan --quick|--backend: unknown backend 'vulkan'"
     "--quick --out /proc/conifer-no-such/x|cannot create the output folder")
 foreach(c ${cases})

@@ -2,8 +2,10 @@ cmake_minimum_required(VERSION 3.19) # string(JSON), IN_LIST
 # Runs `conifer bench --quick --out OUT` (a fresh folder, so references are rendered, not
 # read from an earlier cache) and checks results.json: a machine record, one record per
 # scenario x policy of the quick suite (2 x 2), every required key present, every number
-# finite (null only where the JSON says "not measurable": gpu time, fragments, speed-up,
-# paper time), the CSV with a header and one line per record, and the plots written.
+# finite (null only where the JSON says "not measurable": gpu time and alpha with a reason
+# beside them, fragments, speed-up, paper time, flicker of the still 5.1 view), tree pixels
+# found in every view, flicker measured on the walking 36-tree view, the CSV with a header
+# and one line per record, and the matplotlib plots written.
 # Exit code 3 (no usable GL here) skips nothing: the test fails, naming the reason.
 file(REMOVE_RECURSE "${OUT}")
 execute_process(COMMAND "${CONIFER}" bench --quick --out "${OUT}"
@@ -27,8 +29,11 @@ string(JSON n LENGTH "${json}" records)
 if(NOT n EQUAL 4)
     message(FATAL_ERROR "results.json: ${n} records, expected 4 (2 scenarios x level0/auto)")
 endif()
-set(finite_keys width height trees frames frame_ms_median frame_ms_p95 rmse psnr_db perceptual alpha_error)
-set(nullable_keys gpu_ms_median fragments_median speedup_vs_level0 paper_seconds)
+set(finite_keys width height trees frames frame_ms_median frame_ms_p95 tree_coverage tree_rmse tree_psnr_db
+    tree_ssim image_rmse image_psnr_db image_ssim)
+# tree_signal_error is signed (checked below); flicker only where the view moves.
+set(nullable_keys gpu_ms_median alpha_error fragments_median speedup_vs_level0 paper_seconds flicker
+    flicker_reference)
 math(EXPR last "${n} - 1")
 set(seen "")
 foreach(i RANGE ${last})
@@ -59,9 +64,45 @@ foreach(i RANGE ${last})
     if(ms LESS_EQUAL 0)
         message(FATAL_ERROR "results.json: record ${i}: frame_ms_median ${ms} is not positive")
     endif()
-    string(JSON ssim GET "${json}" records ${i} perceptual)
+    string(JSON ssim GET "${json}" records ${i} tree_ssim)
     if(ssim GREATER 1)
-        message(FATAL_ERROR "results.json: record ${i}: SSIM ${ssim} > 1")
+        message(FATAL_ERROR "results.json: record ${i}: tree SSIM ${ssim} > 1")
+    endif()
+    string(JSON coverage GET "${json}" records ${i} tree_coverage)
+    if(NOT coverage GREATER 0 OR NOT coverage LESS 1)
+        message(FATAL_ERROR "results.json: record ${i} (${scenario}/${policy}): tree_coverage ${coverage} not in (0, 1)")
+    endif()
+    string(JSON signal GET "${json}" records ${i} tree_signal_error)
+    if(NOT signal MATCHES "^-?[0-9]+(\\.[0-9]*)?([eE][-+]?[0-9]+)?$")
+        message(FATAL_ERROR "results.json: record ${i} (${scenario}/${policy}): tree_signal_error = ${signal}")
+    endif()
+    # A null GPU time or alpha error carries its reason.
+    foreach(pair "gpu_ms_median;gpu_ms_null_reason" "alpha_error;alpha_error_null_reason")
+        list(GET pair 0 key)
+        list(GET pair 1 why)
+        string(JSON type TYPE "${json}" records ${i} ${key})
+        string(JSON wtype TYPE "${json}" records ${i} ${why})
+        if(type STREQUAL "NULL" AND NOT wtype STREQUAL "STRING")
+            message(FATAL_ERROR "results.json: record ${i}: ${key} is null without ${why}")
+        endif()
+        if(NOT type STREQUAL "NULL" AND NOT wtype STREQUAL "NULL")
+            message(FATAL_ERROR "results.json: record ${i}: ${key} is measured but ${why} is set")
+        endif()
+    endforeach()
+    string(JSON renderer GET "${json}" machine gl_renderer)
+    string(JSON gtype TYPE "${json}" records ${i} gpu_ms_median)
+    if(renderer MATCHES "llvmpipe" AND NOT gtype STREQUAL "NULL")
+        message(FATAL_ERROR "results.json: record ${i}: gpu_ms_median measured on llvmpipe")
+    endif()
+    # Flicker: measured on the walking 36-tree view (1 frame pair), not on the still 5.1 one.
+    string(JSON pairs GET "${json}" records ${i} flicker_pairs)
+    string(JSON ftype TYPE "${json}" records ${i} flicker_excess)
+    if(scenario STREQUAL "5.2 36 trees")
+        if(NOT pairs EQUAL 1 OR NOT ftype STREQUAL "NUMBER")
+            message(FATAL_ERROR "results.json: record ${i} (${scenario}/${policy}): flicker ${pairs} pairs, ${ftype}")
+        endif()
+    elseif(NOT pairs EQUAL 0 OR NOT ftype STREQUAL "NULL")
+        message(FATAL_ERROR "results.json: record ${i} (${scenario}/${policy}): flicker on a still view")
     endif()
     string(JSON speedup TYPE "${json}" records ${i} speedup_vs_level0)
     if(NOT speedup STREQUAL "NUMBER")
@@ -78,7 +119,7 @@ list(LENGTH csv lines)
 if(NOT lines EQUAL 5)
     message(FATAL_ERROR "results.csv: ${lines} lines, expected a header and 4 records")
 endif()
-foreach(plot time_vs_error.png time_vs_trees.png)
+foreach(plot time_vs_error.png time_vs_trees.png flicker.png plots.json)
     if(NOT EXISTS "${OUT}/plots/${plot}")
         message(FATAL_ERROR "plots/${plot} was not written")
     endif()

@@ -1,14 +1,16 @@
 // BenchCpu: the bench's GL-free parts. No GL context is needed.
 #include "bench/frame_statistics.hpp"
-#include "bench/plot.hpp"
 #include "bench/reference_cache.hpp"
 #include "bench/report_plots.hpp"
 #include "bench/results.hpp"
+#include "bench/tree_metrics.hpp"
 #include "bench/suite.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "image/image_diff.hpp"
 #include "image/image_file.hpp"
 #include "scene/scene.hpp"
+#include "viewer/camera_path.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +18,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
+#include <cstdlib>
+#include <glm/geometric.hpp>
 
 using namespace conifer;
 using namespace conifer::bench;
@@ -155,7 +160,7 @@ TEST(BenchCpu, FlythroughSamplesThePathEndsAndFallsBackWithoutAFile) {
 
 TEST(BenchCpu, LookAwayKeepsTheEyeAndFacesAwayFromTheTarget) {
     const scene::Scene s = scene::loadScene(kAssets / "scenes" / "paper_5_2_204_trees.json");
-    const auto c = viewCamera({"away", BenchView::Kind::LookAway, {}}, s);
+    const auto c = viewCamera({"away", BenchView::Kind::LookAway, {}, {}}, s);
     EXPECT_EQ(c.eye, s.camera.eye);
     const glm::vec3 toTarget = s.camera.target - s.camera.eye, look = c.target - c.eye;
     EXPECT_LT(toTarget.x * look.x + toTarget.z * look.z, 0); // horizontally opposite
@@ -243,29 +248,54 @@ TEST(BenchCpu, ResultsJsonCsvAndTableAgree) {
     a.frameMsMedian = 200;
     a.frameMsP95 = 220;
     a.gpuMsMedian = NAN;
+    a.gpuMsNullReason = "llvmpipe (a software rasteriser) takes GL_TIMESTAMP when a command is submitted";
     a.fragmentsMedian = 12345;
-    a.rmse = 0.05;
-    a.psnrDb = 26;
-    a.ssim = 0.9;
+    a.imageRmse = 0.05;
+    a.imagePsnrDb = 26;
+    a.imageSsim = 0.9;
+    a.treeRmse = 0.2;
+    a.treePsnrDb = 14;
+    a.treeSsim = 0.5;
+    a.treeSignalError = 0.1;
+    a.alphaRmse = NAN;
+    a.alphaNullReason = "the reference is opaque at every pixel";
+    a.flicker = 0.03;
+    a.flickerReference = 0.01;
+    a.flickerExcess = 0.02;
     a.paperSeconds = 85;
     Record b = a;
     b.policy = "auto";
     b.level = "auto";
     b.frameMsMedian = 50;
     b.lodDrawn = true;
+    b.flickerExcess = 0.004;
     std::vector<Record> rs = {a, b};
-    computeSpeedups(rs);
+    computeLevel0Ratios(rs);
     EXPECT_DOUBLE_EQ(rs[0].speedupVsLevel0, 1.0);
     EXPECT_DOUBLE_EQ(rs[1].speedupVsLevel0, 4.0);
+    EXPECT_DOUBLE_EQ(rs[0].flickerExcessVsLevel0, 1.0);
+    EXPECT_DOUBLE_EQ(rs[1].flickerExcessVsLevel0, 0.2);
     const nlohmann::json j = toJson(rs[1]);
-    EXPECT_TRUE(j.at("gpu_ms_median").is_null()); // NaN -> null
+    EXPECT_TRUE(j.at("gpu_ms_median").is_null()); // NaN -> null, with the reason beside it
+    EXPECT_NE(j.at("gpu_ms_null_reason").get<std::string>().find("llvmpipe"), std::string::npos);
+    EXPECT_TRUE(j.at("alpha_error").is_null());
+    EXPECT_FALSE(j.at("alpha_error_null_reason").get<std::string>().empty());
+    EXPECT_DOUBLE_EQ(j.at("tree_signal_error").get<double>(), 0.1);
+    EXPECT_DOUBLE_EQ(j.at("flicker_excess_vs_level0").get<double>(), 0.2);
+    Record measured = b;
+    measured.gpuMsNullReason.clear();
+    measured.gpuMsMedian = 3.5;
+    EXPECT_TRUE(toJson(measured).at("gpu_ms_null_reason").is_null());
     EXPECT_DOUBLE_EQ(j.at("speedup_vs_level0").get<double>(), 4.0);
     // Every JSON key is a CSV column and the reverse.
     std::set<std::string> keys, cols(csvColumns().begin(), csvColumns().end());
     for (const auto& item : j.items()) keys.insert(item.key());
     EXPECT_EQ(keys, cols);
     for (const char* k : {"scenario", "policy", "width", "height", "trees", "frame_ms_median", "frame_ms_p95",
-                          "gpu_ms_median", "psnr_db", "rmse", "perceptual", "alpha_error", "speedup_vs_level0"})
+                          "gpu_ms_median", "gpu_ms_null_reason", "tree_coverage", "tree_rmse", "tree_psnr_db",
+                          "tree_ssim", "tree_signal_error", "alpha_error", "alpha_error_null_reason", "image_rmse",
+                          "image_psnr_db", "image_ssim", "flicker", "flicker_reference", "flicker_excess",
+                          "flicker_excess_vs_level0", "speedup_vs_level0"})
         EXPECT_TRUE(keys.count(k)) << k;
     const std::string csv = toCsv(rs);
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
@@ -273,7 +303,12 @@ TEST(BenchCpu, ResultsJsonCsvAndTableAgree) {
     const auto lines = headlineLines(rs);
     ASSERT_EQ(lines.size(), 1u);
     EXPECT_NE(lines[0].find("= 4.00x"), std::string::npos) << lines[0];
-    EXPECT_NE(markdownTable(rs).find("| 85 |"), std::string::npos);
+    const std::string table = markdownTable(rs);
+    EXPECT_NE(table.find("| 85 |"), std::string::npos);
+    EXPECT_NE(table.find("| +10.0 % |"), std::string::npos) << table;       // the tree signal
+    EXPECT_NE(table.find("| 0.0040 (0.20) |"), std::string::npos) << table; // flicker, x level 0's
+    EXPECT_NE(table.find("GPU ms n/a: llvmpipe"), std::string::npos) << table; // the reason, once
+    EXPECT_EQ(table.find("GPU ms n/a", table.find("GPU ms n/a") + 1), std::string::npos) << table;
     // An auto record that drew trees, all at level 0, says so; one whose trees were all
     // culled does not (nothing was drawn at any level).
     std::vector<Record> flat = rs;
@@ -307,96 +342,353 @@ TEST(BenchCpu, ScalingLinesGiveRatios) {
     EXPECT_NE(lines[0].find("trees x27.8 -> time x24.00"), std::string::npos) << lines[0];
 }
 
-TEST(BenchCpu, AxisTicksAndFit) {
-    Axis lin{"", 0, 10, false};
-    EXPECT_EQ(axisTicks(lin, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
-    Axis lg{"", 3, 20000, true};
-    EXPECT_EQ(axisTicks(lg), (std::vector<double>{10, 100, 1000, 10000}));
-    Axis fine{"", 0.9, 60, true};
-    EXPECT_EQ(axisTicks(fine), (std::vector<double>{1, 2, 5, 10, 20, 50}));
-    Axis narrow{"", 150, 700, true}; // under a decade: linear, step >= 550/5 -> 200
-    EXPECT_EQ(axisTicks(narrow, 5), (std::vector<double>{200, 400, 600}));
-    const Axis a = fitAxis("x", {1, 100, NAN, -5}, true); // NaN and non-positive ignored on log
-    EXPECT_LT(a.min, 1);
-    EXPECT_GT(a.min, 0.7);
-    EXPECT_GT(a.max, 100);
-    EXPECT_LT(a.max, 130);
-    EXPECT_EQ(tickLabel(0.5), "0.5");
-    EXPECT_EQ(tickLabel(20), "20");
-    EXPECT_EQ(tickLabel(1000), "1000");
-    EXPECT_EQ(tickLabel(0.025), "0.025");
+namespace {
+
+image::LinearImage blankImage(int w, int h, glm::vec4 c) {
+    image::LinearImage img;
+    img.width = w;
+    img.height = h;
+    img.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+    for (std::size_t p = 0; p < img.rgba.size() / 4; ++p)
+        for (int k = 0; k < 4; ++k) img.rgba[p * 4 + k] = c[k];
+    return img;
 }
 
-TEST(BenchCpu, PlotPutsAMarkerWhereTheDataIs) {
-    PlotSpec p;
-    p.x = {"x", 1, 100, true};
-    p.y = {"y", 0, 10, false};
-    Series s;
-    s.color = {0, 0, 1};
-    s.lines = false;
-    s.x = {10};
-    s.y = {5};
-    p.series = {s};
-    const PlotFrame f = plotFrame(p);
-    EXPECT_NEAR(f.toPixelX(10), (f.left + f.right) / 2.0, 1e-9); // log midpoint
-    EXPECT_NEAR(f.toPixelY(5), (f.top + f.bottom) / 2.0, 1e-9);
-    const image::LinearImage img = drawPlot(p);
-    const float* px = img.pixel(static_cast<int>(std::lround(f.toPixelX(10))), static_cast<int>(std::lround(f.toPixelY(5))));
-    EXPECT_EQ(px[0], 0.0f);
-    EXPECT_EQ(px[2], 1.0f);
-    // And nowhere near another data position (a quarter of the way along both axes).
-    const float* far = img.pixel(static_cast<int>(f.toPixelX(std::sqrt(10.0))) + 1, static_cast<int>(f.toPixelY(2.5)) + 1);
-    EXPECT_FALSE(far[0] == 0.0f && far[2] == 1.0f);
+void setPixel(image::LinearImage& img, int x, int y, glm::vec4 c) {
+    float* p = &img.rgba[(static_cast<std::size_t>(y) * img.width + x) * 4];
+    for (int k = 0; k < 4; ++k) p[k] = c[k];
 }
 
-TEST(BenchCpu, FontDrawsDistinctGlyphsInsideTheirCells) {
-    std::set<std::vector<unsigned char>> shapes;
-    const std::string chars = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZ.,;-+*/:()%=_<>[]'";
-    for (char c : chars) {
-        const unsigned char* r = glyphRows(c);
-        std::vector<unsigned char> v(r, r + 7);
-        for (unsigned char row : v) EXPECT_LT(row, 0x20) << c; // 5 columns
-        EXPECT_TRUE(shapes.insert(v).second) << "glyph '" << c << "' duplicates another";
-    }
-    EXPECT_EQ(glyphRows('a'), glyphRows('A'));
-    Canvas canvas(40, 12, {1, 1, 1});
-    canvas.text(1, 2, "8", {0, 0, 0}, 1);
-    int inked = 0, outside = 0;
-    for (int y = 0; y < 12; ++y)
-        for (int x = 0; x < 40; ++x) {
-            const bool ink = canvas.image().pixel(x, y)[0] == 0.0f;
-            const bool inCell = x >= 1 && x < 6 && y >= 2 && y < 9;
-            inked += ink && inCell;
-            outside += ink && !inCell;
+glm::vec4 pixelOf(const image::LinearImage& img, int x, int y) {
+    const float* p = img.pixel(x, y);
+    return {p[0], p[1], p[2], p[3]};
+}
+
+// A background of random terrain-like colours and, over it, a tree of colour `tree` whose
+// coverage at pixel (x, y) is coverage(x, y) (0 outside the tree): what the reference and the
+// reference without trees are, in the bench's scenes.
+struct TreePicture {
+    image::LinearImage withTrees, withoutTrees;
+};
+
+TreePicture treePicture(int w, int h, std::uint64_t seed, glm::vec3 tree, const std::function<float(int, int)>& coverage) {
+    Rng rng(seed);
+    TreePicture t{blankImage(w, h, {0, 0, 0, 1}), blankImage(w, h, {0, 0, 0, 1})};
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const glm::vec3 bg(rng.uniform(0.2, 0.6), rng.uniform(0.3, 0.7), rng.uniform(0.4, 0.9));
+            const float a = coverage(x, y);
+            setPixel(t.withoutTrees, x, y, {bg, 1});
+            setPixel(t.withTrees, x, y, {glm::mix(bg, tree, a), 1});
         }
-    EXPECT_EQ(inked, 17); // '8': 3 + 2 + 2 + 3 + 2 + 2 + 3 set bits
-    EXPECT_EQ(outside, 0);
+    return t;
 }
 
-TEST(BenchCpu, PlotsAreWrittenAsPngs) {
+// SSIM at one pixel straight from its definition (Wang et al. 2004, with image_diff's
+// window: a Gaussian of sigma 1.5 over 11x11, clamped at the borders, normalised), not
+// through separable blurs.
+double ssimAtPixel(const std::vector<float>& a, const std::vector<float>& b, int w, int h, int px, int py) {
+    double wsum = 0, ma = 0, mb = 0, aa = 0, bb = 0, ab = 0;
+    for (int dy = -5; dy <= 5; ++dy)
+        for (int dx = -5; dx <= 5; ++dx) {
+            const double wt = std::exp(-(dx * dx) / 4.5) * std::exp(-(dy * dy) / 4.5);
+            const std::size_t i = static_cast<std::size_t>(std::clamp(py + dy, 0, h - 1)) * w + std::clamp(px + dx, 0, w - 1);
+            wsum += wt;
+            ma += wt * a[i];
+            mb += wt * b[i];
+            aa += wt * a[i] * a[i];
+            bb += wt * b[i] * b[i];
+            ab += wt * a[i] * b[i];
+        }
+    ma /= wsum, mb /= wsum, aa /= wsum, bb /= wsum, ab /= wsum;
+    const double c1 = 1e-4, c2 = 9e-4;
+    return ((2 * ma * mb + c1) * (2 * (ab - ma * mb) + c2)) / ((ma * ma + mb * mb + c1) * (aa - ma * ma + bb - mb * mb + c2));
+}
+
+} // namespace
+
+TEST(BenchCpu, TreeMaskIsWhereTheTreesChangeTheReference) {
+    // A disc of radius 6 around (16, 10), full inside, and one pixel a single needle sample
+    // of a 16-sample reference touches (coverage 1/16).
+    auto coverage = [](int x, int y) -> float {
+        if (x == 2 && y == 2) return 1.0f / 16;
+        return (x - 16) * (x - 16) + (y - 10) * (y - 10) <= 36 ? 1.0f : 0.0f;
+    };
+    const TreePicture t = treePicture(32, 20, 3, {0.05f, 0.12f, 0.03f}, coverage);
+    const TreeMask m = treeMask(t.withTrees, t.withoutTrees);
+    std::size_t expected = 0;
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 32; ++x) {
+            expected += coverage(x, y) > 0;
+            EXPECT_EQ(m.covered[static_cast<std::size_t>(y) * 32 + x] == 1, coverage(x, y) > 0) << x << "," << y;
+        }
+    EXPECT_EQ(m.count, expected);
+    EXPECT_DOUBLE_EQ(m.fraction(), double(expected) / (32 * 20));
+    // The union of two frames' masks.
+    const TreePicture shifted = treePicture(32, 20, 3, {0.05f, 0.12f, 0.03f}, [&](int x, int y) { return coverage(x - 3, y); });
+    const TreeMask u = maskUnion(m, treeMask(shifted.withTrees, shifted.withoutTrees));
+    std::size_t either = 0;
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 32; ++x) either += coverage(x, y) > 0 || coverage(x - 3, y) > 0;
+    EXPECT_EQ(u.count, either);
+    EXPECT_THROW(treeMask(t.withTrees, blankImage(31, 20, {0, 0, 0, 1})), InputError);
+}
+
+TEST(BenchCpu, TreeErrorsMatchTheirDefinitionsOnTheMaskOnly) {
+    auto disc = [](int x, int y) -> float { return (x - 20) * (x - 20) + (y - 12) * (y - 12) <= 64 ? 1.0f : 0.0f; };
+    const TreePicture ref = treePicture(40, 24, 5, {0.05f, 0.12f, 0.03f}, disc);
+    // The policy's frame: the same background, the tree a little lighter, plus noise off the
+    // trees that must not count in the tree errors (it does in the whole-image ones).
+    image::LinearImage img = ref.withTrees;
+    Rng rng(9);
+    for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 40; ++x) {
+            glm::vec4 c = pixelOf(img, x, y);
+            if (disc(x, y) > 0) c += glm::vec4(0.02f, 0.03f, 0.01f, 0) * static_cast<float>(rng.uniform(0.5, 1.5));
+            else if (x < 4) c += glm::vec4(0.3f, 0.3f, 0.3f, 0);
+            setPixel(img, x, y, c);
+        }
+    const TreeMask m = treeMask(ref.withTrees, ref.withoutTrees);
+    const TreeErrorSums e = treeErrorSums(img, ref.withoutTrees, ref.withTrees, ref.withoutTrees, m);
+    // Brute force over the mask.
+    const auto la = image::encodedLumaOf(img), lb = image::encodedLumaOf(ref.withTrees);
+    double sq = 0, ssimSum = 0, sigImg = 0, sigRef = 0;
+    std::size_t n = 0;
+    for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 40; ++x) {
+            const glm::vec4 a = pixelOf(img, x, y), b = pixelOf(ref.withTrees, x, y), g = pixelOf(ref.withoutTrees, x, y);
+            auto luma = [](glm::vec4 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; };
+            sigImg += luma(a) - luma(g); // over the whole frame (spill outside the mask counts)
+            sigRef += luma(b) - luma(g);
+            if (disc(x, y) == 0) continue;
+            for (int k = 0; k < 3; ++k) sq += double(a[k] - b[k]) * (a[k] - b[k]);
+            ssimSum += ssimAtPixel(la, lb, 40, 24, x, y);
+            ++n;
+        }
+    EXPECT_EQ(e.pixels, n);
+    EXPECT_NEAR(e.rmse(), std::sqrt(sq / (3.0 * n)), 1e-9);
+    EXPECT_NEAR(e.psnrDb(), 20 * std::log10(1 / std::sqrt(sq / (3.0 * n))), 1e-6);
+    EXPECT_NEAR(e.meanSsim(), ssimSum / n, 1e-5);
+    EXPECT_LT(e.meanSsim(), 0.999);
+    EXPECT_NEAR(e.signalError(), sigImg / sigRef - 1, 1e-9);
+    // The noise off the trees is in the whole-image RMSE only.
+    const image::DiffResult whole = image::diffImages(img, ref.withTrees, image::DiffThresholds{});
+    EXPECT_GT(whole.rmse, e.rmse());
+    EXPECT_DOUBLE_EQ(e.alphaRmse(), 0.0);
+    // Pooling two views: the sums add, the ratios are of the pooled sums.
+    TreeErrorSums pooled = e;
+    pooled += e;
+    EXPECT_NEAR(pooled.rmse(), e.rmse(), 1e-12);
+    EXPECT_NEAR(pooled.signalError(), e.signalError(), 1e-12);
+    // The same image: no error, PSNR infinite, SSIM 1.
+    const TreeErrorSums same = treeErrorSums(ref.withTrees, ref.withoutTrees, ref.withTrees, ref.withoutTrees, m);
+    EXPECT_EQ(same.rmse(), 0.0);
+    EXPECT_TRUE(std::isinf(same.psnrDb()));
+    EXPECT_NEAR(same.meanSsim(), 1.0, 1e-6);
+    EXPECT_EQ(same.signalError(), 0.0);
+}
+
+TEST(BenchCpu, TreeSignalErrorIsTheCoverageRatioOverAnyBackground) {
+    // Over one tree colour and any background, luma(mix(bg, tree, a)) - luma(bg) is linear in
+    // a: a level whose coverage is 1.1x the reference's everywhere has signal error +10 %,
+    // over its own background that differs from the reference's.
+    auto cov = [](int x, int y) -> float { return (x % 7 + y % 5) / 12.0f * (x > 3 && x < 20); };
+    const glm::vec3 tree(0.04f, 0.1f, 0.02f);
+    const TreePicture ref = treePicture(24, 16, 11, tree, cov);
+    const TreePicture level = treePicture(24, 16, 12, tree, [&](int x, int y) { return 1.1f * cov(x, y); });
+    const TreeMask m = treeMask(ref.withTrees, ref.withoutTrees);
+    const TreeErrorSums e = treeErrorSums(level.withTrees, level.withoutTrees, ref.withTrees, ref.withoutTrees, m);
+    // Another background: the ratio holds only to the spread of the backgrounds' lumas.
+    EXPECT_GT(e.signalError(), 0.0);
+    const TreePicture sameBackground = treePicture(24, 16, 11, tree, [&](int x, int y) { return 1.1f * cov(x, y); });
+    const TreeErrorSums exact = treeErrorSums(sameBackground.withTrees, sameBackground.withoutTrees, ref.withTrees,
+                                              ref.withoutTrees, m);
+    EXPECT_NEAR(exact.signalError(), 0.1, 1e-5);
+    // No tree in the reference: no ratio.
+    const TreeErrorSums none = treeErrorSums(ref.withoutTrees, ref.withoutTrees, ref.withoutTrees, ref.withoutTrees,
+                                             treeMask(ref.withoutTrees, ref.withoutTrees));
+    EXPECT_TRUE(std::isnan(none.signalError()));
+    EXPECT_TRUE(std::isnan(none.rmse()));
+}
+
+TEST(BenchCpu, FrameChangeIsTheMeanAbsoluteLumaChangeOnTheMask) {
+    const image::LinearImage a = blankImage(8, 4, {0.2f, 0.2f, 0.2f, 1});
+    image::LinearImage b = a;
+    setPixel(b, 1, 1, {0.5f, 0.5f, 0.5f, 1});  // on the mask: +0.3
+    setPixel(b, 2, 1, {0.0f, 0.1f, 0.0f, 1});  // on the mask: luma 0.07152 - 0.2
+    setPixel(b, 7, 3, {1.0f, 1.0f, 1.0f, 1});  // off the mask
+    TreeMask m;
+    m.width = 8;
+    m.height = 4;
+    m.covered.assign(32, 0);
+    m.covered[1 * 8 + 1] = m.covered[1 * 8 + 2] = m.covered[0] = 1;
+    m.count = 3;
+    EXPECT_NEAR(frameChangeSum(a, b, m), 0.3 + (0.2 - 0.07152), 1e-6);
+    EXPECT_EQ(frameChangeSum(a, a, m), 0.0);
+    EXPECT_NEAR(frameChangeSum(b, a, m), frameChangeSum(a, b, m), 1e-12);
+}
+
+TEST(BenchCpu, AlphaAndGpuTimeSayWhyTheyAreNull) {
+    image::LinearImage opaque = blankImage(4, 4, {0.3f, 0.4f, 0.5f, 1});
+    EXPECT_FALSE(alphaVaries(opaque));
+    setPixel(opaque, 2, 2, {0.3f, 0.4f, 0.5f, 0.5f});
+    EXPECT_TRUE(alphaVaries(opaque));
+    const std::string lp = gpuTimeNullReason("llvmpipe (LLVM 15.0.6, 256 bits)", 0.02, 44.0);
+    EXPECT_NE(lp.find("llvmpipe"), std::string::npos) << lp;
+    EXPECT_NE(lp.find("0.02 ms for a 44 ms frame"), std::string::npos) << lp;
+    EXPECT_FALSE(gpuTimeNullReason("softpipe", 1, 2).empty());
+    EXPECT_EQ(gpuTimeNullReason("NVIDIA H100 PCIe/PCIe/SSE2", 3.2, 4.0), "");
+    EXPECT_EQ(gpuTimeNullReason("NVIDIA H100 PCIe/PCIe/SSE2", 0.2, 4.0), ""); // CPU-bound frames exist
+    EXPECT_NE(gpuTimeNullReason("NVIDIA H100 PCIe/PCIe/SSE2", 9.0, 4.0).find("exceeds"), std::string::npos);
+    EXPECT_NE(gpuTimeNullReason("AMD Radeon", NAN, 4.0).find("no GL_TIMESTAMP"), std::string::npos);
+}
+
+TEST(BenchCpu, FlythroughFramesFollowThePathAtThirtyFramesASecond) {
+    const auto pathFile = kAssets / "paths" / "paper_5_2_204_trees_flythrough.json";
+    const viewer::CameraPath path = viewer::loadCameraPath(pathFile);
+    const auto views = flythroughViews(pathFile, 3, nullptr, 4);
+    ASSERT_EQ(views.size(), 3u);
+    for (const BenchView& v : views) {
+        ASSERT_EQ(v.following.size(), 3u) << v.name;
+        // Each frame is the path at 1/30 s after the one before.
+        const double t0 = std::stod(v.name.substr(v.name.find('=') + 1));
+        for (std::size_t k = 0; k < v.following.size(); ++k) {
+            const viewer::CameraPose p = path.sample(t0 + (k + 1) * kFrameSeconds);
+            EXPECT_LT(glm::length(v.following[k].eye - p.eye), 1e-3f) << v.name << " frame " << k + 1;
+        }
+        EXPECT_GT(glm::length(v.following.back().eye - v.camera.eye), 0.1f) << v.name << ": the camera moves";
+    }
+    // The last pose starts early enough for its frames to move: the recorded path holds its
+    // last pose from its second-to-last keyframe on.
+    const double tLast = std::stod(views.back().name.substr(views.back().name.find('=') + 1));
+    const double motionEnd = path.keyframes[path.keyframes.size() - 2].timeSeconds;
+    ASSERT_EQ(path.keyframes.back().pose.eye, path.keyframes[path.keyframes.size() - 2].pose.eye);
+    EXPECT_NEAR(tLast, motionEnd - 3 * kFrameSeconds, 1e-3);
+    EXPECT_TRUE(flythroughViews(pathFile, 2).front().following.empty()); // default: still views
+    // The quick suite's walking view: the scene camera, then one step of 1.4 m/s / 30.
+    const Suite q = quickSuite(kAssets);
+    const BenchView& walk = q.scenarios[1].views.at(0);
+    ASSERT_EQ(walk.following.size(), 1u);
+    const scene::Scene s = scene::loadScene(q.scenarios[1].sceneFile);
+    const auto frames = viewFrames(walk, s);
+    ASSERT_EQ(frames.size(), 2u);
+    EXPECT_EQ(frames[0].eye, s.camera.eye);
+    EXPECT_NEAR(glm::length(frames[1].eye - frames[0].eye), 1.4 / 30, 1e-5);
+    const auto walked = walkFrames(frames[0], 3, 0.5f);
+    EXPECT_NEAR(glm::length(walked[2].eye - walked[0].eye), 1.0, 1e-5);
+    EXPECT_NEAR(glm::length(walked[2].target - walked[2].eye), glm::length(frames[0].target - frames[0].eye), 1e-3);
+    EXPECT_NEAR(frames[1].nearWorld, s.camera.nearWorld, 1e-6); // the scene's planes
+}
+
+namespace {
+
+// Three policies of one scenario and the time-vs-trees lines, as results.csv has them.
+std::vector<Record> plotRecords() {
     std::vector<Record> rs;
-    for (auto [policy, ms, err] : {std::tuple{"level0", 200.0, 0.02}, {"auto", 40.0, 0.03}, {"level3", 30.0, 0.2}}) {
+    for (auto [policy, ms, err, signal, flicker] :
+         {std::tuple{"level0", 200.0, 0.02, -0.01, 0.010}, {"auto", 40.0, 0.03, 0.08, 0.002},
+          {"level3", 30.0, 0.2, 0.45, 0.006}, {"level2", 45.0, 0.25, 0.3, 0.004}}) {
         Record r;
-        r.scenario = "5.2 36 trees";
-        r.group = "5.2";
+        r.scenario = "fly-through 204 trees";
+        r.group = "flythrough";
         r.policy = policy;
-        r.trees = 36;
+        r.trees = 204;
         r.width = 320;
         r.height = 180;
         r.frameMsMedian = ms;
-        r.rmse = err;
+        r.treeRmse = err;
+        r.treeSignalError = signal;
+        r.flickerExcess = flicker;
         rs.push_back(r);
     }
-    const auto dir = tempDir("plots");
-    const auto files = writeBenchPlots(dir, rs);
-    EXPECT_EQ(files.size(), 3u); // per scenario, the overview, time vs trees
+    for (auto [trees, ms0, msAuto] : {std::tuple{36, 90.0, 8.0}, {204, 450.0, 21.0}, {1000, 2100.0, 150.0}}) {
+        for (auto [policy, ms] : {std::pair{"level0", ms0}, {"auto", msAuto}}) {
+            Record r;
+            r.scenario = std::to_string(trees) + " trees";
+            r.group = trees == 1000 ? "large" : "5.2";
+            r.policy = policy;
+            r.trees = static_cast<std::size_t>(trees);
+            r.width = 320;
+            r.height = 180;
+            r.frameMsMedian = ms;
+            r.treeRmse = 0.05;
+            rs.push_back(r);
+        }
+    }
+    return rs;
+}
+
+struct EnvOverride {
+    std::string name;
+    EnvOverride(std::string n, const std::string& value) : name(std::move(n)) { setenv(name.c_str(), value.c_str(), 1); }
+    ~EnvOverride() { unsetenv(name.c_str()); }
+};
+
+} // namespace
+
+// Needs python3 with matplotlib (the setup's python3-matplotlib), no GL.
+TEST(BenchPlots, MatplotlibDrawsTheTreeErrorsOfResultsCsv) {
+    const auto dir = tempDir("mpl");
+    const std::vector<Record> rs = plotRecords();
+    std::ofstream(dir / "results.csv") << toCsv(rs);
+    const auto files = writeBenchPlots(dir / "plots", dir / "results.csv");
+    // Per scenario with two or more policies, the overview, time vs trees, flicker.
+    std::set<std::string> names;
+    for (const auto& f : files) names.insert(f.filename().string());
+    for (const char* want : {"time_vs_error.png", "time_vs_error_fly_through_204_trees.png", "time_vs_error_36_trees.png",
+                             "time_vs_trees.png", "flicker.png"})
+        EXPECT_TRUE(names.count(want)) << want;
     for (const auto& f : files) {
         const image::LinearImage img = image::readImage(f.string());
-        EXPECT_EQ(img.width, 800);
-        EXPECT_EQ(img.height, 500);
+        EXPECT_GE(img.width, 600) << f;
+        EXPECT_GE(img.height, 400) << f;
     }
-    const PlotSpec p = timeVsErrorPlot(rs, "5.2 36 trees");
-    ASSERT_EQ(p.series.front().name, "pareto front");
-    EXPECT_EQ(p.series.front().x, (std::vector<double>{30, 40, 200})); // all three non-dominated
-    EXPECT_EQ(fileSlug("5.2 36 trees"), "5_2_36_trees");
+    // What the overview shows is the CSV's tree error, one marker per policy, and its Pareto
+    // front is bench::paretoFront's.
+    const nlohmann::json manifest = nlohmann::json::parse(std::ifstream(dir / "plots" / "plots.json"));
+    const nlohmann::json* overview = nullptr;
+    for (const auto& p : manifest.at("plots"))
+        if (p.at("file") == "time_vs_error.png") overview = &p;
+    ASSERT_NE(overview, nullptr);
+    EXPECT_EQ(overview->at("scenario"), "fly-through 204 trees");
+    EXPECT_NE(overview->at("y_label").get<std::string>().find("tree RMSE"), std::string::npos);
+    std::vector<CostErrorPoint> points;
+    for (std::size_t i = 0; i < 4; ++i) {
+        const auto& s = overview->at("series")[i];
+        EXPECT_EQ(s.at("name"), rs[i].policy);
+        EXPECT_DOUBLE_EQ(s.at("x").get<double>(), rs[i].frameMsMedian);
+        EXPECT_DOUBLE_EQ(s.at("tree_rmse").get<double>(), rs[i].treeRmse);
+        EXPECT_NEAR(s.at("tree_signal_error_percent").get<double>(), std::abs(100 * rs[i].treeSignalError), 1e-9);
+        points.push_back({rs[i].frameMsMedian, rs[i].treeRmse});
+    }
+    std::vector<std::vector<double>> front;
+    for (std::size_t i : paretoFront(points)) front.push_back({points[i].costMs, points[i].error});
+    EXPECT_EQ(overview->at("pareto_front").get<std::vector<std::vector<double>>>(), front);
+    EXPECT_EQ(front.size(), 3u); // level2 is dominated by auto
+}
+
+TEST(BenchPlots, WithoutMatplotlibThePlotStepFailsNamingThePackage) {
+    const auto dir = tempDir("nompl");
+    std::ofstream(dir / "results.csv") << toCsv(plotRecords());
+    // A Python without site packages: no matplotlib.
+    const auto wrapper = dir / "python3-bare";
+    std::ofstream(wrapper) << "#!/bin/sh\nexec python3 -S -I \"$@\"\n";
+    std::filesystem::permissions(wrapper, std::filesystem::perms::owner_all);
+    for (const std::string& python : std::vector<std::string>{wrapper.string(), (dir / "no-such-python3").string()}) {
+        EnvOverride env("CONIFER_PYTHON", python);
+        try {
+            writeBenchPlots(dir / "plots", dir / "results.csv");
+            FAIL() << python << ": no CheckFailed";
+        } catch (const CheckFailed& e) {
+            EXPECT_NE(std::string(e.what()).find("python3-matplotlib"), std::string::npos) << e.what();
+        }
+    }
+    // A results.csv without the tree error: the column is named.
+    std::ofstream(dir / "bad.csv") << "scenario,group,policy,trees,width,height,frame_ms_median\n\"a\",\"b\",\"c\",1,2,3,4\n";
+    try {
+        writeBenchPlots(dir / "plots", dir / "bad.csv");
+        FAIL() << "no CheckFailed";
+    } catch (const CheckFailed& e) {
+        EXPECT_NE(std::string(e.what()).find("no column 'tree_rmse'"), std::string::npos) << e.what();
+    }
 }

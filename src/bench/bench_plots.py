@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""The plots of `conifer bench`, drawn with matplotlib from its results.csv.
+
+    python3 src/bench/bench_plots.py OUT/results.csv OUT/plots
+
+writes into the folder:
+  time_vs_error.png            the scenario with the most policies (then the most trees)
+  time_vs_error_<scenario>.png each scenario with two or more policies: frame time against
+                               the error on the tree pixels (RMSE, left; |tree signal error|,
+                               right), one marker per policy, the Pareto front of the RMSE
+  time_vs_trees.png            frame time against trees in the scene (seed 5.2, large forests)
+  flicker.png                  excess flicker over the reference per policy, per scenario with
+                               a camera motion, and the goal (auto <= 25 % of level 0's)
+  plots.json                   what each plot shows (file, axes, series and their points), so
+                               that tests can check the pictures against results.csv
+
+`conifer bench` runs this after its measurements (`--no-plots` skips it). Exit codes: 0 ok,
+2 a bad results.csv (the file, column or line is named), 3 matplotlib missing (Debian package
+python3-matplotlib).
+"""
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+EXIT_BAD_INPUT = 2
+EXIT_NO_MATPLOTLIB = 3
+
+REQUIRED = ["scenario", "group", "policy", "trees", "width", "height", "frame_ms_median",
+            "tree_rmse", "tree_signal_error", "flicker_excess"]
+
+
+def fail(code, message):
+    print("bench_plots: " + message, file=sys.stderr)
+    sys.exit(code)
+
+
+def number(text):
+    """A CSV number; '' (null in results.json: not measurable) is NaN."""
+    if text == "":
+        return math.nan
+    return float(text)
+
+
+def read_records(path):
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+            header = rows[0].keys() if rows else []
+    except OSError as e:
+        fail(EXIT_BAD_INPUT, f"{path}: cannot read: {e.strerror}")
+    if not rows:
+        fail(EXIT_BAD_INPUT, f"{path}: no records")
+    for column in REQUIRED:
+        if column not in header:
+            fail(EXIT_BAD_INPUT, f"{path}: no column '{column}'")
+    records = []
+    for line, row in enumerate(rows, start=2):
+        r = dict(row)
+        for key in REQUIRED[3:]:
+            try:
+                r[key] = number(row[key])
+            except ValueError:
+                fail(EXIT_BAD_INPUT, f"{path}:{line}: column '{key}': '{row[key]}' is not a number")
+        records.append(r)
+    return records
+
+
+def slug(name):
+    """'5.2 36 trees' -> '5_2_36_trees' (as the old C++ fileSlug)."""
+    s = re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_")
+    return s or "scenario"
+
+
+def pareto_front(points):
+    """Indices of the non-dominated (cost, error) points by increasing cost; ties keep the first."""
+    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1], i))
+    front, best = [], math.inf
+    for i in order:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def strict_json(v):
+    """NaN (not measurable) as null: JSON has no NaN."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: strict_json(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [strict_json(x) for x in v]
+    return v
+
+
+def plain_log_ticks(ax):
+    """Tick labels as plain numbers (30, 100, 0.05) rather than powers of ten."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+    fmt = FuncFormatter(lambda v, _: f"{v:g}")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(fmt)
+        axis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+
+
+def finite(v):
+    return isinstance(v, float) and math.isfinite(v)
+
+
+class Plotter:
+    def __init__(self, out_dir, plt):
+        self.out_dir = out_dir
+        self.plt = plt
+        self.manifest = []
+
+    def save(self, fig, name, description):
+        path = os.path.join(self.out_dir, name)
+        fig.savefig(path, dpi=100)
+        self.plt.close(fig)
+        description["file"] = name
+        self.manifest.append(description)
+
+    def time_vs_error(self, records, scenario, name):
+        rs = [r for r in records if r["scenario"] == scenario]
+        fig, (left, right) = self.plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+        size = f'{int(rs[0]["width"])}x{int(rs[0]["height"])}'
+        fig.suptitle(f"frame time against error on the tree pixels: {scenario} ({size}, "
+                     "against the supersampled level-0 reference)")
+        colors = self.plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        markers = "osD^v<>ph*X"
+        series = []
+        for i, r in enumerate(rs):
+            x, y1, y2 = r["frame_ms_median"], r["tree_rmse"], abs(100 * r["tree_signal_error"])
+            style = dict(color=colors[i % len(colors)], marker=markers[i % len(markers)], markersize=9,
+                         linestyle="none", label=r["policy"])
+            if finite(x) and finite(y1):
+                left.plot([x], [y1], **style)
+            if finite(x) and finite(y2):
+                right.plot([x], [max(y2, 1e-3)], **style)
+                # The axis is log of the magnitude: the sign is written beside the marker.
+                right.annotate(f"{100 * r['tree_signal_error']:+.1f} %", (x, max(y2, 1e-3)), fontsize=8,
+                               xytext=(6, 4), textcoords="offset points")
+            series.append({"name": r["policy"], "x": x, "tree_rmse": y1, "tree_signal_error_percent": y2})
+        pts = [(r["frame_ms_median"], r["tree_rmse"]) for r in rs
+               if finite(r["frame_ms_median"]) and finite(r["tree_rmse"])]
+        front = [pts[i] for i in pareto_front(pts)]
+        if len(front) >= 2:
+            left.plot([p[0] for p in front], [p[1] for p in front], color="0.6", linewidth=1.5, zorder=0,
+                      label="Pareto front")
+        for ax in (left, right):
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            plain_log_ticks(ax)
+            ax.margins(0.12)
+            ax.set_xlabel("frame time, median (ms, log)")
+            ax.grid(True, which="both", alpha=0.3)
+        left.set_ylabel("tree RMSE (linear radiance, tree pixels, log)")
+        left.set_title("RMSE over the tree pixels: lower left is better")
+        right.set_ylabel("|tree signal error| (%, log)")
+        right.set_title("summed tree signal against the reference's")
+        left.legend(loc="best", fontsize=9)
+        self.save(fig, name, {"kind": "time_vs_error", "scenario": scenario,
+                              "x_label": "frame time, median (ms, log)",
+                              "y_label": "tree RMSE (linear radiance, tree pixels, log)",
+                              "series": series, "pareto_front": front})
+
+    def time_vs_trees(self, records):
+        rs = [r for r in records if r["group"] in ("5.2", "large")]
+        if not rs:
+            return
+        fig, ax = self.plt.subplots(figsize=(8, 5), constrained_layout=True)
+        series = []
+        for policy in dict.fromkeys(r["policy"] for r in rs):
+            pts = sorted((r["trees"], r["frame_ms_median"]) for r in rs if r["policy"] == policy)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=policy)
+            series.append({"name": policy, "points": pts})
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        plain_log_ticks(ax)
+        ax.set_xlabel("trees in the scene (log)")
+        ax.set_ylabel("frame time, median (ms, log)")
+        ax.set_title("frame time against trees: seed 5.2 relief (36..204) and the large forests")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=9)
+        self.save(fig, "time_vs_trees.png", {"kind": "time_vs_trees", "x_label": "trees in the scene (log)",
+                                             "y_label": "frame time, median (ms, log)", "series": series})
+
+    def flicker(self, records):
+        scenarios = list(dict.fromkeys(r["scenario"] for r in records if finite(r["flicker_excess"])))
+        if not scenarios:
+            return
+        fig, axes = self.plt.subplots(1, len(scenarios), figsize=(max(9, 6 * len(scenarios)), 5.5), squeeze=False,
+                                      constrained_layout=True)
+        panels = []
+        for ax, scenario in zip(axes[0], scenarios):
+            rs = [r for r in records if r["scenario"] == scenario and finite(r["flicker_excess"])]
+            names = [r["policy"] for r in rs]
+            values = [r["flicker_excess"] for r in rs]
+            bars = ax.bar(range(len(rs)), values, color=["C%d" % (i % 10) for i in range(len(rs))])
+            for b, v in zip(bars, values):
+                ax.annotate(f"{v:.4f}", (b.get_x() + b.get_width() / 2, v), ha="center",
+                            va="bottom" if v >= 0 else "top", fontsize=8)
+            level0 = [r["flicker_excess"] for r in rs if r["policy"] == "level0"]
+            if level0:
+                ax.axhline(0.25 * level0[0], color="k", linestyle="--", linewidth=1,
+                           label="goal: 25 % of level 0's excess")
+                ax.legend(loc="best", fontsize=9)
+            ax.axhline(0, color="0.5", linewidth=0.8)
+            ax.set_xticks(range(len(rs)))
+            ax.set_xticklabels(names, rotation=30, ha="right")
+            ax.set_xlabel("policy (1 sample per pixel)")
+            ax.set_ylabel("excess flicker (linear luma per frame)")
+            ax.set_title(scenario)
+            panels.append({"scenario": scenario, "policies": names, "flicker_excess": values})
+        fig.suptitle("excess flicker on the tree pixels along the camera motion: mean |frame-to-frame luma "
+                     "change|\nof each policy at 1 sample per pixel minus that of the supersampled level-0 reference")
+        self.save(fig, "flicker.png", {"kind": "flicker", "y_label": "excess flicker", "panels": panels})
+
+
+def main(argv):
+    if len(argv) != 3:
+        fail(EXIT_BAD_INPUT, "usage: bench_plots.py RESULTS_CSV OUT_DIR")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        fail(EXIT_NO_MATPLOTLIB, f"matplotlib is missing for {sys.executable} ({e}): install the Debian "
+             "package python3-matplotlib (scripts/setup.sh does), or run the bench with --no-plots")
+    records = read_records(argv[1])
+    out_dir = argv[2]
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        fail(EXIT_BAD_INPUT, f"{out_dir}: cannot create the plot folder: {e.strerror}")
+    p = Plotter(out_dir, plt)
+    counts, trees, order = {}, {}, []
+    for r in records:
+        if r["scenario"] not in counts:
+            order.append(r["scenario"])
+        counts[r["scenario"]] = counts.get(r["scenario"], 0) + 1
+        trees[r["scenario"]] = r["trees"]
+    multi = [s for s in order if counts[s] >= 2]
+    for s in multi:
+        p.time_vs_error(records, s, f"time_vs_error_{slug(s)}.png")
+    if multi:
+        best = max(multi, key=lambda s: (counts[s], trees[s], -order.index(s)))
+        p.time_vs_error(records, best, "time_vs_error.png")
+    p.time_vs_trees(records)
+    p.flicker(records)
+    with open(os.path.join(out_dir, "plots.json"), "w") as f:
+        json.dump(strict_json({"source": os.path.abspath(argv[1]), "plots": p.manifest}), f, indent=1)
+    for d in p.manifest:
+        print(os.path.join(out_dir, d["file"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
