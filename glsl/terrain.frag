@@ -2,6 +2,8 @@
 // The fractal relief: Lambert under the scene's suns plus the sky's ambient light, with
 // colour from altitude and slope (grass low, rock on steep slopes, snow high).
 #include "lib/frame.glsl"
+#include "lib/shadow.glsl"
+#include "lib/fragment_out.glsl"
 in vec3 vPositionWorld;
 in vec3 vNormalWorld;
 layout(location = 0) out vec4 outColor;
@@ -27,8 +29,10 @@ void main() {
     vec3 albedo = terrainAlbedo(altitude01, vPositionWorld.y, slope);
     // Uniform sky over the upper hemisphere: irradiance pi * L * (1 + n.y) / 2; albedo / pi.
     vec3 radiance = albedo * frame.skyAmbient.rgb * (0.5 + 0.5 * n.y);
+    vec4 sunVisible = sunVisibility(vPositionWorld, n);
     for (int i = 0; i < frame.counts.x; ++i) {
-        radiance += albedo / 3.14159265 * frame.sunRadiance[i].rgb * max(dot(n, frame.sunDirToLight[i].xyz), 0.0);
+        radiance += sunVisible[i] * albedo / 3.14159265 * frame.sunRadiance[i].rgb
+                  * max(dot(n, frame.sunDirToLight[i].xyz), 0.0);
     }
-    outColor = vec4(radiance, 1.0);
+    outColor = finishFragment(vec4(radiance, 1.0));
 }

@@ -30,8 +30,9 @@ float lodNeedleSkyFactor(vec3 V, vec3 axis) {
 }
 
 // The light of a needle of unit axis `axis` per unit of its projected lateral area (the level-1
-// needle shader, seed Eq 1, 3): sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>.
-vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess) {
+// needle shader, seed Eq 1, 3): sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>,
+// sun i's E times sunVisible[i] (lib/shadow.glsl).
+vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess, vec4 sunVisible) {
     vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis);
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
@@ -39,7 +40,7 @@ vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess) {
 #if LOD_SPECULAR
         reflected += ks * needleSpecular(L, V, axis, shininess);
 #endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * reflected;
     }
     return radiance;
 }

@@ -17,8 +17,9 @@
 
 const float PHONG_INV_PI = 0.318309886183791;
 
-// Radiance towards the eye of a surface point with unit normal N, unit dirToEye V.
-vec3 phongRadiance(vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess) {
+// Radiance towards the eye of a surface point with unit normal N, unit dirToEye V; sun i's
+// light times sunVisible[i] (its shadow, lib/shadow.glsl: 1 without shadows).
+vec3 phongRadiance(vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, vec4 sunVisible) {
     vec3 radiance = kd * frame.skyAmbient.rgb * (0.5 + 0.5 * N.y);
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
@@ -26,7 +27,7 @@ vec3 phongRadiance(vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess) {
         if (nl <= 0.0) continue;
         vec3 H = normalize(L + V);
         float nh = max(dot(N, H), 0.0);
-        radiance += frame.sunRadiance[i].rgb * (kd * PHONG_INV_PI * nl + ks * pow(nh, shininess));
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * (kd * PHONG_INV_PI * nl + ks * pow(nh, shininess));
     }
     return radiance;
 }

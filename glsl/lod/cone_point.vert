@@ -13,6 +13,7 @@
 #include "lod/lod_items.glsl"
 #include "lod/cone_table.glsl"
 #include "lod/lod_overlap.glsl"
+#include "lib/shadow.glsl"
 
 #ifndef CONE_NODES
 #define CONE_NODES 8
@@ -117,6 +118,7 @@ void main() {
     vec3 radiance = vec3(0.0);
     float opacity = 0.0;
     ConeShading f, b;
+    vec4 sunVisible = sunVisibility(centre, vec3(0.0));
     f.opacity = coneHalfOpacity(V, axis, phi, true);
     b.opacity = coneHalfOpacity(V, axis, phi, false);
     for (int i = 0; i < frame.counts.x; ++i) {
@@ -132,7 +134,7 @@ void main() {
 #if LOD_SPECULAR
         reflected += uSpecular * m.specular;
 #endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * reflected;
     }
     if (frame.counts.x == 0) {
         opacity = min(scale * unionHalfUnits, 1.0);

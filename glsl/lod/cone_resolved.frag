@@ -13,6 +13,8 @@
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
 #include "lib/lod_shading.glsl"
+#include "lib/shadow.glsl"
+#include "lib/fragment_out.glsl"
 
 flat in vec3 vApexWorld;
 flat in vec3 vAxisWorld;
@@ -47,7 +49,7 @@ ConeHit shadeHit(float t, vec3 eye, vec3 D, vec3 kd) {
     ConeHit hit;
     hit.t = t;
     hit.alpha = min(1.0, f * length(cross(T, V)) / max(abs(dot(n, V)), 1e-4));
-    hit.radiance = lodNeedleRadiance(V, T, kd, uSpecular, uShininess);
+    hit.radiance = lodNeedleRadiance(V, T, kd, uSpecular, uShininess, sunVisibility(eye + t * D, vec3(0.0)));
     return hit;
 }
 
@@ -94,5 +96,5 @@ void main() {
     if (nearest < 0.0 || colour.a <= 0.0) discard;
     vec4 clip = frame.viewProjection * vec4(eye + nearest * D, 1.0);
     gl_FragDepth = clip.z / clip.w;
-    outColor = uFade * colour;
+    outColor = finishFragment(uFade * colour);
 }

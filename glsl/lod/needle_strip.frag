@@ -10,6 +10,8 @@
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
 #include "lib/lod_shading.glsl"
+#include "lib/shadow.glsl"
+#include "lib/fragment_out.glsl"
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -36,6 +38,7 @@ void main() {
     vec3 kd = uDiffuse * vTint;
     bool resolved = vResolved > 0.5;
     if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
+    vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));
     if (resolved) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
         // The point of the cylinder under this fragment, at offset t of the radius across.
@@ -50,10 +53,10 @@ void main() {
         } else {
             N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
         }
-        outColor = uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess), 1.0);
+        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible), 1.0));
         return;
     }
-    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess);
+    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible);
     // The end caps (seed Eq 5 neglects them; needleProjectedArea has them): the cap facing
     // the eye is a disc of normal +-axis and projected area pi r^2 |c_v|, shaded with level
     // 0's Phong. Per unit projected area the pixel's radiance is the area-weighted mean of
@@ -64,9 +67,9 @@ void main() {
     float lateralArea = 2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V));
     float capArea = PI * vRadiusWorld * vRadiusWorld * abs(cv);
     if (capArea > 0.0) {
-        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess);
+        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible);
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
-    outColor = uFade * vec4(radiance * alpha, alpha);
+    outColor = finishFragment(uFade * vec4(radiance * alpha, alpha));
 }

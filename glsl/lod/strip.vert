@@ -126,7 +126,8 @@ void main() {
     if (vResolved < 0.5) {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
-        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint);
+        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
+                                  sunVisibility(pe, vec3(0.0)));
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
     }
 #endif

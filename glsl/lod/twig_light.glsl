@@ -9,6 +9,7 @@
 #include "lib/frame.glsl"
 #include "lib/phong.glsl"
 #include "lib/lod_shading.glsl"
+#include "lib/shadow.glsl"
 // No shadowing between needles unless the scene asks for it (lod.twig_self_shadowing, set by
 // render/lod_pass): level 0's explicit needles and level 2's cones have none, and with it
 // level 3 was 15-30 % darker per covered area than level 0 on the whole tree
@@ -25,8 +26,10 @@ uniform float uShininess;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 
 // The twig's premultiplied light (rgb) and opacity (a) seen along V: on the chord at offset
-// `across` (in [-1, 1] of R) when resolved, else averaged over the width (4 chords).
-vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd) {
+// `across` (in [-1, 1] of R) when resolved, else averaged over the width (4 chords); sun i's
+// light times sunVisible[i] (lib/shadow.glsl).
+vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd,
+                  vec4 sunVisible) {
     TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
                               uShininess);
     float opacity = 0.0;
@@ -40,7 +43,7 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
 #if LOD_SPECULAR
         reflected += uSpecular * t.specular;
 #endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * reflected;
     }
     if (frame.counts.x == 0) {
         opacity = resolved ? twigShade(V, V, axis, clamp(across, -1.0, 1.0), p).opacity

@@ -7,6 +7,7 @@
 // not change along the strip, comes from the vertices (vTwigLight, vTwigGain), times the
 // cylinder's share of the strip (vCoverage) normalised to the twig's true union.
 #include "lod/twig_light.glsl"
+#include "lib/fragment_out.glsl"
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -29,13 +30,14 @@ void main() {
     if (vResolved > 0.5) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
-        outColor = uFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale, vConeSpacingWorld,
-                                        uDiffuse * vTint);
+        outColor = finishFragment(uFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale,
+                                                       vConeSpacingWorld, uDiffuse * vTint,
+                                                       sunVisibility(vPositionWorld, vec3(0.0))));
         return;
     }
     float opacity = vTwigLight.a;
     if (!(opacity > 0.0)) discard;
     // A pixel cannot be more than covered: the light saturates alike.
     float share = min(clamp(vCoverage, 0.0, 1.0) * vTwigGain * opacity, 1.0) / opacity;
-    outColor = uFade * share * vTwigLight;
+    outColor = finishFragment(uFade * share * vTwigLight);
 }

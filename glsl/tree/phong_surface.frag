@@ -2,6 +2,8 @@
 // Per-pixel Phong of a tree surface (needles or wood), lib/phong.glsl; the tree's tint
 // multiplies the diffuse colour.
 #include "lib/phong.glsl"
+#include "lib/shadow.glsl"
+#include "lib/fragment_out.glsl"
 
 in vec3 vPositionWorld;
 in vec3 vNormalWorld;
@@ -15,5 +17,6 @@ uniform float uShininess; // n
 void main() {
     vec3 N = normalize(vNormalWorld);
     vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
-    outColor = vec4(phongRadiance(N, V, uDiffuse * vTint, uSpecular, uShininess), 1.0);
+    vec4 sunVisible = sunVisibility(vPositionWorld, N);
+    outColor = finishFragment(vec4(phongRadiance(N, V, uDiffuse * vTint, uSpecular, uShininess, sunVisible), 1.0));
 }

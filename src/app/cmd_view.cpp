@@ -28,8 +28,10 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 namespace conifer::app {
 
@@ -155,6 +157,7 @@ private:
     void drawLodControls();
     void drawSceneControls();
     void reloadScene();
+    void saveLights();
     void rebuildForest();
     void rebuild(scene::Scene next, std::optional<world::World> world, const std::string& what);
     void toggleRecording();
@@ -547,6 +550,15 @@ void Viewer::drawLightControls() {
         }
         ImGui::ColorEdit3("colour", &sun.color.x);
         ImGui::SliderFloat("intensity", &sun.intensity, 0, 10);
+        // Shadows on or off switch the shader variants: the renderer rebuilds its passes on
+        // the next frame (render::FrameRenderer::ensureVariant); the sun map follows the sun.
+        ImGui::Checkbox("shadows", &sun.shadows.enabled);
+        if (sun.shadows.enabled) {
+            ImGui::SameLine();
+            int r = sun.shadows.resolution;
+            if (ImGui::InputInt("map texels", &r, 256, 1024, ImGuiInputTextFlags_EnterReturnsTrue))
+                sun.shadows.resolution = std::clamp(r, 64, 8192);
+        }
         if (lights.suns.size() > 1 && ImGui::SmallButton("remove this sun")) {
             lights.suns.erase(lights.suns.begin() + static_cast<std::ptrdiff_t>(i));
             ImGui::PopID();
@@ -563,6 +575,41 @@ void Viewer::drawLightControls() {
     }
     ImGui::ColorEdit3("sky ambient", &lights.skyColor.x);
     ImGui::SliderFloat("sky intensity", &lights.skyIntensity, 0, 3);
+    scene::Atmosphere& atmosphere = loaded_.scene->atmosphere;
+    ImGui::Checkbox("atmosphere", &atmosphere.enabled);
+    if (atmosphere.enabled) {
+        float density = static_cast<float>(atmosphere.densityPerWorld);
+        float falloff = static_cast<float>(atmosphere.heightFalloffPerWorld);
+        if (ImGui::SliderFloat("density 1/m", &density, 1e-5f, 0.05f, "%.5f", ImGuiSliderFlags_Logarithmic))
+            atmosphere.densityPerWorld = density;
+        if (ImGui::SliderFloat("height falloff 1/m", &falloff, 0.0f, 0.1f, "%.4f"))
+            atmosphere.heightFalloffPerWorld = falloff;
+        ImGui::ColorEdit3("fog colour", &atmosphere.color.x);
+    }
+    // Saving writes the lights and the atmosphere into the scene file, every other key kept.
+    if (loaded_.scene->file != "<default>" && ImGui::Button("save lights to the scene file")) saveLights();
+}
+
+void Viewer::saveLights() {
+    const std::string file = loaded_.scene->file;
+    try {
+        std::ifstream in(file, std::ios::binary);
+        if (!in) throw InputError(file, "cannot read the scene file");
+        std::ostringstream text;
+        text << in.rdbuf();
+        const std::string saved = scene::sceneJsonWithLights(text.str(), file, *loaded_.scene);
+        scene::parseScene(saved, file, fs::path(file).parent_path()); // what R will load back
+        const std::string temporary = file + ".saving";
+        {
+            std::ofstream out(temporary, std::ios::binary);
+            out << saved;
+            if (!out) throw InputError(temporary, "cannot write");
+        }
+        fs::rename(temporary, file);
+        message("lights and atmosphere saved to " + file);
+    } catch (const std::exception& e) {
+        error_ = "save failed: " + std::string(e.what());
+    }
 }
 
 void Viewer::drawMaterialControls() {

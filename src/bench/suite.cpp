@@ -119,6 +119,12 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}}};
     away.policies = fewPolicies;
     s.scenarios.push_back(away);
+    // The 204-tree stand with sun shadows and aerial perspective (README, Shadows): beside
+    // "5.2 204 trees" in one run, what they cost.
+    Scenario shadows = sceneScenario(assets, "204 trees shadows and atmosphere", "shadows",
+                                     "paper_5_2_204_trees_shadows.json", {});
+    shadows.policies = fewPolicies;
+    s.scenarios.push_back(shadows);
     return s;
 }
 

@@ -3,7 +3,9 @@
 #include "render/frame_uniforms.hpp"
 #include "render/lod.hpp"
 #include "render/lod_clusters.hpp"
+#include "render/environment_uniforms.hpp"
 #include "render/lod_pass.hpp"
+#include "render/shadow_pass.hpp"
 #include "render/terrain_pass.hpp"
 #include "render/tree_pass.hpp"
 
@@ -22,12 +24,12 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
 
 FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene, world::World world)
     : scene_(scene), world_(std::move(world)), frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
-      skyProgram_(shaders.program({"fullscreen.vert", "sky.frag"})),
+      environmentUniforms_(gl::dynamicBuffer(sizeof(EnvironmentUniforms))),
       emptyVao_(gl::VertexArray::create()),
-      terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
-      treePass_(std::make_unique<TreePass>(shaders, world_)),
       shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()),
       fragments_(gl::FragmentQuery::create()) {
+    variant_ = sceneVariant(scene_, kMaxSuns);
+    buildPasses();
     // Level 0 until setLod(): callers that predate the levels (conifer view, tests/render)
     // keep the explicit-needle reference; `conifer render` applies the scene's lod.
     scene::LodSettings lod = scene.lod;
@@ -49,10 +51,50 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
 
 FrameRenderer::~FrameRenderer() = default;
 
+void FrameRenderer::buildPasses() {
+    skyProgram_ = shaders_.program({"fullscreen.vert", "sky.frag"}, variant_.defines());
+    terrainPass_ = std::make_unique<TerrainPass>(shaders_, world_.terrain, variant_);
+    treePass_ = std::make_unique<TreePass>(shaders_, world_, variant_);
+    shadowPass_.reset();
+    if (variant_.shadows) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod_.twigSelfShadowing);
+}
+
+void FrameRenderer::ensureVariant() {
+    const PassVariant want = sceneVariant(scene_, kMaxSuns);
+    if (want == variant_) return;
+    variant_ = want;
+    buildPasses();
+    lodPass_.reset();
+    if (level_ != 0) ensureLodPass();
+}
+
 void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::vec2 jitter) {
     const auto start = std::chrono::steady_clock::now();
     if (target.width() == 0 || target.height() == 0) return; // minimised: nothing to draw
+    ensureVariant();
     const CameraMatrices m = cameraMatrices(camera, target.width(), target.height(), jitter);
+
+    // GPU time from timestamps around the frame (GL_TIMESTAMP; llvmpipe's
+    // GL_TIME_ELAPSED reads garbage here), the sun maps included when they are rendered.
+    glQueryCounter(timerStart_.id(), GL_TIMESTAMP);
+    const bool countFragments = GLAD_GL_ARB_pipeline_statistics_query;
+    if (countFragments) glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragments_.id());
+
+    // Shadows and atmosphere: only for the variants that read them.
+    stats_.shadowMapsRendered = 0;
+    if (variant_.shadows || variant_.atmosphere) {
+        EnvironmentUniforms env{};
+        if (shadowPass_) {
+            shadowPass_->update(scene_.lights, lod_, env);
+            shadowPass_->bind();
+            stats_.shadowMapsRendered = static_cast<std::size_t>(shadowPass_->mapsRendered());
+        }
+        const scene::Atmosphere& a = scene_.atmosphere;
+        env.atmosphereColor = glm::vec4(a.color, a.enabled ? static_cast<float>(a.densityPerWorld) : 0.0f);
+        env.atmosphereParams = glm::vec4(static_cast<float>(a.heightFalloffPerWorld), 0, 0, 0);
+        glNamedBufferSubData(environmentUniforms_.id(), 0, sizeof env, &env);
+        glBindBufferBase(GL_UNIFORM_BUFFER, kEnvironmentUniformBinding, environmentUniforms_.id());
+    }
 
     FrameUniforms u{};
     u.viewProjection = m.viewProjection;
@@ -71,12 +113,6 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     u.counts = {suns, 0, 0, 0};
     glNamedBufferSubData(frameUniforms_.id(), 0, sizeof u, &u);
     glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, frameUniforms_.id());
-
-    // GPU time from timestamps around the frame (GL_TIMESTAMP; llvmpipe's
-    // GL_TIME_ELAPSED reads garbage here).
-    glQueryCounter(timerStart_.id(), GL_TIMESTAMP);
-    const bool countFragments = GLAD_GL_ARB_pipeline_statistics_query;
-    if (countFragments) glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragments_.id());
     target.bindForDrawing();
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
@@ -131,15 +167,18 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
     lod_ = lod;
-    // A different level-3 shader variant: the level passes are rebuilt.
-    if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) lodPass_.reset();
+    // A different level-3 shader variant: the level passes are rebuilt (the sun's view too).
+    if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) {
+        lodPass_.reset();
+        if (shadowPass_) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod.twigSelfShadowing);
+    }
     // The level passes' per-prototype tables are built here, once, not inside a frame.
     if (level_ != 0) ensureLodPass();
 }
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing);
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, variant_);
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }

@@ -20,6 +20,7 @@ namespace conifer::render {
 class TerrainPass;
 class TreePass;
 class LodPass;
+class ShadowPass;
 
 struct FrameStats {
     std::size_t terrainTriangles = 0;
@@ -49,6 +50,9 @@ struct FrameStats {
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
     std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
     double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
+    // Sun shadows (render/shadow_pass.hpp): maps re-rendered by this frame (0 while the sun
+    // and the levels stay as they were).
+    std::size_t shadowMapsRendered = 0;
 };
 
 class FrameRenderer {
@@ -76,11 +80,17 @@ public:
 
 private:
     void ensureLodPass();
+    // Rebuilds the passes when the scene's shadows or atmosphere were switched (the viewer):
+    // their shader variants differ (render/pass_variant.hpp).
+    void ensureVariant();
+    void buildPasses();
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
 
     const scene::Scene& scene_;
     world::World world_;
-    gl::Buffer frameUniforms_;
+    gl::Buffer frameUniforms_, environmentUniforms_;
+    PassVariant variant_;
+    std::unique_ptr<ShadowPass> shadowPass_; // scenes with a shadowed sun
     gl::Program skyProgram_;
     gl::VertexArray emptyVao_;
     std::unique_ptr<TerrainPass> terrainPass_;

@@ -64,25 +64,27 @@ glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
 
 } // namespace
 
-LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
-    : world_(world), twigSelfShadowing_(twigSelfShadowing) {
+LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+                 const PassVariant& variant)
+    : world_(world), twigSelfShadowing_(twigSelfShadowing), variant_(variant) {
     bool specular = false;
     for (const world::Prototype& p : world.prototypes)
         specular = specular || glm::length(p.needle.specular) > 0 || glm::length(p.bark.specular) > 0;
     // Shader variants: a scene without specular materials skips the R_s evaluations.
     const std::string spec = specular ? "1" : "0";
     const std::string selfShadowing = twigSelfShadowing ? "1" : "0";
-    needleProgram_ = LodProgram(
-        shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}}));
-    woodProgram_ = LodProgram(
-        shaders.program({"lod/strip.vert", "lod/needle_strip.frag"}, {{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}}));
-    twigProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/twig_strip.frag"},
-                                              {{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", selfShadowing}}));
+    needleProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/needle_strip.frag"},
+                                                variant.defines({{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}})));
+    woodProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/needle_strip.frag"},
+                                              variant.defines({{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}})));
+    twigProgram_ = LodProgram(shaders.program(
+        {"lod/strip.vert", "lod/twig_strip.frag"},
+        variant.defines({{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", selfShadowing}})));
     // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
-    coneProgram_ = LodProgram(
-        shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"}, {{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}}));
-    coneResolvedProgram_ =
-        LodProgram(shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"}, {{"LOD_SPECULAR", spec}}));
+    coneProgram_ = LodProgram(shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
+                                              variant.defines({{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}})));
+    coneResolvedProgram_ = LodProgram(shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"},
+                                                      variant.defines({{"LOD_SPECULAR", spec}})));
     // The needle strips draw every needle; the wood program's pass is set per pass in draw().
     glProgramUniform1i(needleProgram_.program.id(), needleProgram_.woodPass, 0);
     emptyVao_ = gl::VertexArray::create();
@@ -276,8 +278,17 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
 
     // Wood at least a pixel wide: opaque, with depth writes, so that whatever lies behind it
     // (drawn later, blended) is hidden; the order does not matter here.
-    glDisable(GL_BLEND);
-    glDepthMask(GL_TRUE);
+    // The sun's view (variant_.shadowCaster) sums every layer's optical depth: additive, no
+    // depth writes, in both phases.
+    const bool caster = variant_.shadowCaster;
+    if (caster) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE);
+        glDepthMask(GL_FALSE);
+    } else {
+        glDisable(GL_BLEND);
+        glDepthMask(GL_TRUE);
+    }
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
     for (std::size_t i = 0; i < draws.size(); ++i) {
         if (!draws[i].drawWood) continue;
@@ -290,7 +301,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     // Everything else blended back to front (premultiplied), without depth writes.
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glBlendFunc(GL_ONE, caster ? GL_ONE : GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     for (std::size_t i = 0; i < draws.size(); ++i) {

@@ -21,6 +21,7 @@
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
 #include "render/lod_clusters.hpp"
+#include "render/pass_variant.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -80,7 +81,11 @@ struct LodPassFrameStats {
 class LodPass {
 public:
     // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
-    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    // variant: shadows, atmosphere, or the sun's view (render/shadow_pass.hpp), where every
+    // proxy is blended additively (its optical depth's moments) and nothing writes depth.
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+            const PassVariant& variant = {});
+    const PassVariant& variant() const { return variant_; }
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
@@ -150,6 +155,7 @@ private:
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     bool twigSelfShadowing_ = false;
+    PassVariant variant_;
     LodPassFrameStats frame_;
 };
 

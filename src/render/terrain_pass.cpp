@@ -6,8 +6,8 @@
 
 namespace conifer::render {
 
-TerrainPass::TerrainPass(const gl::ShaderLibrary& shaders, const terrain::FractalTerrain& terrain)
-    : program_(shaders.program({"terrain.vert", "terrain.frag"})), vao_(gl::VertexArray::create()),
+TerrainPass::TerrainPass(const gl::ShaderLibrary& shaders, const terrain::FractalTerrain& terrain, const PassVariant& variant)
+    : program_(shaders.program({"terrain.vert", "terrain.frag"}, variant.defines())), vao_(gl::VertexArray::create()),
       vertices_(gl::Buffer::create()), indices_(gl::Buffer::create()) {
     const terrain::TerrainMesh& mesh = terrain.mesh();
     std::vector<glm::vec3> interleaved;

@@ -2,13 +2,14 @@
 // Draws the fractal relief: one static vertex/index buffer built once per scene.
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/pass_variant.hpp"
 #include "terrain/fractal_terrain.hpp"
 
 namespace conifer::render {
 
 class TerrainPass {
 public:
-    TerrainPass(const gl::ShaderLibrary& shaders, const terrain::FractalTerrain& terrain);
+    TerrainPass(const gl::ShaderLibrary& shaders, const terrain::FractalTerrain& terrain, const PassVariant& variant = {});
     void draw() const; // frame uniforms bound by the caller
     std::size_t triangleCount() const { return indexCount_ / 3; }
     std::size_t geometryBytes() const { return geometryBytes_; }

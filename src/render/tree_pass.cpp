@@ -90,9 +90,9 @@ TreePass::Mesh TreePass::uploadMesh(const CylinderMesh& mesh, std::int64_t& byte
     return m;
 }
 
-TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world)
-    : needleProgram_(shaders.program({"tree/needle_explicit.vert", "tree/phong_surface.frag"})),
-      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"})) {
+TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, const PassVariant& variant)
+    : needleProgram_(shaders.program({"tree/needle_explicit.vert", "tree/phong_surface.frag"}, variant.defines())),
+      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"}, variant.defines())) {
     needleMesh_ = uploadMesh(unitCylinder(kNeedleSides), stats_.geometryBytes);
     woodMesh_ = uploadMesh(unitCylinder(kWoodSides), stats_.geometryBytes);
 

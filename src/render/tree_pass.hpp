@@ -15,6 +15,7 @@
 
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/pass_variant.hpp"
 #include "world/world.hpp"
 
 namespace conifer::render {
@@ -72,7 +73,7 @@ struct TreePassStats {
 
 class TreePass {
 public:
-    TreePass(const gl::ShaderLibrary& shaders, const world::World& world);
+    TreePass(const gl::ShaderLibrary& shaders, const world::World& world, const PassVariant& variant = {});
     void draw() const; // frame uniforms bound by the caller; depth test on
     const TreePassStats& stats() const { return stats_; }
 

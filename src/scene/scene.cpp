@@ -126,6 +126,12 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
             l.dirToLight = glm::normalize(d);
             l.color = sun.vec3("color", l.color, 0.0, 1e3);
             l.intensity = static_cast<float>(sun.number("intensity", l.intensity, 0.0, 1e3));
+            if (sun.has("shadows")) {
+                const JsonReader sh = sun.object("shadows");
+                l.shadows.enabled = true;
+                l.shadows.resolution = sh.integer("resolution", l.shadows.resolution, 64, 8192);
+                sh.done();
+            }
             sun.done();
             s.lights.suns.push_back(l);
         }
@@ -138,6 +144,15 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     s.lights.skyHorizon = sky.vec3("horizon", s.lights.skyHorizon, 0.0, 1e3);
     sky.done();
     lights.done();
+
+    if (r.has("atmosphere")) {
+        const JsonReader a = r.object("atmosphere");
+        s.atmosphere.enabled = true;
+        s.atmosphere.densityPerWorld = a.number("density", s.atmosphere.densityPerWorld, 0.0, 1.0);
+        s.atmosphere.heightFalloffPerWorld = a.number("height_falloff", s.atmosphere.heightFalloffPerWorld, 0.0, 1.0);
+        s.atmosphere.color = a.vec3("color", s.lights.skyHorizon, 0.0, 1e3);
+        a.done();
+    }
 
     for (const JsonReader& p : r.array("prototypes")) s.prototypes.push_back(readPrototype(p, baseDir));
     for (size_t i = 0; i < s.prototypes.size(); ++i)
@@ -225,6 +240,33 @@ Scene loadScene(const fs::path& file) {
     std::ostringstream ss;
     ss << in.rdbuf();
     return parseScene(ss.str(), file.string(), file.parent_path());
+}
+
+std::string sceneJsonWithLights(const std::string& originalJson, const std::string& fileName, const Scene& scene) {
+    nlohmann::json root = parseJsonText(originalJson, fileName);
+    if (!root.is_object()) throw InputError(fileName, "expected a JSON object at the top level");
+    auto vec = [](glm::vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+    nlohmann::json& lights = root["lights"];
+    if (!lights.is_object()) lights = nlohmann::json::object();
+    nlohmann::json suns = nlohmann::json::array();
+    for (const SunLight& l : scene.lights.suns) {
+        nlohmann::json sun = {{"direction", vec(l.dirToLight)}, {"color", vec(l.color)}, {"intensity", l.intensity}};
+        if (l.shadows.enabled) sun["shadows"] = {{"resolution", l.shadows.resolution}};
+        suns.push_back(std::move(sun));
+    }
+    lights["suns"] = std::move(suns);
+    nlohmann::json& sky = lights["sky"];
+    if (!sky.is_object()) sky = nlohmann::json::object();
+    sky["color"] = vec(scene.lights.skyColor);
+    sky["intensity"] = scene.lights.skyIntensity;
+    if (scene.atmosphere.enabled) {
+        root["atmosphere"] = {{"density", scene.atmosphere.densityPerWorld},
+                              {"height_falloff", scene.atmosphere.heightFalloffPerWorld},
+                              {"color", vec(scene.atmosphere.color)}};
+    } else {
+        root.erase("atmosphere");
+    }
+    return root.dump(2) + "\n";
 }
 
 Scene loadDefaultScene() { return loadScene(defaultAssetsRoot() / "scenes" / "default.json"); }

@@ -27,10 +27,18 @@ struct ImageSettings {
     int samplesPerPixel = 1;
 };
 
+// `lights.suns[].shadows` (README, Shadows): a transmittance map of this sun, filled by the
+// levels' own opacity (render/shadow_pass.hpp). Absent: the sun casts no shadow.
+struct SunShadows {
+    bool enabled = false;
+    int resolution = 2048; // texels per side of the sun's map
+};
+
 struct SunLight {
     glm::vec3 dirToLight{0.4f, 0.8f, 0.3f}; // unit, world space, towards the light
     glm::vec3 color{1.0f, 0.96f, 0.9f};
     float intensity = 2.6f;
+    SunShadows shadows;
 };
 
 struct Lights {
@@ -39,6 +47,16 @@ struct Lights {
     float skyIntensity = 0.45f;
     glm::vec3 skyZenith{0.30f, 0.48f, 0.80f}; // background gradient, linear
     glm::vec3 skyHorizon{0.75f, 0.83f, 0.92f};
+};
+
+// `atmosphere` (README, Aerial perspective): an exponential-height fog, extinction
+// density * exp(-height_falloff * y) per metre at altitude y, in-scattering `color`.
+// Absent: no aerial perspective, and the shaders are built without it.
+struct Atmosphere {
+    bool enabled = false;
+    double densityPerWorld = 0.0015;    // extinction at y = 0 (1/m)
+    double heightFalloffPerWorld = 0.01; // 1/m; 0: uniform
+    glm::vec3 color{0.75f, 0.83f, 0.92f};
 };
 
 struct Material {
@@ -98,6 +116,7 @@ struct Scene {
     ImageSettings image;
     terrain::TerrainParams terrain;
     Lights lights;
+    Atmosphere atmosphere;
     std::vector<TreePrototype> prototypes;
     ForestSettings forest;
     LodSettings lod;
@@ -114,5 +133,10 @@ Scene loadScene(const std::filesystem::path& file);
 Scene loadDefaultScene();
 
 std::string fnv1aHex(const std::string& bytes);
+
+// The scene file's JSON with what the viewer can change written back into it: the suns
+// (direction, colour, intensity, shadows), the sky and the atmosphere (removed when off).
+// Every other key of `originalJson` is kept as it was. Throws InputError on bad JSON.
+std::string sceneJsonWithLights(const std::string& originalJson, const std::string& fileName, const Scene& scene);
 
 } // namespace conifer::scene

@@ -4,6 +4,7 @@
 #include "scene/scene.hpp"
 
 #include <filesystem>
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 using namespace conifer;
@@ -63,4 +64,53 @@ TEST(SceneCpu, GrammarResolvesNextToSceneThenAssets) {
     EXPECT_EQ(s.prototypes[0].defines.at("BRANCHES"), 12.0);
     EXPECT_EQ(s.prototypes[0].needlesPerCone, 20);
     EXPECT_DOUBLE_EQ(s.prototypes[0].needleAngleDegrees, 30.0);
+}
+
+TEST(SceneCpu, ShadowsAndAtmosphereAreOffWhenAbsentAndValidated) {
+    const scene::Scene off = scene::parseScene("{}", "s.json", ".");
+    EXPECT_FALSE(off.lights.suns[0].shadows.enabled);
+    EXPECT_FALSE(off.atmosphere.enabled);
+    const scene::Scene on = scene::parseScene(
+        R"({"lights": {"suns": [{"shadows": {"resolution": 512}}, {}]},
+            "atmosphere": {"density": 0.002, "height_falloff": 0.02, "color": [0.5, 0.6, 0.7]}})", "s.json", ".");
+    EXPECT_TRUE(on.lights.suns[0].shadows.enabled);
+    EXPECT_EQ(on.lights.suns[0].shadows.resolution, 512);
+    EXPECT_FALSE(on.lights.suns[1].shadows.enabled);
+    EXPECT_TRUE(on.atmosphere.enabled);
+    EXPECT_DOUBLE_EQ(on.atmosphere.densityPerWorld, 0.002);
+    EXPECT_DOUBLE_EQ(on.atmosphere.heightFalloffPerWorld, 0.02);
+    EXPECT_FLOAT_EQ(on.atmosphere.color.y, 0.6f);
+    // The fog colour defaults to the sky's horizon.
+    EXPECT_EQ(scene::parseScene(R"({"atmosphere": {}})", "s.json", ".").atmosphere.color, off.lights.skyHorizon);
+    EXPECT_EQ(errorOf(R"({"lights": {"suns": [{"shadows": {"resolution": 32}}]}})"),
+              "s.json: lights.suns[0].shadows.resolution: must be in [64, 8192], got 32");
+    EXPECT_EQ(errorOf(R"({"lights": {"suns": [{"shadows": true}]}})"),
+              "s.json: lights.suns[0].shadows: expected an object, got boolean");
+    EXPECT_EQ(errorOf(R"({"lights": {"suns": [{"shadows": {"size": 1}}]}})"), "s.json: lights.suns[0].shadows.size: unknown key");
+    EXPECT_EQ(errorOf(R"({"atmosphere": {"density": -1}})"), "s.json: atmosphere.density: must be in [0, 1], got -1");
+    EXPECT_EQ(errorOf(R"({"atmosphere": {"fog": 1}})"), "s.json: atmosphere.fog: unknown key");
+    EXPECT_EQ(errorOf(R"({"atmosphere": 3})"), "s.json: atmosphere: expected an object, got number");
+}
+
+TEST(SceneCpu, SavedLightsAndAtmosphereRoundTripAndKeepOtherKeys) {
+    const std::string original = R"({"seed": 7, "camera": {"fov": 30}, "lights": {"suns": [{"intensity": 1}]}})";
+    scene::Scene s = scene::parseScene(original, "s.json", ".");
+    s.lights.suns[0].dirToLight = glm::normalize(glm::vec3(0.2f, 0.5f, -0.3f));
+    s.lights.suns[0].shadows = {true, 1024};
+    s.atmosphere.enabled = true;
+    s.atmosphere.densityPerWorld = 0.003;
+    const std::string saved = scene::sceneJsonWithLights(original, "s.json", s);
+    const scene::Scene back = scene::parseScene(saved, "s.json", ".");
+    EXPECT_EQ(back.seed, 7u);
+    EXPECT_DOUBLE_EQ(back.camera.fovDegrees, 30.0);
+    EXPECT_NEAR(glm::length(back.lights.suns[0].dirToLight - s.lights.suns[0].dirToLight), 0.0f, 1e-6f);
+    EXPECT_TRUE(back.lights.suns[0].shadows.enabled);
+    EXPECT_EQ(back.lights.suns[0].shadows.resolution, 1024);
+    EXPECT_TRUE(back.atmosphere.enabled);
+    EXPECT_DOUBLE_EQ(back.atmosphere.densityPerWorld, 0.003);
+    s.atmosphere.enabled = false;
+    s.lights.suns[0].shadows.enabled = false;
+    const scene::Scene off = scene::parseScene(scene::sceneJsonWithLights(saved, "s.json", s), "s.json", ".");
+    EXPECT_FALSE(off.atmosphere.enabled);
+    EXPECT_FALSE(off.lights.suns[0].shadows.enabled);
 }

@@ -1,0 +1,6 @@
+# shadow.*: sun shadows and aerial perspective through a headless context (ShadowGl).
+add_executable(test_shadow test_shadow.cpp)
+target_include_directories(test_shadow PRIVATE "${CMAKE_SOURCE_DIR}/tests")
+target_link_libraries(test_shadow PRIVATE conifer_render conifer_world conifer_platform conifer_image
+                      GTest::gtest_main conifer_warnings)
+gtest_discover_tests(test_shadow TEST_PREFIX "shadow." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
