@@ -66,6 +66,7 @@ void FrameRenderer::ensureVariant() {
     buildPasses();
     lodPass_.reset();
     if (level_ != 0) ensureLodPass();
+    if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
 void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::vec2 jitter) {
@@ -172,8 +173,10 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
         lodPass_.reset();
         if (shadowPass_) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod.twigSelfShadowing);
     }
-    // The level passes' per-prototype tables are built here, once, not inside a frame.
+    // The level passes' per-prototype tables are built here, once, not inside a frame (the
+    // sun's view too).
     if (level_ != 0) ensureLodPass();
+    if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
 void FrameRenderer::ensureLodPass() {

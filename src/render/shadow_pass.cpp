@@ -143,6 +143,15 @@ void ShadowPass::update(const scene::Lights& lights, const scene::LodSettings& l
     }
 }
 
+void ShadowPass::prepare(const scene::LodSettings& lod) {
+    if (world_.instances.empty()) return;
+    if (parseLodLevel(lod.level, "lod.level") == 0) {
+        if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
+    } else if (!levels_) {
+        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, PassVariant{false, false, true});
+    }
+}
+
 void ShadowPass::bind() const {
     for (int i = 0; i < kMaxSuns; ++i) {
         const SunMap& map = suns_[static_cast<std::size_t>(i)];
@@ -200,12 +209,11 @@ void ShadowPass::render(SunMap& map, const scene::LodSettings& lod) {
 void ShadowPass::drawTrees(const SunShadowFrame& f, const scene::LodSettings& lod) {
     if (world_.instances.empty()) return;
     const int level = parseLodLevel(lod.level, "lod.level");
+    prepare(lod);
     if (level == 0) {
-        if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
         level0_->draw();
         return;
     }
-    if (!levels_) levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, PassVariant{false, false, true});
     draws_.clear();
     for (std::uint32_t i = 0; i < world_.instances.size(); ++i) {
         const forest::TreeInstance& t = world_.instances[i];

@@ -61,6 +61,9 @@ public:
     // Leaves the sun's frame uniforms bound at binding 0 when it rendered (the caller binds
     // its own after) and blending off, depth writes on, the colour mask on.
     void update(const scene::Lights& lights, const scene::LodSettings& lod, EnvironmentUniforms& env);
+    // Builds the casters' level passes that `lod` needs (shaders, per-prototype tables), so
+    // that the first frame does not pay for them; update() builds them otherwise.
+    void prepare(const scene::LodSettings& lod);
     // Binds the maps to the receivers' texture units (kSunTransmittanceUnit + i, kSunDepthUnit + i).
     void bind() const;
     int mapsRendered() const { return mapsRendered_; } // by the last update()

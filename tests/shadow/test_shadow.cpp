@@ -215,6 +215,28 @@ TEST_F(ShadowGl, FlatLitTerrainHasNoShadowedPixel) {
                     ground, worst);
         EXPECT_EQ(shadowed, 0u) << "sun elevation " << elevation;
     }
+    // The same count finds the relief's own shadows when there are some: a 60 m relief under a
+    // sun 4 degrees high.
+    std::string text = shadowScene(4, 1024, "", 400);
+    text = text.substr(0, text.rfind(',', text.find(R"("prototypes")"))) + " }";
+    text.replace(text.find(R"("height": 0)"), std::string(R"("height": 0)").size(), R"("height": 60)");
+    scene::Scene on = scene::parseScene(text, "relief.json", ".");
+    on.terrain.subdivisions = 8;
+    on.camera.eye = {-150, 80, -150};
+    on.camera.target = {0, 0, 0};
+    scene::Scene off = on;
+    off.lights.suns[0].shadows.enabled = false;
+    render::RenderTarget target(256, 144);
+    render::FrameRenderer a(*shaders_, on), b(*shaders_, off);
+    a.render(render::sceneCamera(on), target);
+    const image::LinearImage withShadows = target.read();
+    b.render(render::sceneCamera(off), target);
+    const image::LinearImage without = target.read();
+    std::size_t shadowed = 0;
+    for (std::size_t i = 0; i < without.rgba.size(); i += 4)
+        if (withShadows.rgba[i + 1] < 0.999f * without.rgba[i + 1]) ++shadowed;
+    std::printf("[shadow] 60 m relief, sun 4 deg: %zu of %zu pixels shadowed by the relief\n", shadowed, without.rgba.size() / 4);
+    EXPECT_GT(shadowed, without.rgba.size() / 4 / 50);
 }
 
 // A sun sweep of 1 degree in 20 steps: the shadow's centroid along the ground moves smoothly
