@@ -2,12 +2,15 @@
 // with the scene hash, camera, backend and renderer in the image metadata.
 #include "app/cli_util.hpp"
 #include "app/render_path.hpp"
+#include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_file.hpp"
 #include "platform/gl_context.hpp"
 #include "render/lod.hpp"
 #include "render/offscreen.hpp"
+#include "render/tree_pass.hpp"
 #include "scene/scene.hpp"
+#include "world/level0_budget.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>
@@ -36,6 +39,7 @@ struct RenderOptions {
     bool stats = false;
     std::string level;
     double lim1 = -1, lim2 = -1;
+    double maxLevel0Seconds = 1800;
 };
 
 // Seed §5.1 counts as JSON.
@@ -100,10 +104,27 @@ int runRender(const RenderOptions& o) {
     const auto dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
     if (!std::filesystem::is_directory(dir, ec)) throw InputError(o.output, "directory '" + dir.string() + "' does not exist");
 
+    // Start-up, timed in parts for --stats: the world (grammars derived, trees walked, the
+    // forest placed), then the renderer's GPU data and the levels' tables.
+    const auto worldStart = std::chrono::steady_clock::now();
+    world::World world = world::buildWorld(scene);
+    const double worldMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - worldStart).count();
+    // Level 0 says how long it would take before it starts, and refuses past the limit.
+    const world::Level0Estimate level0 = world::estimateLevel0(world, scene.image.samplesPerPixel);
+    if (scene.lod.level == "0") {
+        if (level0.seconds > o.maxLevel0Seconds)
+            throw InputError("--level 0", "would take " + world::describeLevel0(level0) +
+                                              ", over --max-level0-seconds " + std::to_string(static_cast<long>(o.maxLevel0Seconds)) +
+                                              "; use a level > 0 or auto, or raise the limit to run it anyway");
+        if (level0.seconds > 10) std::cerr << "conifer: level 0: " << world::describeLevel0(level0) << "\n";
+    }
     auto context = platform::createHeadlessContext(platform::parseBackend(o.backend));
     gl::ShaderLibrary shaders{gl::defaultGlslRoot()};
-    render::FrameRenderer renderer(shaders, scene);
+    const auto rendererStart = std::chrono::steady_clock::now();
+    render::FrameRenderer renderer(shaders, scene, std::move(world));
     renderer.setLod(scene.lod);
+    glFinish();
+    const double rendererMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - rendererStart).count();
     render::Supersampler supersampler(shaders);
     ProgressBar progress("render");
     const render::CameraView camera = render::sceneCamera(scene);
@@ -170,6 +191,18 @@ int runRender(const RenderOptions& o) {
             prototypes.push_back(pj);
         }
         j["prototypes"] = prototypes;
+        const render::NeedleTableCache& tables = renderer.tableCache();
+        j["startup"] = {{"world_ms", worldMs},
+                        {"renderer_ms", rendererMs},
+                        {"lod_pass_ms", renderer.lodPassBuildMs()},
+                        {"tables_ms", tables.milliseconds()},
+                        {"tables_computed", tables.computed()},
+                        {"tables_from_disk", tables.diskHits()},
+                        {"tables_shared", tables.memoryHits()},
+                        {"table_cache_dir", tables.dir().string()},
+                        {"total_ms", worldMs + rendererMs}};
+        j["level0_estimate_s"] = level0.seconds;
+        j["tree_instance_bytes_each"] = sizeof(render::TreeInstanceGpu);
         std::cout << j.dump(2) << "\n";
     }
     return 0;
@@ -196,6 +229,9 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--lim1", o->lim1, "Eye distance (m) from which level 2 replaces level 1; 0 = derived");
     cmd->add_option("--lim2", o->lim2, "Eye distance (m) from which level 3 replaces level 2; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
+    cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
+                    "Refuse level 0 when its estimated time (needles x spp at the measured rate) is longer")
+        ->capture_default_str();
     cmd->callback([&action, o] { action = [o] { return runRender(*o); }; });
 }
 

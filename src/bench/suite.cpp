@@ -4,6 +4,7 @@
 #include "viewer/camera_path.hpp"
 
 #include <algorithm>
+#include <utility>
 #include <glm/geometric.hpp>
 #include <sstream>
 
@@ -114,6 +115,16 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
         r.sizeFactor = factor < 0 ? 0.5 : 2.0; // of the bench size as run (--size applies)
         r.policies = fewPolicies;
         s.scenarios.push_back(r);
+    }
+    // The species (docs/species.md): each mature tree alone and a 100-tree piece of the stand,
+    // level 0 against auto. (The 10 000-tree stand, forest_stand.json, is left out: its level-0
+    // reference would take hours, world/level0_budget.hpp.)
+    for (const auto& [name, file] : {std::pair{"species scots pine", "scots_pine.json"},
+                                     std::pair{"species norway spruce", "norway_spruce.json"},
+                                     std::pair{"species 100-tree stand", "forest_stand_100.json"}}) {
+        Scenario sp = sceneScenario(assets, name, "species", file, {});
+        sp.policies = fewPolicies;
+        s.scenarios.push_back(sp);
     }
     Scenario away = sceneScenario(assets, "204 trees looking away", "look_away", "paper_5_2_204_trees.json", {});
     away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}}};

@@ -12,7 +12,10 @@ struct ForestLimits {
     std::int64_t maxTwigsPerTree = 1'000'000;           // L1/L2 twigs
     std::int64_t maxConesPerTwig = 10'000;              // n in L1(n)
     std::int64_t maxNeedlesPerTree = 50'000'000;        // explicit needles (level 0)
-    std::int64_t maxNeedlesPerLandscape = 4'000'000'000; // explicit needles, all trees
+    // Explicit needles, all trees: 10 000 mature conifers carry ~5e9 (docs/species.md). Only
+    // level 0 draws them all, and it says how long that would take before it starts
+    // (world/level0_budget.hpp); the levels above draw cones and twigs.
+    std::int64_t maxNeedlesPerLandscape = 20'000'000'000;
     int maxNeedlesPerCone = 4096;                       // N
     int maxBranchDepth = 4096;                          // nesting of [ ]
     int maxPlacementAttemptsPerTree = 1000;             // dart-throwing budget per tree

@@ -22,6 +22,8 @@ enum class Kind {
     Pitch,     // & ^
     Roll,      // \ /
     TurnAround, // |
+    RollHorizontal, // $
+    Cut,        // %
     Push,
     Pop,
     Width, // !
@@ -49,6 +51,8 @@ SymbolInfo classify(const std::string& s) {
     if (s == "\\") return {Kind::Roll, 0, 1, 1};
     if (s == "/") return {Kind::Roll, 0, -1, 1};
     if (s == "|") return {Kind::TurnAround, 0, 1, 0};
+    if (s == "$") return {Kind::RollHorizontal, 0, 1, 0};
+    if (s == "%") return {Kind::Cut, 0, 1, 0};
     if (s == "[") return {Kind::Push, 0, 1, 0};
     if (s == "]") return {Kind::Pop, 0, 1, 0};
     if (s == "!") return {Kind::Width, 0, 1, 1};
@@ -125,6 +129,18 @@ int coneCountOf(const lsystem::Module& m, const TurtleParams& params, std::size_
     return static_cast<int>(n);
 }
 
+// The index of the ']' that closes the branch module `cut` is in (modules.size() when it is
+// outside any branch): a `%` cuts everything from itself to there (ABOP, cpfg). The string
+// is balanced (checked in pass 1 before anything is skipped).
+std::size_t cutEnd(const lsystem::ModuleString& modules, std::size_t cut) {
+    int depth = 0;
+    for (std::size_t j = cut + 1; j < modules.size(); ++j) {
+        if (modules[j].symbol == "[") ++depth;
+        else if (modules[j].symbol == "]" && depth-- == 0) return j;
+    }
+    return modules.size();
+}
+
 struct TurtleState {
     glm::dvec3 position{0.0};
     glm::dvec3 heading{0.0, 1.0, 0.0}; // H
@@ -178,10 +194,24 @@ TreeModel interpretTree(const lsystem::ModuleString& modules, const TurtleParams
     int depth = 0;
     for (std::size_t i = 0; i < modules.size(); ++i) {
         const lsystem::Module& m = modules[i];
+        if (m.symbol == "[") ++depth;
+        else if (m.symbol == "]" && --depth < 0) throw InputError(where(i, m), "']' without a matching '['");
+    }
+    if (depth != 0)
+        throw InputError(params.sourceName, std::to_string(depth) + " '[' never closed by ']'");
+    for (std::size_t i = 0; i < modules.size(); ++i) {
+        const lsystem::Module& m = modules[i];
         const SymbolInfo info = classify(m.symbol);
         if (info.kind == Kind::Ignored) continue;
         checkModule(m, info, i, where, params.limits.maxLengthWorld);
         switch (info.kind) {
+        case Kind::Cut: {
+            // Nothing after a % in its branch is drawn, so nothing there is counted or
+            // checked; the loop goes on at the branch's ']'.
+            // (What is skipped is balanced, so the depth count is unchanged.)
+            i = cutEnd(modules, i) - 1;
+            break;
+        }
         case Kind::Draw:
         case Kind::Segment: ++segments; break;
         case Kind::Twig:
@@ -296,6 +326,20 @@ TreeModel interpretTree(const lsystem::ModuleString& modules, const TurtleParams
             t.heading = -t.heading;
             t.left = -t.left;
             break;
+        case Kind::RollHorizontal: {
+            // ABOP p. 57: roll about H so that L is horizontal, L = V x H / |V x H| with V the
+            // world's up (+Y), U = H x L. With H vertical no roll makes L horizontal in a
+            // unique way (it already is): the frame stays.
+            const glm::dvec3 v{0.0, 1.0, 0.0};
+            const glm::dvec3 l = glm::cross(v, t.heading);
+            const double len = glm::length(l);
+            if (len > 1e-9) {
+                t.left = l / len;
+                t.up = glm::cross(t.heading, t.left);
+            }
+            break;
+        }
+        case Kind::Cut: i = cutEnd(modules, i) - 1; break;
         case Kind::Push: stack.push_back(t); break;
         case Kind::Pop:
             t = stack.back();

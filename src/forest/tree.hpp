@@ -27,6 +27,11 @@
 //   &(a) ^(a)    pitch down / up by a about L (H towards −U / towards U).
 //   \(a) /(a)    roll left / right by a about H (L towards U / towards −U).
 //   |            turn 180° about U.
+//   $            roll about H until L is horizontal (ABOP p. 57: L = V × H / |V × H|, V = +Y,
+//                U = H × L); with H vertical the frame is left as it is.
+//   %            cut: the rest of the branch (up to its ']', or the end of the string) is not
+//                drawn (ABOP's cut symbol; the derivation already erases it, lsystem/derive.hpp,
+//                so this matters only for strings that did not come from derive()).
 //   [ ]          push / pop position, frame, radius and axis order.
 //   !(w)         sets the width (diameter, as in ABOP) to w: the next segment's base radius
 //                is w/2, even where it starts a new axis order.

@@ -53,6 +53,44 @@ public:
         : g_(g), limits_(limits), rng_(seed) {
         open_ = lookup("[");
         close_ = lookup("]");
+        cut_ = lookup("%");
+    }
+
+    // ABOP's cut symbol `%` (as in cpfg): after each step (and on the axiom), every `%` and
+    // everything after it up to the end of its branch is erased; the branch's `]` stays, and a
+    // `%` outside any branch erases the rest of the string. Nested `%` in the erased part are
+    // erased with it. In place, one pass, O(n).
+    void applyCut(CompactString& s) const {
+        if (cut_ == kNoSymbol) return;
+        std::size_t kept = 0, keptParams = 0;
+        int depth = 0, cutDepth = -1; // cutDepth >= 0: erasing until this branch closes
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            const SymbolId sym = s.symbols[i];
+            if (cutDepth >= 0) {
+                if (sym == open_) ++depth;
+                if (sym != close_) continue;
+                if (depth-- != cutDepth) continue;
+                cutDepth = -1; // the ']' that closes the cut branch is kept
+            } else if (sym == cut_) {
+                cutDepth = depth;
+                continue;
+            } else if (sym == open_) {
+                ++depth;
+            } else if (sym == close_) {
+                --depth;
+            }
+            const std::size_t count = s.paramCount(i);
+            const std::size_t first = s.firstParam[i];
+            s.symbols[kept] = sym;
+            s.firstParam[kept] = static_cast<std::uint32_t>(keptParams);
+            std::copy(s.params.begin() + first, s.params.begin() + first + count,
+                      s.params.begin() + keptParams);
+            ++kept;
+            keptParams += count;
+        }
+        s.symbols.resize(kept);
+        s.firstParam.resize(kept);
+        s.params.resize(keptParams);
     }
 
     CompactString axiom() {
@@ -67,6 +105,7 @@ public:
             s.params.insert(s.params.end(), g_.axiomParams[i].begin(), g_.axiomParams[i].end());
             trackDepth(g_.axiomSymbols[i], depth);
         }
+        applyCut(s);
         return s;
     }
 
@@ -107,6 +146,7 @@ public:
                 trackDepth(m.symbol, depth);
             }
         }
+        applyCut(next);
         return anyApplied;
     }
 
@@ -272,7 +312,7 @@ private:
     const Grammar& g_;
     const DeriveLimits& limits_;
     Rng rng_;
-    SymbolId open_ = kNoSymbol, close_ = kNoSymbol;
+    SymbolId open_ = kNoSymbol, close_ = kNoSymbol, cut_ = kNoSymbol;
     int step_ = 0;
     std::vector<double> bound_;
     std::vector<std::size_t> contextIndex_;

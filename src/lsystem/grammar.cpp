@@ -15,7 +15,9 @@ namespace conifer::lsystem {
 
 namespace {
 
-constexpr std::string_view kTurtleSymbols = "Ff+-&^\\/|[]!";
+// ABOP's turtle symbols (Table 1.1 and §1.5), with `$` (roll until the left vector is
+// horizontal, ABOP p. 57) and `%` (cut the rest of the branch, applied while deriving).
+constexpr std::string_view kTurtleSymbols = "Ff+-&^\\/|[]!$%";
 
 bool isTurtleSymbol(std::string_view name) {
     return name.size() == 1 && kTurtleSymbols.find(name[0]) != std::string_view::npos;
@@ -490,7 +492,7 @@ private:
     // Every symbol has one parameter count everywhere (turtle symbols: 0 or 1).
     void checkArity(LineParser& p, std::size_t pos, SymbolId id, int arity) {
         const std::string& name = g_.symbols[id];
-        if (name == "[" || name == "]") {
+        if (name == "[" || name == "]" || name == "$" || name == "%") {
             if (arity != 0) p.fail(pos, "'" + name + "' takes no parameters");
             return;
         }

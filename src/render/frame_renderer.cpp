@@ -139,7 +139,10 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing);
+    const auto start = std::chrono::steady_clock::now();
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_);
+    glFinish(); // the cone tables' compute dispatches and the uploads are part of the start-up
+    lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }

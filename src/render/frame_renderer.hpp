@@ -62,6 +62,10 @@ public:
     // One frame; `jitterPixels` shifts the image plane for supersampling.
     void render(const CameraView& camera, RenderTarget& target, glm::vec2 jitterPixels = {0, 0});
     const FrameStats& stats() const { return stats_; }
+    // Start-up: the level pass's build (tables, GPU buffers; the first time a level > 0 is
+    // used), and where its tables came from (render/table_cache.hpp).
+    double lodPassBuildMs() const { return lodPassBuildMs_; }
+    const NeedleTableCache& tableCache() const { return tableCache_; }
     const terrain::FractalTerrain& terrain() const { return world_.terrain; }
     const world::World& world() const { return world_; }
     // Level of detail: level ("auto", "0".."3"), lim1/lim2 (0 = default rule), fade band.
@@ -85,6 +89,8 @@ private:
     gl::VertexArray emptyVao_;
     std::unique_ptr<TerrainPass> terrainPass_;
     std::unique_ptr<TreePass> treePass_;
+    NeedleTableCache tableCache_{defaultTableCacheDir()};
+    double lodPassBuildMs_ = 0;
     std::unique_ptr<LodPass> lodPass_; // built on the first frame that needs it
     const gl::ShaderLibrary& shaders_;
     scene::LodSettings lod_;

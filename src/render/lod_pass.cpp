@@ -64,7 +64,8 @@ glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
 
 } // namespace
 
-LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
+LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+                 NeedleTableCache& tableCache)
     : world_(world), twigSelfShadowing_(twigSelfShadowing) {
     bool specular = false;
     for (const world::Prototype& p : world.prototypes)
@@ -97,8 +98,11 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         p.needleParams = glm::vec4(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
                                    static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
         p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
-        p.coneUnion = coneUnionTable(np);
-        p.twigOverlap = twigOverlapTable(np); // 128 rows, 2 rolls: the one-twig test needs both (64 x 1 gave +29 % at level 3)
+        // 512 x 4 and 128 rows x 2 rolls (render/table_cache.cpp): the one-twig test needs both
+        // (64 x 1 gave +29 % at level 3). Cached on disk, shared by prototypes of equal needles.
+        const NeedleTables& tables = tableCache.get(np);
+        p.coneUnion = tables.coneUnion;
+        p.twigOverlap = tables.twigOverlap;
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);

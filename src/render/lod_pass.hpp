@@ -20,6 +20,7 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/table_cache.hpp"
 #include "render/lod_clusters.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
@@ -80,7 +81,9 @@ struct LodPassFrameStats {
 class LodPass {
 public:
     // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
-    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    // `tables`: where the prototypes' start-up tables come from (render/table_cache.hpp).
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+            NeedleTableCache& tables);
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the

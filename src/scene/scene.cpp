@@ -70,6 +70,8 @@ TreePrototype readPrototype(const JsonReader& r, const fs::path& baseDir) {
     p.name = r.string("name", p.name);
     p.grammar = resolveAsset(r, "grammar", r.string("grammar", "simple_pine.lsys"), baseDir);
     p.steps = r.integer("steps", p.steps, -1, 64);
+    // Two prototypes of one grammar with different seeds are two different trees of a species.
+    p.seed = r.integer("seed", -1, -1, 2147483647);
     const JsonReader defines = r.object("defines");
     for (auto it = defines.value().begin(); it != defines.value().end(); ++it) {
         p.defines[it.key()] = defines.number(it.key(), 0, -1e9, 1e9);

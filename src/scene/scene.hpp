@@ -4,6 +4,7 @@
 // The format is documented in README.md, "Scene files".
 #include "terrain/fractal_terrain.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -52,6 +53,7 @@ struct TreePrototype {
     std::filesystem::path grammar;          // resolved path of the .lsys file
     int steps = -1;                         // -1: the grammar's own
     std::map<std::string, double> defines;  // overrides of the grammar's #define constants
+    std::int64_t seed = -1;                 // the derivation's seed (stochastic rules); -1: the scene's
     int needlesPerCone = 16;
     double needleLengthWorld = 0.12;
     double needleRadiusWorld = 0.0012;

@@ -105,7 +105,8 @@ Prototype buildPrototype(const scene::Scene& scene, std::size_t index, const Wor
 
     lsystem::ModuleString modules;
     try {
-        modules = lsystem::derive(grammar, p.steps, scene.seed, limits.derive);
+        const std::uint64_t seed = p.seed >= 0 ? static_cast<std::uint64_t>(p.seed) : scene.seed;
+        modules = lsystem::derive(grammar, p.steps, seed, limits.derive);
     } catch (const InputError& e) {
         throw InputError(e.where(), e.reason() + " (deriving " + key + ")");
     }

@@ -8,7 +8,7 @@ set(forest_tests
 # The pine grammars of assets/grammars need the L-system engine (the library itself uses only
 # lsystem/module.hpp).
 if(TARGET conifer_lsystem)
-    list(APPEND forest_tests test_grammars.cpp)
+    list(APPEND forest_tests test_grammars.cpp test_species.cpp)
 endif()
 add_executable(test_forest ${forest_tests})
 target_link_libraries(test_forest PRIVATE conifer_forest GTest::gtest_main conifer_warnings)

@@ -247,3 +247,48 @@ TEST(Turtle, SpreadTwigFormOfThePineGrammars) {
     EXPECT_THROW(interpretTree({{"L1", {8, 16, 0.0}}}, {}), InputError);
     EXPECT_THROW(interpretTree({{"L1", {8, 16, 1.0, 2.0}}}, {}), InputError);
 }
+
+// ABOP p. 57: `$` rolls about H until L is horizontal (L = V x H / |V x H|, V = +Y).
+TEST(Turtle, RollToHorizontalLevelsTheLeftVector) {
+    // Pitch down 60°, roll 40° (L tilts out of the horizontal), then $ and a 90° turn: the
+    // turn is about U, in the plane of H and L, so with L horizontal the new heading is
+    // horizontal, whatever the roll was.
+    for (double roll : {0.0, 40.0, -75.0, 130.0}) {
+        const TreeModel t = interpretTree({{"&", {60}}, {"/", {roll}}, {"$", {}}, {"+", {90}},
+                                           {"F", {1}}},
+                                          {});
+        ASSERT_EQ(t.segments.size(), 1u);
+        EXPECT_NEAR(t.segments[0].axis.y, 0.0, 1e-12) << "roll " << roll;
+        // Without $ the same turn leaves the horizontal (except for roll 0).
+        const TreeModel u = interpretTree({{"&", {60}}, {"/", {roll}}, {"+", {90}}, {"F", {1}}}, {});
+        if (roll != 0.0) EXPECT_GT(std::abs(u.segments[0].axis.y), 0.1) << "roll " << roll;
+    }
+    // $ does not move the heading: H stays, L ⟂ H and horizontal, U = H x L.
+    const TreeModel h = interpretTree({{"&", {30}}, {"\\", {25}}, {"$", {}}, {"F", {1}}}, {});
+    expectNear(h.segments[0].axis, {0, std::cos(std::numbers::pi / 6), -std::sin(std::numbers::pi / 6)});
+    // With H vertical, L is already horizontal: the frame is kept (no NaN).
+    expectNear(endOf({{"$", {}}, {"+", {90}}, {"F", {1}}}), {-1, 0, 0});
+}
+
+// `%` cuts the rest of its branch: nothing after it up to the branch's ']' is drawn or
+// counted against the limits; outside any branch it ends the tree.
+TEST(Turtle, CutSkipsTheRestOfTheBranch) {
+    const TreeModel t = interpretTree({{"F", {1}}, {"[", {}}, {"+", {90}}, {"F", {0.5}}, {"%", {}},
+                                       {"F", {7}}, {"[", {}}, {"L1", {4}}, {"]", {}}, {"]", {}},
+                                       {"F", {2}}},
+                                      {});
+    ASSERT_EQ(t.segments.size(), 3u);
+    EXPECT_TRUE(t.twigs.empty());
+    expectNear(t.segments[1].top(), {-0.5, 1, 0});
+    expectNear(t.segments[2].top(), {0, 3, 0}); // the state after ']' is the one before '['
+    const TreeModel end = interpretTree({{"F", {1}}, {"%", {}}, {"F", {1}}}, {});
+    EXPECT_EQ(end.segments.size(), 1u);
+    // What is cut is not counted: a cut twig over the cone limit is no error.
+    TurtleParams p;
+    p.limits.maxConesPerTwig = 10;
+    EXPECT_NO_THROW(interpretTree({{"[", {}}, {"%", {}}, {"L1", {1000}}, {"]", {}}}, p));
+    EXPECT_THROW(interpretTree({{"[", {}}, {"L1", {1000}}, {"]", {}}}, p), InputError);
+    // Strict: neither takes a parameter.
+    EXPECT_THROW(interpretTree({{"%", {1}}}, {}), InputError);
+    EXPECT_THROW(interpretTree({{"$", {1}}}, {}), InputError);
+}

@@ -35,20 +35,41 @@ using namespace conifer;
 
 namespace {
 
-// The two pines of assets/scenes/single_{simple,complex}_pine.json, with tests/lod's lights.
-std::string pineScene(bool complex) {
-    const std::string proto = complex
-        ? R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
-          "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
-          "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })"
-        : R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
+// The prototypes every whole-tree test runs on: the seed's two pines of
+// assets/scenes/single_{simple,complex}_pine.json, and the species of assets/grammars (young
+// trees, AGE 15 and 20, to keep level 0 within seconds; docs/species.md), with tests/lod's
+// lights. `twigsPerWhorl` groups the "one whorl" subject (CONIFER_LOD_DECOMPOSE=1).
+struct LodPrototype {
+    const char* name;
+    const char* json;
+    std::size_t twigsPerWhorl;
+    double maxTreeCoverage[4]; // regression guards per level (docs/lod-accuracy.md)
+};
+const LodPrototype kLodPrototypes[] = {
+    {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
-          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })";
+          "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
+     4, {0, 0.19, 0.21, 0.55}},
+    {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
+          "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
+          "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
+     12, {0, 0.19, 0.21, 0.55}},
+    {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 15, "CROWN_RATIO": 0.8 },
+          "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
+          "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
+     40, {0, 0.19, 0.21, 0.55}},
+    {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 20, "CROWN_RATIO": 1 },
+          "needles": { "per_cone": 16, "length": 0.02, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
+          "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
+     40, {0, 0.19, 0.21, 0.55}},
+};
+
+std::string prototypeScene(const LodPrototype& p) {
     return R"({ "seed": 11,
       "terrain": { "mountains": 1, "subdivisions": 2, "extent": 4000, "height": 0 },
       "lights": { "suns": [ { "direction": [0.5, 0.7, 0.6], "color": [1.0, 0.95, 0.88], "intensity": 2.8 } ],
                   "sky": { "color": [0.55, 0.68, 0.9], "intensity": 0.5 } },
-      "prototypes": [ )" + proto + R"( ],
+      "prototypes": [ )" + std::string(p.json) + R"( ],
       "forest": { "trees": [ { "prototype": "pine", "position": [0, 0], "rotation": 20 } ] } })";
 }
 
@@ -58,7 +79,7 @@ constexpr float kLift = 500.0f;
 using lodtest::luma;
 using lodtest::Measure;
 
-class LodTreeErrorGl : public conifer::testing::GlSuite {
+class LodTreeErrorGl : public conifer::testing::GlSuite, public ::testing::WithParamInterface<LodPrototype> {
 protected:
     // `model` (a part of the pine) at `level`, pixel footprint `pixelWorld` at distance d from
     // the tree's centre along dirToEye; level 0 rendered `refScale` times finer.
@@ -99,17 +120,19 @@ forest::TreeModel onlyTwigs(const forest::TreeModel& t, std::size_t first, std::
 
 } // namespace
 
-TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
+TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
     const glm::vec3 views[] = {{0, 0, 1}, {1, 0, 0.2f}, {0.45f, 0.57f, 0.69f}};
     const char* viewNames[] = {"front", "side", "above35"};
     const float pixel[4] = {0, 0.216f, 0.575f, 1.725f};
     const bool decompose = std::getenv("CONIFER_LOD_DECOMPOSE") != nullptr;
-    for (bool complex : {false, true}) {
-        const scene::Scene s = scene::parseScene(pineScene(complex), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+    const LodPrototype& proto = GetParam();
+    const char* protoName = proto.name;
+    {
+        const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
         const world::World w = world::buildWorld(s);
         const forest::TreeModel& tree = w.prototypes[0].model;
         const std::size_t mid = tree.twigs.size() / 3;
-        const std::size_t whorl = complex ? 12 : 4; // twigs per whorl
+        const std::size_t whorl = proto.twigsPerWhorl;
         const Subject subjects[] = {
             {"one cone", [&](const forest::TreeModel& t) {
                  forest::TreeModel m = onlyTwigs(t, mid, 1, false);
@@ -125,8 +148,8 @@ TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
             {"wood", [&](const forest::TreeModel& t) { return onlyTwigs(t, 0, 0, true); }},
             {"tree", [&](const forest::TreeModel& t) { return t; }}};
         const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
-        std::printf("[lod-err] %s pine: %zu twigs, %zu segments, height %.1f m, twig %zu: %d cones, dh %.4f m\n",
-                    complex ? "complex" : "simple", tree.twigs.size(), tree.segments.size(), height, mid,
+        std::printf("[lod-err] %s: %zu twigs, %zu segments, height %.1f m, twig %zu: %d cones, dh %.4f m\n",
+                    protoName, tree.twigs.size(), tree.segments.size(), height, mid,
                     tree.twigs[mid].coneCount, forest::twigConeSpacingWorld(tree.cone, tree.twigs[mid]));
         for (const Subject& sub : subjects) {
             // The whole decomposition takes ~3 min on llvmpipe: the suite measures the tree,
@@ -141,8 +164,8 @@ TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     const bool small = std::string(sub.name).rfind("one ", 0) == 0;
                     const Measure ref = measure(s, w, part, 0, views[v], 60, pixel[level], size, small ? 16 : 4, refScale);
                     const Measure lv = measure(s, w, part, level, views[v], 60, pixel[level], size, 16, 1);
-                    std::printf("[lod-err] %-7s %-9s %-7s level %d: coverage %+6.1f %%, mean radiance %+6.1f %%, "
-                                "premultiplied %+6.1f %% (ref %.2f px, mean %.4f)\n", complex ? "complex" : "simple",
+                    std::printf("[lod-err] %-13s %-9s %-7s level %d: coverage %+6.1f %%, mean radiance %+6.1f %%, "
+                                "premultiplied %+6.1f %% (ref %.2f px, mean %.4f)\n", protoName,
                                 sub.name, viewNames[v], level, 100 * (lv.coverage / ref.coverage - 1),
                                 100 * (lv.meanRadiance() / ref.meanRadiance() - 1), 100 * (lv.radiance / ref.radiance - 1),
                                 ref.coverage, ref.meanRadiance());
@@ -162,9 +185,8 @@ TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     // Coverage of the whole tree: what is left (level 1: strips as independent
                     // layers, measured <= 15.9 %; levels 2, 3: twigs of one whorl as independent
                     // layers, <= 17.5 %, <= 47.9 % on the complex pine seen horizontally).
-                    const double maxTreeCoverage[4] = {0, 0.19, 0.21, 0.55};
                     if (name == "tree") {
-                        EXPECT_LT(std::abs(cov), maxTreeCoverage[level]) << "level " << level;
+                        EXPECT_LT(std::abs(cov), proto.maxTreeCoverage[level]) << "level " << level;
                     }
                 }
             }
@@ -175,10 +197,12 @@ TEST_F(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
 // tests/lod/test_lod's measure, the "tree signal" sum(luma - background luma), split between
 // the image rows over the sky and the rows over the ground (the horizontal view at the
 // tree's mid-height sees flat ground behind the tree's lower half).
-TEST_F(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
-    for (bool complex : {false, true}) {
-        const scene::Scene s = scene::parseScene(pineScene(complex), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
-        std::string emptyText = pineScene(complex);
+TEST_P(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
+    const LodPrototype& proto = GetParam();
+    const char* protoName = proto.name;
+    {
+        const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+        std::string emptyText = prototypeScene(proto);
         const std::string key = R"("trees": [ { "prototype": "pine", "position": [0, 0], "rotation": 20 } ])";
         emptyText.replace(emptyText.find(key), key.size(), R"("trees": [ ])");
         const scene::Scene empty = scene::parseScene(emptyText, "tree_error_empty.json", CONIFER_TEST_SCENES "/../grammars");
@@ -208,7 +232,7 @@ TEST_F(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
                 }
             const image::DiffResult diff = image::diffImages(ref, img, image::DiffThresholds{1.0f, 100.0f, 1e30f});
             std::printf("[lod-err] %s level %d (%dx%d): tree signal %+.1f %% (own backgrounds), RMSE %.4f, PSNR %.1f dB, "
-                        "SSIM %.3f\n", complex ? "complex" : "simple", level, size, size, 100 * (sigLevel / sigRef - 1),
+                        "SSIM %.3f\n", protoName, level, size, size, 100 * (sigLevel / sigRef - 1),
                         diff.rmse, diff.psnrDb, diff.ssim);
             double sig[2][2] = {{0, 0}, {0, 0}}, bgSum[2] = {0, 0};
             for (int y = 0; y < size; ++y)
@@ -221,7 +245,7 @@ TEST_F(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
             const double n = 0.5 * size * size;
             std::printf("[lod-err] %s level %d: rows 0..%d (background luma %.3f) signal ref %.3f level %.3f (%+.1f %%); "
                         "rows %d.. (background %.3f) ref %.3f level %.3f (%+.1f %%); whole %+.1f %%\n",
-                        complex ? "complex" : "simple", level, size / 2 - 1, bgSum[0] / n, sig[0][0], sig[1][0],
+                        protoName, level, size / 2 - 1, bgSum[0] / n, sig[0][0], sig[1][0],
                         100 * (sig[1][0] / sig[0][0] - 1), size / 2, bgSum[1] / n, sig[0][1], sig[1][1],
                         100 * (sig[1][1] / sig[0][1] - 1),
                         100 * ((sig[1][0] + sig[1][1]) / (sig[0][0] + sig[0][1]) - 1));
@@ -229,21 +253,30 @@ TEST_F(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
     }
 }
 
+INSTANTIATE_TEST_SUITE_P(Prototypes, LodTreeErrorGl, ::testing::ValuesIn(kLodPrototypes),
+                         [](const ::testing::TestParamInfo<LodPrototype>& info) { return std::string(info.param.name); });
+
 // The twig overlap table (render::twigOverlapTable, read as the shaders read it) against the
 // exact union of the real twigs of both pines: their cone counts and the range of their
 // spacings, over the views.
 TEST(LodTreeErrorCpu, TwigOverlapTableOnTheRealTwigs) {
-    struct Twig { const char* pine; double l, r; int n; double dh; };
+    struct Twig { const char* pine; double l, r; int n; double dh; int needles = 16; double angleDeg = 45; };
+    // The species' twigs (docs/species.md): a Scots pine shoot of 3 years (~20 cones, dh
+    // 1.1 cm, needles 5.5 cm at 40 deg, N 16), a Norway spruce one of 6 years (~48 cones,
+    // dh 1 cm, needles 2 cm at 60 deg, N 16), and their shortest ones.
     const Twig twigs[] = {{"simple", 0.35, 0.0035, 40, 0.0105}, {"simple", 0.35, 0.0035, 40, 0.063},
                           {"simple", 0.35, 0.0035, 40, 0.084}, {"complex", 0.3, 0.003, 24, 0.02},
-                          {"complex", 0.3, 0.003, 24, 0.049}};
+                          {"complex", 0.3, 0.003, 24, 0.049},
+                          {"scots_pine", 0.055, 0.0009, 20, 0.011, 16, 40}, {"scots_pine", 0.055, 0.0009, 4, 0.011, 16, 40},
+                          {"norway_spruce", 0.02, 0.0006, 48, 0.01, 16, 60},
+                          {"norway_spruce", 0.02, 0.0006, 6, 0.01, 16, 60}};
     double worst = 0;
     for (const Twig& t : twigs) {
         forest::NeedleParams np;
-        np.needlesPerCone = 16;
+        np.needlesPerCone = t.needles;
         np.needleLengthWorld = t.l;
         np.needleRadiusWorld = t.r;
-        np.needleAngleRad = glm::radians(45.0);
+        np.needleAngleRad = glm::radians(t.angleDeg);
         const render::TwigOverlapTable table = render::twigOverlapTable(np);
         for (double c : {-0.95, -0.7, -0.3, 0.0, 0.3, 0.7, 0.95}) {
             double exact = 0, sum = 0;

@@ -192,3 +192,29 @@ TEST(LsystemAbop, OverridesReplaceDefines) {
         EXPECT_EQ(e.where(), "o.lsys: NN");
     }
 }
+
+// ABOP's cut symbol `%`: after each step, a % and the rest of its branch are erased, the
+// branch's ']' stays; outside any branch it erases the rest of the string.
+TEST(LsystemAbop, CutErasesTheRestOfItsBranch) {
+    EXPECT_EQ(deriveText("axiom: F [ + F % F [ - F ] F ] F", 0), "F[+F]F");
+    EXPECT_EQ(deriveText("axiom: F % F [ F ] F", 0), "F");
+    // Nested branches: the cut reaches out to its own branch's end only.
+    EXPECT_EQ(deriveText("axiom: [ F [ F % [ F ] F ] F ] F", 0), "[F[F]F]F");
+    // Produced by a rule: the apex A dies after two steps and takes its branch with it,
+    // while the branch's base (already drawn) stays; the side branch outside is kept.
+    const std::string grammar = "axiom: [ A(0) ] [ F ]\n"
+                                "A(t) : t < 2 -> F(1) A(t + 1)\n"
+                                "A(t) : t >= 2 -> % F(9)\n";
+    EXPECT_EQ(deriveText(grammar, 2), "[F(1)F(1)A(2)][F]");
+    EXPECT_EQ(deriveText(grammar, 3), "[F(1)F(1)][F]");
+    // A string without % is untouched, so the seed's pines derive as before (tests/lsystem).
+    EXPECT_EQ(deriveText("axiom: F [ F ] F", 0), "F[F]F");
+}
+
+// `$` is a turtle symbol without parameters: it passes through derivation unchanged.
+TEST(LsystemAbop, RollToHorizontalIsAModule) {
+    EXPECT_EQ(deriveText("axiom: A\nA -> F $ + F\n", 1), "F$+F");
+    auto c = countModules(parseModuleString("F $ % F", "names"));
+    EXPECT_EQ(c["$"], 1u);
+    EXPECT_EQ(c["%"], 1u);
+}

@@ -1,0 +1,105 @@
+#include "render/table_cache.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "scene/scene.hpp" // fnv1aHex
+
+namespace conifer::render {
+
+namespace {
+
+// The resolutions LodPass asks for (lod.hpp's defaults: 512 rows x 4 rolls for the cone union,
+// 128 rows x 2 rolls for the twig overlap).
+constexpr int kConeRows = 512, kConeRolls = 4, kTwigRows = 128, kTwigRolls = 2;
+
+bool readTables(const std::filesystem::path& file, const std::string& key, NeedleTables& out) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return false;
+    std::string stored;
+    if (!std::getline(in, stored) || stored != key) return false;
+    in.read(reinterpret_cast<char*>(out.coneUnion.data()), sizeof out.coneUnion);
+    in.read(reinterpret_cast<char*>(out.twigOverlap.data()), sizeof out.twigOverlap);
+    if (!in) return false;
+    in.peek();
+    return in.eof(); // exactly the expected size
+}
+
+void writeTables(const std::filesystem::path& dir, const std::filesystem::path& file, const std::string& key,
+                 const NeedleTables& t) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return;
+    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        if (!out) return;
+        out << key << '\n';
+        out.write(reinterpret_cast<const char*>(t.coneUnion.data()), sizeof t.coneUnion);
+        out.write(reinterpret_cast<const char*>(t.twigOverlap.data()), sizeof t.twigOverlap);
+        if (!out) {
+            out.close();
+            std::filesystem::remove(tmp, ec);
+            return;
+        }
+    }
+    std::filesystem::rename(tmp, file, ec);
+    if (ec) std::filesystem::remove(tmp, ec);
+}
+
+} // namespace
+
+std::string needleTablesKey(const forest::NeedleParams& np) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "conifer needle tables v%d; N %d r %.17g l %.17g phi %.17g; cone union %d entries %d rows %d rolls; "
+                  "twig overlap %d views %d spacings from %.17g, reach %d far %d, %d rows %d rolls; float %zu",
+                  kNeedleTablesVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld,
+                  np.needleAngleRad, kConeUnionEntries, kConeRows, kConeRolls, kTwigOverlapViews,
+                  kTwigOverlapSpacings, kTwigOverlapSpacing0, kTwigOverlapMaxReach, kTwigOverlapMaxCones,
+                  kTwigRows, kTwigRolls, sizeof(float));
+    return buf;
+}
+
+std::filesystem::path defaultTableCacheDir() {
+    if (const char* d = std::getenv("CONIFER_CACHE_DIR")) {
+        const std::string s = d;
+        if (s.empty() || s == "off") return {};
+        return s;
+    }
+    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "conifer";
+    if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "conifer";
+    return {};
+}
+
+const NeedleTables& NeedleTableCache::get(const forest::NeedleParams& needles) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string key = needleTablesKey(needles);
+    auto done = [&](const NeedleTables& t) -> const NeedleTables& {
+        ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        return t;
+    };
+    if (auto it = memory_.find(key); it != memory_.end()) {
+        ++memoryHits_;
+        return done(it->second);
+    }
+    NeedleTables t;
+    const std::filesystem::path file =
+        dir_.empty() ? std::filesystem::path() : dir_ / ("needle-tables-" + scene::fnv1aHex(key) + ".bin");
+    if (!file.empty() && readTables(file, key, t)) {
+        ++diskHits_;
+    } else {
+        t.coneUnion = coneUnionTable(needles, kConeRows, kConeRolls);
+        t.twigOverlap = twigOverlapTable(needles, kTwigRows, kTwigRolls);
+        ++computed_;
+        if (!file.empty()) writeTables(dir_, file, key, t);
+    }
+    return done(memory_.emplace(key, t).first->second);
+}
+
+} // namespace conifer::render

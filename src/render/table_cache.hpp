@@ -1,0 +1,62 @@
+#pragma once
+// The start-up tables of a needle kind (render/lod.hpp: coneUnionTable, twigOverlapTable),
+// computed by exact scanline unions of the projected needles: about a second per needle
+// kind here, so a stand of several species and variants would spend its start-up on them.
+// They depend only on the needle parameters (N, r, l, phi) and the tables' own resolution,
+// so they are cached on disk, one small file per needle kind, keyed by exactly that
+// (tableKey), and shared in memory by the prototypes of one run that have the same needles.
+//
+// The folder: $CONIFER_CACHE_DIR if set ("off" or empty: no disk cache), else
+// $XDG_CACHE_HOME/conifer, else $HOME/.cache/conifer, else none. A file is
+// <dir>/needle-tables-<fnv1a-64 of the key>.bin: the key text on the first line, then the
+// floats; it is read only if the stored key equals the wanted one and the size is right,
+// else the tables are recomputed and the file rewritten (written to a temporary name and
+// renamed, so a crash never leaves a truncated file under the real name). A change to the
+// tables' code must bump kNeedleTablesVersion (it is part of the key).
+#include "forest/needle_cone.hpp"
+#include "render/lod.hpp"
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <tuple>
+
+namespace conifer::render {
+
+constexpr int kNeedleTablesVersion = 1;
+
+struct NeedleTables {
+    std::array<float, kConeUnionEntries> coneUnion{};
+    TwigOverlapTable twigOverlap{};
+};
+
+// The key text: version, the needle parameters as exact doubles, the tables' sizes and
+// resolutions. No GL.
+std::string needleTablesKey(const forest::NeedleParams& needles);
+
+// The cache folder (see above); empty when disabled.
+std::filesystem::path defaultTableCacheDir();
+
+class NeedleTableCache {
+public:
+    explicit NeedleTableCache(std::filesystem::path dir) : dir_(std::move(dir)) {}
+
+    // The tables of `needles`: from memory, else from the disk, else computed (and written).
+    // A folder that cannot be written is not an error: the tables are computed every run.
+    const NeedleTables& get(const forest::NeedleParams& needles);
+
+    int memoryHits() const { return memoryHits_; }
+    int diskHits() const { return diskHits_; }
+    int computed() const { return computed_; }
+    double milliseconds() const { return ms_; } // time spent in get()
+    const std::filesystem::path& dir() const { return dir_; }
+
+private:
+    std::filesystem::path dir_;
+    std::map<std::string, NeedleTables> memory_;
+    int memoryHits_ = 0, diskHits_ = 0, computed_ = 0;
+    double ms_ = 0;
+};
+
+} // namespace conifer::render
