@@ -20,6 +20,7 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/table_cache.hpp"
 #include "render/lod_clusters.hpp"
 #include "render/pass_variant.hpp"
 #include "render/tree_pass.hpp"
@@ -81,10 +82,11 @@ struct LodPassFrameStats {
 class LodPass {
 public:
     // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
+    // `tables`: where the prototypes' start-up tables come from (render/table_cache.hpp).
     // variant: shadows, atmosphere, or the sun's view (render/shadow_pass.hpp), where every
     // proxy is blended additively (its optical depth's moments) and nothing writes depth.
     LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
-            const PassVariant& variant = {});
+            NeedleTableCache& tables, const PassVariant& variant = {});
     const PassVariant& variant() const { return variant_; }
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves

@@ -92,8 +92,10 @@ SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, i
     return f;
 }
 
-ShadowPass::ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
-    : shaders_(shaders), world_(world), twigSelfShadowing_(twigSelfShadowing), bounds_(worldBounds(world)),
+ShadowPass::ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+                       NeedleTableCache& tables)
+    : shaders_(shaders), world_(world), twigSelfShadowing_(twigSelfShadowing), tables_(tables),
+      bounds_(worldBounds(world)),
       terrain_(shaders, world.terrain, PassVariant{false, false, true}),
       frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
       casterEnvironment_(gl::dynamicBuffer(sizeof(EnvironmentUniforms))) {
@@ -148,7 +150,7 @@ void ShadowPass::prepare(const scene::LodSettings& lod) {
     if (parseLodLevel(lod.level, "lod.level") == 0) {
         if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
     } else if (!levels_) {
-        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, PassVariant{false, false, true});
+        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, tables_, PassVariant{false, false, true});
     }
 }
 

@@ -53,7 +53,9 @@ SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, i
 
 class ShadowPass {
 public:
-    ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    // `tables`: the renderer's start-up tables (render/table_cache.hpp), shared with its levels.
+    ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+               NeedleTableCache& tables);
     ~ShadowPass();
 
     // Renders the maps of the suns that ask for shadows (the first kMaxSuns) when the sun, its
@@ -85,6 +87,7 @@ private:
     const gl::ShaderLibrary& shaders_;
     const world::World& world_;
     bool twigSelfShadowing_;
+    NeedleTableCache& tables_;
     WorldBounds bounds_;
     TerrainPass terrain_;
     std::unique_ptr<TreePass> level0_;   // built when a map needs level 0
