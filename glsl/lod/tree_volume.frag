@@ -2,8 +2,10 @@
 // Level 4: the eye ray of this pixel through the prototype's crown volume (lib/tree.glsl,
 // treeVolumeMarch), in tree space; premultiplied light = the twigs' and the wood's shares of
 // the covered fraction times their light per covered area (lod/tree_volume.vert). Trees of
-// a few pixels blend in their integrated coverage (vOpacity), uniform over the square.
+// a few pixels blend in their integrated coverage (vOpacity), uniform over the square. The
+// fragment's depth is the sphere's front (the square's), which the atmosphere reads.
 #include "lod/tree_volume.glsl"
+#include "lib/fragment_out.glsl"
 
 flat in vec3 vTwigLight;
 flat in vec3 vWoodLight;
@@ -31,5 +33,6 @@ void main() {
     }
     vec4 c = mix(integrated, marched, vResolved);
     if (!(c.a > 0.0)) discard;
-    outColor = uFade * c;
+    // Aerial perspective, or the sun's view's optical depth (lib/fragment_out.glsl).
+    outColor = finishFragment(uFade * c);
 }

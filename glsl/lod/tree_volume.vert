@@ -7,6 +7,7 @@
 // only march the coverage (lod/tree_volume.frag).
 #include "lod/tree_volume.glsl"
 #include "lib/phong.glsl"
+#include "lib/shadow.glsl"
 
 uniform vec3 uNeedleDiffuse;
 uniform vec3 uNeedleSpecular;
@@ -56,10 +57,13 @@ void main() {
     vec3 kdN = uNeedleDiffuse * tint, kdB = uBarkDiffuse * tint;
     vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
     vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
+    // Sun shadows (SHADOWS, lib/shadow.glsl): the light reaching the crown's centre, as
+    // levels 2 and 3 take it at each cone and twig.
+    vec4 sunVisible = sunVisibility(centre, vec3(0.0));
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 Lt = worldDirToTree(t, frame.sunDirToLight[i].xyz);
         vec4 l = texture(uLight, treeLightCoord(Vt, Lt, textureSize(uLight, 0)));
-        vec3 E = frame.sunRadiance[i].rgb;
+        vec3 E = frame.sunRadiance[i].rgb * sunVisible[i];
         vTwigLight += E * (kdN * (PHONG_INV_PI * l.x) + uNeedleSpecular * l.y);
         vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + uBarkSpecular * l.w);
     }

@@ -20,6 +20,7 @@ namespace conifer::render {
 class TerrainPass;
 class TreePass;
 class LodPass;
+class ShadowPass;
 
 struct FrameStats {
     std::size_t terrainTriangles = 0;
@@ -48,8 +49,12 @@ struct FrameStats {
     std::size_t treesCrossing = 0, clustersTested = 0, clustersCulled = 0, proxiesCulled = 0;
     std::size_t needleStrips = 0, conePoints = 0, twigStrips = 0, woodStrips = 0;
     std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
-    double lim1World = 0, lim2World = 0; // of the first prototype at scale 1
-    double lim3World = 0;                // level 4, likewise
+    double lim1World = 0, lim2World = 0; // of the first prototype at scale 1, times lodScale
+    double lodScale = 1;                 // the frame budget's factor on the limits (setLodScale)
+    // Sun shadows (render/shadow_pass.hpp): maps re-rendered by this frame (0 while the sun
+    // and the levels stay as they were).
+    std::size_t shadowMapsRendered = 0;
+    double lim3World = 0;                // level 4, as lim1 and lim2
     std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
 };
 
@@ -64,6 +69,10 @@ public:
     // One frame; `jitterPixels` shifts the image plane for supersampling.
     void render(const CameraView& camera, RenderTarget& target, glm::vec2 jitterPixels = {0, 0});
     const FrameStats& stats() const { return stats_; }
+    // Start-up: the level pass's build (tables, GPU buffers; the first time a level > 0 is
+    // used), and where its tables came from (render/table_cache.hpp).
+    double lodPassBuildMs() const { return lodPassBuildMs_; }
+    const NeedleTableCache& tableCache() const { return tableCache_; }
     const terrain::FractalTerrain& terrain() const { return world_.terrain; }
     const world::World& world() const { return world_; }
     // Level of detail: level ("auto", "0".."4"), lim1/lim2/lim3 (0 = default rule), fade band.
@@ -71,6 +80,11 @@ public:
     // levels existed); setLod(scene.lod) follows the scene. Throws InputError for a bad level.
     void setLod(const scene::LodSettings& lod);
     const scene::LodSettings& lod() const { return lod_; }
+    // A frame budget's factor on the auto limits (lim1 and lim2, derived or given), in (0, 1]:
+    // below 1 each level is used nearer the eye, so more trees are drawn at coarser levels
+    // (viewer::FrameBudget). 1 is full quality; a screenshot sets 1 for its capture.
+    void setLodScale(double scale);
+    double lodScale() const { return lodScale_; }
     // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
@@ -78,20 +92,30 @@ public:
 
 private:
     void ensureLodPass();
+    // Rebuilds the passes when the scene's shadows or atmosphere were switched (the viewer):
+    // their shader variants differ (render/pass_variant.hpp).
+    void ensureVariant();
+    void buildPasses();
     bool wholeTreesNeeded() const { return level_ == kLodLevelAuto || level_ == 4; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
 
     const scene::Scene& scene_;
     world::World world_;
-    gl::Buffer frameUniforms_;
+    gl::Buffer frameUniforms_, environmentUniforms_;
+    PassVariant variant_;
+    // Before the passes that read it (the shadow pass and the levels keep a reference).
+    NeedleTableCache tableCache_{defaultTableCacheDir()};
+    std::unique_ptr<ShadowPass> shadowPass_; // scenes with a shadowed sun
     gl::Program skyProgram_;
     gl::VertexArray emptyVao_;
     std::unique_ptr<TerrainPass> terrainPass_;
     std::unique_ptr<TreePass> treePass_;
+    double lodPassBuildMs_ = 0;
     std::unique_ptr<LodPass> lodPass_; // built on the first frame that needs it
     const gl::ShaderLibrary& shaders_;
     scene::LodSettings lod_;
     int level_ = 0;
+    double lodScale_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };

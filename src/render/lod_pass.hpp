@@ -21,8 +21,10 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/table_cache.hpp"
 #include "render/lod_clusters.hpp"
 #include "render/lod_tree.hpp"
+#include "render/pass_variant.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -86,9 +88,15 @@ struct LodPassFrameStats {
 class LodPass {
 public:
     // twigSelfShadowing: scene::LodSettings::twigSelfShadowing (a shader variant of level 3).
+    // `tables`: where the prototypes' start-up tables come from (render/table_cache.hpp).
+    // variant: shadows, atmosphere, or the sun's view (render/shadow_pass.hpp), where every
+    // proxy is blended additively (its optical depth's moments) and nothing writes depth.
     // wholeTrees: build level 4's tables (render/lod_tree.hpp; a frame that draws level 4
-    // needs them), which takes a start-up cost the forced levels 1-3 need not pay.
-    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing, bool wholeTrees = true);
+    // needs them), a start-up cost the forced levels 1-3 need not pay. Without them a level-4
+    // draw is drawn at level 3 (the sun's view: level 4 has no shadow-caster variant yet).
+    LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+            NeedleTableCache& tables, const PassVariant& variant = {}, bool wholeTrees = false);
+    const PassVariant& variant() const { return variant_; }
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
@@ -162,6 +170,7 @@ private:
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     bool twigSelfShadowing_ = false;
+    PassVariant variant_;
     LodPassFrameStats frame_;
 };
 

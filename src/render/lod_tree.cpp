@@ -180,11 +180,12 @@ gl::Texture2D directionTexture(const std::vector<glm::vec4>& cells) {
 
 } // namespace
 
-TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& inputs) {
+TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& inputs,
+                               const PassVariant& variant) {
     const gl::Program coverage = shaders.program({"lod/tree_coverage.comp"});
     const gl::Program light = shaders.program({"lod/tree_light.comp"});
     const gl::Program opacity = shaders.program({"lod/tree_opacity.comp"});
-    program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"});
+    program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines());
     const GLuint id = program_.id();
     firstTree_ = glGetUniformLocation(id, "uFirstTree");
     fade_ = glGetUniformLocation(id, "uFade");

@@ -28,6 +28,7 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/pass_variant.hpp"
 #include "scene/scene.hpp"
 
 namespace conifer::render {
@@ -102,7 +103,9 @@ struct TreeVolumeInputs {
 
 class TreeVolumePass {
 public:
-    TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& prototypes);
+    // variant: shadows and atmosphere of the eye's view, or the sun's view (render/pass_variant.hpp).
+    TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& prototypes,
+                   const PassVariant& variant = {});
     // Draws trees [firstSlot, firstSlot + count) of the bound tree slots (kTreeInstanceBinding),
     // all of prototype `prototype`, at cross-fade weight `fade`: blending, depth state and the
     // strip index buffer's VAO set by the caller (render/lod_pass.cpp).

@@ -13,6 +13,7 @@
 #include "render/lod_pass.hpp"
 #include "render/lod_tree.hpp"
 #include "render/offscreen.hpp"
+#include "render/table_cache.hpp"
 #include "scene/scene.hpp"
 #include "world/world.hpp"
 
@@ -39,6 +40,9 @@ namespace {
 struct TreeCase {
     const char* name;
     const char* prototype;
+    // Against level 0 too (the species' millions of 2-5 cm needles make a level-0 reference
+    // of three views take minutes on llvmpipe: level 4 against level 3 only).
+    bool levelZero = true;
 };
 const TreeCase kTreeCases[] = {
     {"simple pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
@@ -47,6 +51,15 @@ const TreeCase kTreeCases[] = {
     {"complex pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })"},
+    // The species of assets/scenes/scots_pine.json and norway_spruce.json (issue #13).
+    {"Scots pine", R"({ "name": "pine", "grammar": "scots_pine.lsys",
+          "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
+          "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 },
+          "bark_material": { "diffuse": [0.36, 0.2, 0.11], "specular": [0.02, 0.02, 0.02], "shininess": 8 } })", false},
+    {"Norway spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys",
+          "needles": { "per_cone": 16, "length": 0.02, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
+          "needle_material": { "diffuse": [0.035, 0.1, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 },
+          "bark_material": { "diffuse": [0.24, 0.16, 0.12], "specular": [0.02, 0.02, 0.02], "shininess": 8 } })", false},
 };
 
 std::string treeScene(const TreeCase& c, const std::string& trees) {
@@ -176,7 +189,8 @@ TEST_F(LodTreeGl, TablesMatchTheirDefinitions) {
     for (const TreeCase& c : kTreeCases) {
         const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 20 })"));
         const world::World w = world::buildWorld(s);
-        const render::LodPass pass(*shaders_, w, false);
+        render::NeedleTableCache cache(render::defaultTableCacheDir());
+        const render::LodPass pass(*shaders_, w, false, cache, {}, true);
         const render::TreeVolumePrototype& p = pass.treeVolumes().prototype(0);
         glm::dvec2 meanG(0.0);
         const std::size_t cells = p.directionTable.size();
@@ -224,18 +238,20 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
         const glm::vec3 sky = 0.5f * (s.lights.skyHorizon + s.lights.skyZenith);
         const float skyLuma = static_cast<float>(luma(&sky.x));
         for (int v = 0; v < 3; ++v) {
-            const Measure ref = measure(s, w, 0, views[v], d, pixel, size, 2, refScale);
             const Measure l3 = measure(s, w, 3, views[v], d, pixel, size, 16, 1);
             const Measure l4 = measure(s, w, 4, views[v], d, pixel, size, 16, 1);
+            const Measure ref = c.levelZero ? measure(s, w, 0, views[v], d, pixel, size, 2, refScale) : l3;
             auto signal = [&](const Measure& m) { return m.radiance - skyLuma * m.coverage; };
             auto rel = [](double a, double b) { return a / b - 1; };
-            std::printf("[lod4] %-12s %-7s %dx%d px %.3f m: level 4 vs 3: coverage %+5.1f %%, light/area %+5.1f %%, "
-                        "signal %+5.1f %%; vs 0: %+5.1f %%, %+5.1f %%, %+5.1f %%; level 3 vs 0: %+5.1f %%, %+5.1f %%, %+5.1f %%\n",
-                        c.name, viewNames[v], size, size, pixel, 100 * rel(l4.coverage, l3.coverage),
-                        100 * rel(l4.meanRadiance(), l3.meanRadiance()), 100 * rel(signal(l4), signal(l3)),
-                        100 * rel(l4.coverage, ref.coverage), 100 * rel(l4.meanRadiance(), ref.meanRadiance()),
-                        100 * rel(signal(l4), signal(ref)), 100 * rel(l3.coverage, ref.coverage),
-                        100 * rel(l3.meanRadiance(), ref.meanRadiance()), 100 * rel(signal(l3), signal(ref)));
+            std::printf("[lod4] %-13s %-7s %dx%d px %.3f m: level 4 vs 3: coverage %+5.1f %%, light/area %+5.1f %%, "
+                        "signal %+5.1f %%", c.name, viewNames[v], size, size, pixel, 100 * rel(l4.coverage, l3.coverage),
+                        100 * rel(l4.meanRadiance(), l3.meanRadiance()), 100 * rel(signal(l4), signal(l3)));
+            if (c.levelZero)
+                std::printf("; vs 0: %+5.1f %%, %+5.1f %%, %+5.1f %%; level 3 vs 0: %+5.1f %%, %+5.1f %%, %+5.1f %%",
+                            100 * rel(l4.coverage, ref.coverage), 100 * rel(l4.meanRadiance(), ref.meanRadiance()),
+                            100 * rel(signal(l4), signal(ref)), 100 * rel(l3.coverage, ref.coverage),
+                            100 * rel(l3.meanRadiance(), ref.meanRadiance()), 100 * rel(signal(l3), signal(ref)));
+            std::printf("\n");
             EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             EXPECT_LT(std::abs(rel(l4.meanRadiance(), l3.meanRadiance())), 0.05) << c.name << " " << viewNames[v];
             EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
@@ -296,7 +312,9 @@ TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
         // blended from 4 px) the pixel centres alias the crown's structure like any
         // geometry; their mean over the shifts still holds the coverage.
         EXPECT_LT(std::abs(mean / refArea - 1), across > 4 ? 0.08 : 0.03) << across << " px";
-        if (across <= 4) EXPECT_LT((hi - lo) / refArea, 0.03) << across << " px";
+        if (across <= 4) {
+            EXPECT_LT((hi - lo) / refArea, 0.03) << across << " px";
+        }
     }
 }
 
