@@ -4,7 +4,8 @@
 //     out[k] = (Σ_twigs C(V_k), Σ_twigs C·sky, Σ_wood C, Σ_wood C·sky);
 //   uMode 1, one invocation per element i: out[i].x = its mean coverage over all the cells
 //     (equal solid angles, so the plain mean is the mean over the sphere), and every
-//     C_i(V_k) into perDirection[i * cells + k] (the CPU composites level 3's layers from it).
+//     C_i(V_k) into perDirection[k * count + i] (the CPU composites level 3's layers from it,
+//     direction by direction).
 #include "lod/tree_elements.glsl"
 
 layout(local_size_x = 64) in;
@@ -34,7 +35,7 @@ void main() {
         float sum = 0.0;
         for (int k = 0; k < cells; ++k) {
             float c = treeElementCoverage(elements[idx], treeTableDirection(k % uDirSize.x, k / uDirSize.x, uDirSize.x, uDirSize.y));
-            perDirection[idx * cells + k] = c;
+            perDirection[k * uCount + idx] = c;
             sum += c;
         }
         result[idx] = vec4(sum / float(cells), 0.0, 0.0, 0.0);

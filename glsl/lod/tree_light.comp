@@ -12,7 +12,7 @@
 #include "lod/tree_elements.glsl"
 
 #ifndef TREE_TURNS
-#define TREE_TURNS 6
+#define TREE_TURNS 4
 #endif
 
 layout(local_size_x = 32) in;

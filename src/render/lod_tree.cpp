@@ -94,7 +94,7 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
         std::fill(transmittance.begin(), transmittance.end(), 1.0f);
         for (std::size_t i = 0; i < elements.size(); ++i) {
             const TreeElementGpu& e = elements[i];
-            const double ci = coverage[i * static_cast<std::size_t>(cells) + static_cast<std::size_t>(k)];
+            const double ci = coverage[static_cast<std::size_t>(k) * elements.size() + i];
             if (!(ci > 0)) continue;
             const glm::dvec3 a = glm::dvec3(e.axisKind), p0 = glm::dvec3(e.baseLength) - centre;
             const double len = e.baseLength.w;

@@ -45,14 +45,17 @@ static_assert(sizeof(TreeElementGpu) == 48, "TreeElementGpu must match glsl/lod/
 std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree);
 
 // Direction tables (glsl/lib/tree.glsl treeDirectionCoord): equal solid-angle cells.
-constexpr int kTreeDirAzimuth = 32;
-constexpr int kTreeDirCos = 16;
+// 16 x 8 cells: 32 x 16 took 27 s of start-up for the Norway spruce's 21 826 elements
+// (coverage 4.7 s, level 3's layered composite 22 s).
+constexpr int kTreeDirAzimuth = 16;
+constexpr int kTreeDirCos = 8;
 // Light table nodes (treeLightCoord): cos θ_V, cos θ_L, azimuth between them.
 constexpr int kTreeLightView = 10, kTreeLightLight = 10, kTreeLightAzimuth = 8;
 // How many twigs and wood segments (evenly spread over the prototype's lists) the light
-// table averages over; each is turned TREE_TURNS = 6 times about the trunk (tree_light.comp).
-// (24 twigs, 8 turns, 12 x 12 x 9 nodes took 1.9 s at start-up on llvmpipe.)
-constexpr int kTreeLightTwigs = 12, kTreeLightWood = 6;
+// table averages over; each is turned TREE_TURNS = 4 times about the trunk (tree_light.comp).
+// (24 twigs, 8 turns, 12 x 12 x 9 nodes took 1.9 s at start-up on llvmpipe; 12 twigs, 6 turns
+// left the Scots pine seen from above +5.3 % off level 3's light per covered area.)
+constexpr int kTreeLightTwigs = 24, kTreeLightWood = 6;
 
 // The crown's density grid (CPU, no GL): (ρ_twig, ρ_wood) per cell, x fastest.
 struct TreeVolumeGrid {
@@ -72,7 +75,7 @@ TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<T
 // Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
 // of the direction tables, composited as level 3 draws it: every element a strip along its
 // projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
-// its coverage C_i(V) spread evenly (coverage[i * cells + k], glsl/lod/tree_coverage.comp),
+// its coverage C_i(V) spread evenly (coverage[k * elements + i], glsl/lod/tree_coverage.comp),
 // the strips blended as independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld,
 // orthographic, samplesPerPixel^2 samples per pixel.
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,

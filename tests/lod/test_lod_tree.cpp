@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 #include <glm/geometric.hpp>
@@ -77,26 +78,41 @@ scene::Scene parse(const std::string& text) {
     return scene::parseScene(text, "lod_tree.json", CONIFER_TEST_SCENES "/../grammars");
 }
 
+// One renderer of the lifted tree at one level, kept for several views (the level passes'
+// tables are built once); the scene it reads (by reference) lives beside it.
+struct LevelRenderer {
+    scene::Scene scene;
+    std::unique_ptr<render::FrameRenderer> renderer;
+};
+
 class LodTreeGl : public conifer::testing::GlSuite {
 protected:
-    // The tree at `level`, seen from dirToEye at distance d with pixel footprint pixelWorld
-    // there (size x size pixels), level 0 `refScale` times finer.
-    Measure measure(const scene::Scene& base, const world::World& grown, int level, glm::vec3 dirToEye, float d,
-                    float pixelWorld, int size, int spp, int refScale) {
-        scene::Scene s = base;
+    std::unique_ptr<LevelRenderer> levelRenderer(const scene::Scene& base, const world::World& grown, int level) {
+        auto r = std::make_unique<LevelRenderer>();
+        r->scene = base;
         world::World w = grown;
         w.instances.resize(1);
         w.instances[0].position.y += kLift;
-        render::FrameRenderer r(*shaders_, s, std::move(w));
-        scene::LodSettings lod = s.lod;
+        r->renderer = std::make_unique<render::FrameRenderer>(*shaders_, r->scene, std::move(w));
+        scene::LodSettings lod = r->scene.lod;
         lod.level = std::to_string(level);
-        r.setLod(lod);
+        r->renderer->setLod(lod);
+        return r;
+    }
+    // The tree seen from dirToEye at distance d with pixel footprint pixelWorld there (size x
+    // size pixels), `scale` times finer (level 0).
+    Measure measure(LevelRenderer& r, const world::World& grown, glm::vec3 dirToEye, float d, float pixelWorld, int size,
+                    int spp, int scale) {
         const glm::vec3 target(0, kLift + 0.5f * static_cast<float>(grown.prototypes[0].woodHeightWorld), 0);
         const glm::vec3 eye = target + d * glm::normalize(dirToEye);
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixelWorld / d * size));
         const render::CameraView cam{eye, target, fov, 0.5f * d, 2.0f * d};
-        const int scale = level == 0 ? refScale : 1;
-        return lodtest::measureOverBlackAndWhite(*shaders_, r, s, cam, size * scale, spp, scale);
+        return lodtest::measureOverBlackAndWhite(*shaders_, *r.renderer, r.scene, cam, size * scale, spp, scale);
+    }
+    Measure measure(const scene::Scene& base, const world::World& grown, int level, glm::vec3 dirToEye, float d,
+                    float pixelWorld, int size, int spp, int refScale) {
+        const auto r = levelRenderer(base, grown, level);
+        return measure(*r, grown, dirToEye, d, pixelWorld, size, spp, level == 0 ? refScale : 1);
     }
 };
 
@@ -237,10 +253,11 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
         // The sky's luma behind the tree: the "tree signal" is radiance - coverage * sky.
         const glm::vec3 sky = 0.5f * (s.lights.skyHorizon + s.lights.skyZenith);
         const float skyLuma = static_cast<float>(luma(&sky.x));
+        const auto r0 = levelRenderer(s, w, 0), r3 = levelRenderer(s, w, 3), r4 = levelRenderer(s, w, 4);
         for (int v = 0; v < 3; ++v) {
-            const Measure l3 = measure(s, w, 3, views[v], d, pixel, size, 16, 1);
-            const Measure l4 = measure(s, w, 4, views[v], d, pixel, size, 16, 1);
-            const Measure ref = c.levelZero ? measure(s, w, 0, views[v], d, pixel, size, 2, refScale) : l3;
+            const Measure l3 = measure(*r3, w, views[v], d, pixel, size, 16, 1);
+            const Measure l4 = measure(*r4, w, views[v], d, pixel, size, 16, 1);
+            const Measure ref = c.levelZero ? measure(*r0, w, views[v], d, pixel, size, 2, refScale) : l3;
             auto signal = [&](const Measure& m) { return m.radiance - skyLuma * m.coverage; };
             auto rel = [](double a, double b) { return a / b - 1; };
             std::printf("[lod4] %-13s %-7s %dx%d px %.3f m: level 4 vs 3: coverage %+5.1f %%, light/area %+5.1f %%, "
