@@ -480,6 +480,11 @@ int Viewer::run() {
         if (lastFrame && !o_.windowShotAtEnd.empty()) windowShot(o_.windowShotAtEnd);
         window_.swapBuffers();
     }
+    // The viewer's own statistics, for measurements from a script (docs/viewer.md).
+    std::printf("conifer view: %d frames, frame p50 %.1f ms (%.2f fps), p95 %.1f ms; renderer CPU p50 %.1f ms; "
+                "LOD scale %.2f\n", frame, frameMs_.percentile(50), 1000.0 / std::max(frameMs_.percentile(50), 1e-3f),
+                frameMs_.percentile(95), cpuMs_.percentile(50), loaded_.renderer->lodScale());
+    std::fflush(stdout);
     if (recorder_.recording()) toggleRecording(); // closing while recording keeps the path
     const bool shotOk = o_.screenshotAtEnd.empty() || screenshot(o_.screenshotAtEnd);
     for (const std::string& e : window_.takeErrors()) std::cerr << "conifer: warning: " << e << "\n";

@@ -8,8 +8,11 @@
 // after a change still shows the old scale's cost), takes their median, and then:
 //   median > budget          -> scale *= clamp(budget / median, 0.5, 0.9)   (cost falls with the scale)
 //   median < headroom budget -> scale *= min(1.25, ...), never above 1     (give quality back)
-// with a dead band in between, so it settles instead of oscillating. It assumes only that the
-// cost does not rise when the scale falls.
+// with a dead band in between, so it settles instead of oscillating. A step down that did not
+// make the frame at least kMinGain cheaper is undone and the scale kept from going below it
+// for kRetryFrames frames: on llvmpipe coarser levels are not always cheaper (level 3's
+// per-vertex twig light is serial vertex work, docs/lod.md), and the budget must then keep the
+// quality rather than give it away for nothing.
 #include <cstddef>
 #include <vector>
 
@@ -31,11 +34,16 @@ public:
     static constexpr int kFramesPerStep = 5;  // frames measured at one scale before deciding
     static constexpr int kSettleFrames = 15;  // unchanged updates after which it is settled
     static constexpr double kHeadroom = 0.7;  // below headroom * budget the scale rises
+    static constexpr double kMinGain = 0.05;  // a step down must save this fraction of the frame
+    static constexpr int kRetryFrames = 150;  // after which a refused step down is tried again
 
 private:
     double budgetMs_ = 0, minScale_ = 0.05, scale_ = 1;
     std::vector<double> window_;
     int unchanged_ = 0;
+    double floor_ = 0;           // no step below this (a step down that did not pay)
+    int framesSinceFloor_ = 0;
+    double lastMedian_ = -1, lastScale_ = 1; // the step before this one
 };
 
 } // namespace conifer::viewer

@@ -1,6 +1,7 @@
 // The viewer's frame budget (viewer::FrameBudget) against synthetic frame costs: it settles
 // within the budget when the budget is reachable, gives quality back when the frame gets
-// cheaper, never goes below its floor or above 1, and leaves the scale at 1 without a budget.
+// cheaper, never goes below its floor or above 1, leaves the scale at 1 without a budget, and
+// does not give quality away where a coarser scale is not cheaper.
 #include "viewer/frame_budget.hpp"
 
 #include <gtest/gtest.h>
@@ -43,9 +44,11 @@ TEST(FrameBudget, SettlesWithinAReachableBudget) {
 
 TEST(FrameBudget, StopsAtItsFloorWhenTheBudgetIsOutOfReach) {
     FrameBudget b(50, 0.1);
-    run(b, [](double s) { return 80 + 100 * s; }, 300); // never below 80 ms
-    EXPECT_DOUBLE_EQ(b.scale(), 0.1);
-    EXPECT_TRUE(b.settled());
+    // Never below 80 ms: the scale falls until a step saves under kMinGain (0.125 -> 0.1 saves
+    // 2.7 %), then stays at or just above its floor.
+    run(b, [](double s) { return 80 + 100 * s; }, 140);
+    EXPECT_GE(b.scale(), 0.1);
+    EXPECT_LE(b.scale(), 0.2);
     b.setBudget(0); // turned off: full quality again
     EXPECT_EQ(b.scale(), 1.0);
     EXPECT_EQ(b.update(1e6), 1.0);
@@ -57,4 +60,18 @@ TEST(FrameBudget, IgnoresMissingMeasurements) {
     EXPECT_EQ(b.scale(), 1.0);
     for (int i = 0; i < 20; ++i) b.update(-1);
     EXPECT_EQ(b.scale(), 1.0);
+}
+
+TEST(FrameBudget, KeepsQualityWhenCoarserIsNotCheaper) {
+    // As on llvmpipe with level 3 nearer than its twigs' pixel (docs/lod.md): the frame gets
+    // slower as the scale falls. The budget tries one step, sees no gain, and stays at 1.
+    FrameBudget b(100);
+    int below = 0;
+    for (int i = 0; i < 140; ++i) {
+        b.update(300 + 100 * (1 - b.scale()));
+        if (b.scale() < 1) ++below;
+    }
+    EXPECT_EQ(b.scale(), 1.0);
+    EXPECT_LE(below, 2 * FrameBudget::kFramesPerStep) << "more than one trial step";
+    EXPECT_TRUE(b.settled());
 }
