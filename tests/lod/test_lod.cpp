@@ -392,7 +392,11 @@ TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
     // (level 2 follows the explicit twig's union more closely, level 1 still over-covers twigs
     // by 12-25 %), asserted 0.04; 2->3 0.0021 with level 3 unshadowed (0.0026 before), asserted
     // 0.003.
-    const Case cases[] = {{lim.lim1World, "1", "2", 0.04}, {lim.lim2World, "2", "3", 0.003}};
+    // lim1 moved to where a needle is 0.4 px wide (was: a cone 1 px; tests/lod/test_lod_limits):
+    // 2.6 m here, where the 32 px image holds 0.29 m of needles, every pixel tree, so the same
+    // per-pixel difference weighs over the whole image: measured 0.0556 (PSNR 25.1 dB),
+    // asserted 0.065; level 1 and 2 against level 0 there: test_lod_limits (0.23 / 0.28).
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.065}, {lim.lim2World, "2", "3", 0.003}};
     for (const Case& c : cases) {
         const render::CameraView cam = view(static_cast<float>(c.d), fov);
         const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);
