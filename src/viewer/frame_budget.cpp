@@ -14,10 +14,15 @@ void FrameBudget::setBudget(double budgetMs) {
     unchanged_ = 0;
     floor_ = 0;
     lastMedian_ = -1;
+    warmup_ = kWarmupFrames;
 }
 
 double FrameBudget::update(double frameMs) {
     if (!active() || !(frameMs >= 0)) return scale_; // no budget, or no measurement (NaN)
+    if (warmup_ > 0) { // the first frames build shaders and tables: not the scene's cost
+        --warmup_;
+        return scale_;
+    }
     window_.push_back(frameMs);
     if (static_cast<int>(window_.size()) < kFramesPerStep) {
         ++unchanged_;

@@ -31,6 +31,7 @@ public:
     // True when the last kSettleFrames updates left the scale unchanged.
     bool settled() const { return unchanged_ >= kSettleFrames; }
 
+    static constexpr int kWarmupFrames = 5;   // ignored after start or a new budget (shader builds)
     static constexpr int kFramesPerStep = 5;  // frames measured at one scale before deciding
     static constexpr int kSettleFrames = 15;  // unchanged updates after which it is settled
     static constexpr double kHeadroom = 0.7;  // below headroom * budget the scale rises
@@ -41,6 +42,7 @@ private:
     double budgetMs_ = 0, minScale_ = 0.05, scale_ = 1;
     std::vector<double> window_;
     int unchanged_ = 0;
+    int warmup_ = kWarmupFrames;
     double floor_ = 0;           // no step below this (a step down that did not pay)
     int framesSinceFloor_ = 0;
     double lastMedian_ = -1, lastScale_ = 1; // the step before this one

@@ -75,3 +75,12 @@ TEST(FrameBudget, KeepsQualityWhenCoarserIsNotCheaper) {
     EXPECT_LE(below, 2 * FrameBudget::kFramesPerStep) << "more than one trial step";
     EXPECT_TRUE(b.settled());
 }
+
+TEST(FrameBudget, IgnoresTheWarmUpFrames) {
+    // The first frames build the LOD programs and tables (seconds on llvmpipe): a budget that
+    // read them would step down for nothing.
+    FrameBudget b(100);
+    for (int i = 0; i < FrameBudget::kWarmupFrames; ++i) b.update(5000);
+    for (int i = 0; i < 50; ++i) b.update(80);
+    EXPECT_EQ(b.scale(), 1.0);
+}
