@@ -129,7 +129,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
     cmd->add_option("--warmup", o->warmup, "Warm-up frames per view, not timed (default 2; quick 1)");
     cmd->add_option("--ref-spp", o->refSpp, "Samples per pixel of the level-0 references (default 64; quick 16)");
     cmd->add_option("--only", o->only,
-                    "Comma-separated groups (5.1, 5.2, flythrough, large, resolution, look_away) or scenario names");
+                    "Comma-separated groups (5.1, 5.2, default, flythrough, large, resolution, look_away) or scenario names");
     cmd->add_option("--flythrough-samples", o->flythroughSamples, "Poses sampled along the fly-through path")
         ->capture_default_str();
     cmd->add_option("--flicker-frames", o->flickerFrames,

@@ -27,7 +27,7 @@ LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad) 
     l.lim1World = 2.0 * tree.cone.params.needleRadiusWorld / (kLevel1NeedlePixels * pixel);
     // A twig shorter than its cone is wide (no twig of cones to speak of): keep level 2 to
     // where the cone itself is a pixel.
-    l.lim2World = std::max(meanTwigLengthWorld(tree), 2.0 * tree.cone.rimRadiusWorld) / pixel;
+    l.lim2World = std::max(meanTwigLengthWorld(tree), 2.0 * tree.cone.rimRadiusWorld) / (kLevel3TwigPixels * pixel);
     l.lim1World = std::min(l.lim1World, l.lim2World);
     return l;
 }

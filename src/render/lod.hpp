@@ -19,7 +19,12 @@
 //          level 2 is both within the error target and the cheaper. (The cone used to be the
 //          criterion, lim1 = 2R / pixelAngle: 16 strips of a pixel where one cone of 2.5 px
 //          sufficed, 10x level 2's time on the default scene.)
-//   lim2 = Lt / pixelAngle  (beyond it a twig, of mean axis length Lt = n dh, is < 1 pixel),
+//   lim2 = Lt / (kLevel3TwigPixels pixelAngle): level 3 once a twig (mean axis length Lt = n dh)
+//          is under half a pixel. At a pixel (the first rule) level 3 was both slower and less
+//          accurate than level 2 on the default scene (bench, 320x180: all trees at level 3
+//          737 ms, tree PSNR 25.3 dB, signal +9.6 %; at level 2 376 ms, 26.3 dB, +0.2 %): its
+//          twig light is per-vertex work, serial on llvmpipe, and the complex pine's "twigs" are
+//          whole branches. Half a pixel keeps level 3 for far trees only (docs/lod.md).
 // both times the tree's instance scale (which scales needles too), so the limits follow the
 // image resolution and the field of view through pixelAngle.
 #include <array>
@@ -55,6 +60,8 @@ double meanTwigLengthWorld(const forest::TreeModel& tree);
 
 // Needle width in pixels below which level 2 replaces level 1 (lim1 above).
 constexpr double kLevel1NeedlePixels = 0.4;
+// Twig length in pixels below which level 3 replaces level 2 (lim2 above).
+constexpr double kLevel3TwigPixels = 0.5;
 
 // The default rule above for one prototype at instance scale 1.
 LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad);

@@ -66,18 +66,18 @@ TEST(LodCpu, DefaultLimitsFollowTheNeedleAndTheTwig) {
     const render::LodLimits l = render::defaultLodLimits(tree, pixel);
     // At lim1 a needle (2r = 2 mm) is kLevel1NeedlePixels wide (tests/lod/test_lod_limits:
     // level 2 within the error target and cheaper below that); at lim2 the twig (8 x 0.05 m) is
-    // a pixel.
+    // kLevel3TwigPixels long (at a pixel level 3 was slower and less accurate than level 2).
     EXPECT_NEAR(l.lim1World * pixel / 0.002, 1.0 / render::kLevel1NeedlePixels, 1e-12);
-    EXPECT_NEAR(l.lim2World * pixel, 0.4, 1e-12);
+    EXPECT_NEAR(l.lim2World * pixel / 0.4, 1.0 / render::kLevel3TwigPixels, 1e-12);
     // Twice the resolution (half the pixel angle): twice the distances.
     EXPECT_NEAR(render::defaultLodLimits(tree, pixel / 2).lim1World, 2 * l.lim1World, 1e-9);
     scene::LodSettings s;
     s.lim1World = 50;
     const render::LodLimits o = render::resolveLodLimits(s, tree, pixel);
     EXPECT_EQ(o.lim1World, 50);
-    EXPECT_NEAR(o.lim2World, 4000, 1e-9);
-    s.lim1World = 10000; // beyond the derived lim2: lim2 follows
-    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 10000);
+    EXPECT_NEAR(o.lim2World, 0.4 / (render::kLevel3TwigPixels * pixel), 1e-9);
+    s.lim1World = 20000; // beyond the derived lim2: lim2 follows
+    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 20000);
     // Needles so thick that lim1 would pass lim2: lim1 stops at lim2 (no level 1 beyond level 3).
     tree.cone.params.needleRadiusWorld = 0.5;
     const render::LodLimits thick = render::defaultLodLimits(tree, pixel);
