@@ -25,6 +25,10 @@ vec3 fragmentPositionWorld() {
     return p.xyz / p.w;
 }
 
+// For a fragment whose aerial perspective its vertex applied already (a level-2 sprite: one
+// cone, one fog value): only the sun's view converts it.
+vec4 finishFragmentFogged(vec4 premultiplied);
+
 vec4 finishFragment(vec4 premultiplied) {
 #if SHADOW_CASTER
     // Opaque surfaces (level 0's needles, wood) at 0.9999: tau 9.2, transmittance 1e-4.
@@ -36,6 +40,14 @@ vec4 finishFragment(vec4 premultiplied) {
     return vec4(tau, tau * z, tau * z * z, 0.0);
 #elif ATMOSPHERE
     return aerialPerspective(premultiplied, fragmentPositionWorld());
+#else
+    return premultiplied;
+#endif
+}
+
+vec4 finishFragmentFogged(vec4 premultiplied) {
+#if SHADOW_CASTER
+    return finishFragment(premultiplied);
 #else
     return premultiplied;
 #endif

@@ -47,18 +47,21 @@ float transmittanceFromMoments(vec3 m, float z, float halfWidthMin) {
 // The trees' transmittance towards sun i at map position s (u, v, reversed depth). Bilinear
 // in the transmittance, not in the moments: exp() of interpolated optical depth would widen
 // an opaque texel's shadow over its neighbours (level 0's needles are opaque).
-float sunTreeTransmittance(int i, vec3 s) {
+float sunTreeTransmittanceIn(sampler2D map, int i, vec3 s) {
     vec4 params = env.sunShadowParams[i];
     float texel = params.y;
     float z = shadowDepthWorld(s.z, params.z) - texel; // one min half width towards the sun
-    vec2 size = vec2(textureSize(uSunTransmittance[i], 0));
-    vec2 f = fract(s.xy * size - 0.5);
-    vec4 m0 = textureGather(uSunTransmittance[i], s.xy, 0);
-    vec4 m1 = textureGather(uSunTransmittance[i], s.xy, 1);
-    vec4 m2 = textureGather(uSunTransmittance[i], s.xy, 2);
-    // Gather order: (i0, j1), (i1, j1), (i1, j0), (i0, j0).
+    ivec2 size = textureSize(map, 0);
+    vec2 x = s.xy * vec2(size) - 0.5;
+    ivec2 i0 = ivec2(floor(x));
+    vec2 f = x - vec2(i0);
+    ivec2 lo = clamp(i0, ivec2(0), size - 1), hi = clamp(i0 + 1, ivec2(0), size - 1);
+    // The four texels around s (as textureGather's order: (i0, j1), (i1, j1), (i1, j0), (i0, j0)).
     vec4 t;
-    for (int k = 0; k < 4; ++k) t[k] = transmittanceFromMoments(vec3(m0[k], m1[k], m2[k]), z, texel);
+    t.x = transmittanceFromMoments(texelFetch(map, ivec2(lo.x, hi.y), 0).xyz, z, texel);
+    t.y = transmittanceFromMoments(texelFetch(map, ivec2(hi.x, hi.y), 0).xyz, z, texel);
+    t.z = transmittanceFromMoments(texelFetch(map, ivec2(hi.x, lo.y), 0).xyz, z, texel);
+    t.w = transmittanceFromMoments(texelFetch(map, ivec2(lo.x, lo.y), 0).xyz, z, texel);
     return mix(mix(t.w, t.z, f.x), mix(t.x, t.y, f.x), f.y);
 }
 
@@ -73,20 +76,34 @@ vec3 sunShadowPosition(int i, vec3 P, vec3 N) {
     return (env.sunShadowMatrix[i] * vec4(P + offset, 1.0)).xyz;
 }
 
-// The relief's visibility of sun i at map position s (hardware 2x2 filtered comparison).
-float sunReliefVisibility(int i, vec3 s) { return texture(uSunDepth[i], s); }
-
 // Visibility of sun i from world point P of unit normal N (or zero): relief times trees.
-float sunShadow(int i, vec3 P, vec3 N) {
+float sunShadowIn(sampler2D moments, sampler2DShadow relief, int i, vec3 P, vec3 N) {
     if (env.sunShadowParams[i].x < 0.5) return 1.0;
     vec3 s = sunShadowPosition(i, P, N);
     if (any(lessThan(s.xy, vec2(0.0))) || any(greaterThan(s.xy, vec2(1.0)))) return 1.0; // outside: unshadowed
-    return sunReliefVisibility(i, s) * sunTreeTransmittance(i, s);
+    return texture(relief, s) * sunTreeTransmittanceIn(moments, i, s);
 }
 
+// The suns with a map are a compile-time set (SHADOW_SUNS, a bit per sun, set by the
+// renderer): each is looked up with constant sampler indices, the others cost nothing (a
+// sampler array indexed by the loop's sun number ran llvmpipe's slow dynamic-sampler path).
+#ifndef SHADOW_SUNS
+#define SHADOW_SUNS 1
+#endif
 vec4 sunVisibility(vec3 P, vec3 N) {
     vec4 v = vec4(1.0);
-    for (int i = 0; i < frame.counts.x; ++i) v[i] = sunShadow(i, P, N);
+#if (SHADOW_SUNS & 1) != 0
+    if (frame.counts.x > 0) v.x = sunShadowIn(uSunTransmittance[0], uSunDepth[0], 0, P, N);
+#endif
+#if (SHADOW_SUNS & 2) != 0
+    if (frame.counts.x > 1) v.y = sunShadowIn(uSunTransmittance[1], uSunDepth[1], 1, P, N);
+#endif
+#if (SHADOW_SUNS & 4) != 0
+    if (frame.counts.x > 2) v.z = sunShadowIn(uSunTransmittance[2], uSunDepth[2], 2, P, N);
+#endif
+#if (SHADOW_SUNS & 8) != 0
+    if (frame.counts.x > 3) v.w = sunShadowIn(uSunTransmittance[3], uSunDepth[3], 3, P, N);
+#endif
     return v;
 }
 #else

@@ -4,4 +4,5 @@
 flat in vec4 vColor;
 layout(location = 0) out vec4 outColor;
 
-void main() { outColor = finishFragment(vColor); }
+// The fog was applied per cone in lod/cone_point.vert.
+void main() { outColor = finishFragmentFogged(vColor); }

@@ -14,6 +14,7 @@
 #include "lod/cone_table.glsl"
 #include "lod/lod_overlap.glsl"
 #include "lib/shadow.glsl"
+#include "lib/atmosphere.glsl"
 
 #ifndef CONE_NODES
 #define CONE_NODES 8
@@ -154,5 +155,8 @@ void main() {
     float alphaEach = 1.0 - pow(1.0 - target, 1.0 / k);
     float g = opacity > 0.0 ? alphaEach / opacity : 0.0;
     vColor = uFade * g * vec4(radiance, opacity);
+#if ATMOSPHERE && !SHADOW_CASTER
+    vColor = aerialPerspective(vColor, centre); // one cone, one fog value (lod/cone_point.frag)
+#endif
     gl_Position = frame.viewProjection * vec4(centre, 1.0);
 }

@@ -10,6 +10,7 @@ void main() {
     vec3 N = probeInput(1).xyz;
     vec3 s = sunShadowPosition(0, P, N);
     bool inside = all(greaterThanEqual(s.xy, vec2(0.0))) && all(lessThanEqual(s.xy, vec2(1.0)));
-    probeOutput0 = inside ? vec4(sunShadow(0, P, N), sunTreeTransmittance(0, s), sunReliefVisibility(0, s), 1.0)
+    probeOutput0 = inside ? vec4(sunShadowIn(uSunTransmittance[0], uSunDepth[0], 0, P, N),
+                                 sunTreeTransmittanceIn(uSunTransmittance[0], 0, s), texture(uSunDepth[0], s), 1.0)
                           : vec4(1.0, 1.0, 1.0, 0.0);
 }

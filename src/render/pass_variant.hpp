@@ -13,12 +13,14 @@ struct PassVariant {
     bool shadows = false;      // SHADOWS: the passes read the sun maps (glsl/lib/shadow.glsl)
     bool atmosphere = false;   // ATMOSPHERE: aerial perspective (glsl/lib/atmosphere.glsl)
     bool shadowCaster = false; // SHADOW_CASTER: the sun's view (glsl/lib/fragment_out.glsl)
+    int shadowSuns = 0;        // SHADOW_SUNS: a bit per sun that has a map (with `shadows`)
     bool operator==(const PassVariant&) const = default;
 
     std::map<std::string, std::string> defines() const {
         return {{"SHADOWS", shadows ? "1" : "0"},
                 {"ATMOSPHERE", atmosphere ? "1" : "0"},
-                {"SHADOW_CASTER", shadowCaster ? "1" : "0"}};
+                {"SHADOW_CASTER", shadowCaster ? "1" : "0"},
+                {"SHADOW_SUNS", std::to_string(shadowSuns)}};
     }
     // `base` with this variant's defines added.
     std::map<std::string, std::string> defines(std::map<std::string, std::string> base) const {
@@ -31,7 +33,8 @@ struct PassVariant {
 inline PassVariant sceneVariant(const scene::Scene& scene, int maxSuns) {
     PassVariant v;
     for (int i = 0; i < maxSuns && i < static_cast<int>(scene.lights.suns.size()); ++i)
-        v.shadows = v.shadows || scene.lights.suns[static_cast<std::size_t>(i)].shadows.enabled;
+        if (scene.lights.suns[static_cast<std::size_t>(i)].shadows.enabled) v.shadowSuns |= 1 << i;
+    v.shadows = v.shadowSuns != 0;
     v.atmosphere = scene.atmosphere.enabled;
     return v;
 }

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <glm/geometric.hpp>
+#include <algorithm>
 #include <random>
 #include <unordered_map>
 
@@ -376,4 +377,45 @@ TEST_F(ShadowGl, EnvironmentUniformsMatchTheGlslBlock) {
         glGetActiveUniformsiv(p.id(), 1, &index, GL_UNIFORM_OFFSET, &offset);
         EXPECT_EQ(offset, expected[i]) << names[i];
     }
+}
+
+// Not a test (it asserts nothing about speed): the cost of shadows and atmosphere on the
+// bench's 204-tree stand at auto, frames of the two renderers interleaved so that the
+// machine's load falls on both alike; medians. Run with
+//   ./build/tests/shadow/test_shadow --gtest_also_run_disabled_tests --gtest_filter='*Cost*'
+TEST_F(ShadowGl, DISABLED_CostOnTheStandSideBySide) {
+    const int frames = std::getenv("CONIFER_COST_FRAMES") ? std::atoi(std::getenv("CONIFER_COST_FRAMES")) : 15;
+    const auto scenes = scene::defaultAssetsRoot() / "scenes";
+    const scene::Scene on = scene::loadScene(scenes / "paper_5_2_204_trees_shadows.json");
+    scene::Scene shadowsOnly = on;
+    shadowsOnly.atmosphere.enabled = false;
+    scene::Scene atmosphereOnly = on;
+    atmosphereOnly.lights.suns[0].shadows.enabled = false;
+    const scene::Scene off = scene::loadScene(scenes / "paper_5_2_204_trees.json");
+    const scene::Scene* all[4] = {&off, &on, &shadowsOnly, &atmosphereOnly};
+    const char* names[4] = {"off", "shadows + atmosphere", "shadows only", "atmosphere only"};
+    std::vector<std::unique_ptr<render::FrameRenderer>> r;
+    for (const scene::Scene* s : all) {
+        r.push_back(std::make_unique<render::FrameRenderer>(*shaders_, *s));
+        r.back()->setLod(s->lod);
+    }
+    render::RenderTarget target(320, 180);
+    std::vector<double> ms[4], mapMs;
+    for (int k = 0; k < 4; ++k) {
+        r[k]->render(render::sceneCamera(*all[k]), target); // the sun map, once
+        if (k == 1) mapMs.push_back(r[k]->stats().cpuMs);
+    }
+    for (int f = 0; f < frames; ++f)
+        for (int k = 0; k < 4; ++k) {
+            r[k]->render(render::sceneCamera(*all[k]), target);
+            ms[k].push_back(r[k]->stats().cpuMs);
+        }
+    double median[4];
+    for (int k = 0; k < 4; ++k) {
+        std::sort(ms[k].begin(), ms[k].end());
+        median[k] = ms[k][ms[k].size() / 2];
+    }
+    std::printf("[cost] 204-tree stand, auto, 320x180, %d interleaved frames, medians: off %.1f ms", frames, median[0]);
+    for (int k = 1; k < 4; ++k) std::printf(", %s %.1f ms (%+.0f %%)", names[k], median[k], 100 * (median[k] / median[0] - 1));
+    std::printf("; the first frame with shadows (the 2048^2 map rendered) %.1f ms\n", mapMs[0]);
 }
