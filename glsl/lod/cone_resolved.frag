@@ -55,9 +55,19 @@ ConeHit shadeHit(float t, vec3 eye, vec3 D, vec3 kd) {
 
 void main() {
     vec2 ndc = 2.0 * gl_FragCoord.xy / frame.viewport.xy - 1.0;
+#if SHADOW_CASTER
+    // The sun's orthographic view (render/shadow_pass): the parallel ray through this texel,
+    // from its points on the near and far planes (reversed Z: 1 near). The sun's nominal eye,
+    // 100 km away, would cost the quadratic below all its precision (the shadow flickered).
+    vec4 pNear = frame.inverseViewProjection * vec4(ndc, 1.0, 1.0);
+    vec4 pFar = frame.inverseViewProjection * vec4(ndc, 0.0, 1.0);
+    vec3 eye = pNear.xyz / pNear.w;
+    vec3 D = normalize(pFar.xyz / pFar.w - eye);
+#else
     vec4 p = frame.inverseViewProjection * vec4(ndc, 0.5, 1.0);
     vec3 eye = frame.eyeWorld.xyz;
     vec3 D = normalize(p.xyz / p.w - eye);
+#endif
 
     // |q x a|^2 = (q.a)^2 tan^2 phi on the cone, q = eye + t D - A: a quadratic in t.
     float phi = uNeedles.w, l = uNeedles.z * vScale;

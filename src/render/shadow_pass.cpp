@@ -70,7 +70,10 @@ SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, i
         hi = glm::max(hi, q);
     }
     // A square map (one texel size both ways), a texel of margin, the origin on whole texels.
-    const float side = std::max(std::max(hi.x - lo.x, hi.y - lo.y), 1e-3f);
+    // Its side is the box's diagonal, which holds the box's projection from any sun: the texel
+    // does not change as the sun moves, nor does the level each tree casts with (a texel that
+    // followed the projected extent moved trees across a level limit during a sun sweep).
+    const float side = std::max(glm::length(bounds.max - bounds.min), 1e-3f);
     const float texel = side / static_cast<float>(resolution - 2);
     const float x0 = (std::floor(lo.x / texel) - 1.0f) * texel;
     const float y0 = (std::floor(lo.y / texel) - 1.0f) * texel;

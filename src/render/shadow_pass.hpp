@@ -46,9 +46,10 @@ struct SunShadowFrame {
     float texelWorld = 0;       // side of a texel (m)
     float depthRangeWorld = 0;  // extent of the map along the light (m)
 };
-// Right and up of the light's frame are continuous in the sun's direction, and the map's
-// origin is a whole number of texels in that frame, so a small change of the sun moves the
-// shadow by a small amount (no texel crawl).
+// Right and up of the light's frame are continuous in the sun's direction, the map's side is
+// the box's diagonal (one texel size for every sun) and its origin a whole number of texels
+// in that frame, so a small change of the sun moves the shadow by a small amount (no texel
+// crawl, no change of the casters' levels).
 SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, int resolution);
 
 class ShadowPass {
