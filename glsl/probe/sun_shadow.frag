@@ -3,6 +3,9 @@
 // sun maps as a frame of the renderer left them bound). Input 0: world point P (xyz), input 1:
 // unit normal N (xyz, or zero). Output 0: (visibility of sun 0, trees' transmittance, relief
 // visibility, 1 inside the map).
+#ifndef SHADOWS
+#define SHADOWS 1
+#endif
 #include "lib/probe_io.glsl"
 #include "lib/shadow.glsl"
 void main() {

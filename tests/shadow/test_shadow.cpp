@@ -133,7 +133,7 @@ protected:
         r->setLod(lod);
         render::RenderTarget target(16, 16);
         r->render(render::sceneCamera(s), target);
-        gl::GpuEvaluator probe(*shaders_, "probe/sun_shadow.frag", 2, 1, {{"SHADOWS", "1"}});
+        gl::GpuEvaluator probe(*shaders_, "probe/sun_shadow.frag", 2, 1);
         std::vector<glm::vec4> normals(points.size(), glm::vec4(0, 1, 0, 0));
         return probe.evaluate({points, normals})[0];
     }
