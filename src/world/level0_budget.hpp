@@ -14,9 +14,11 @@
 namespace conifer::world {
 
 // Needles per second of level 0 on the reference machine: 204 trees x 2048 needles in 0.86 s
-// at 960x540 and 0.56 s at 320x180 (README, Speed), 3.4e5 needles of one Scots pine in
-// ~0.6 s (docs/species.md): the slowest, 4.9e5 /s, is used, so the estimate errs long.
-constexpr double kLevel0NeedlesPerSecondReference = 4.9e5;
+// at 960x540 and 0.56 s at 320x180 on a lightly loaded machine (README, Speed: 4.9e5 /s),
+// one mature Scots pine (4.9e5 needles, 1280x720) in 24 s a sample with the machine loaded by
+// other builds (2e4 /s, docs/species.md). 1e5 /s is used: an order of magnitude, not a
+// promise; a GPU is far faster.
+constexpr double kLevel0NeedlesPerSecondReference = 1e5;
 
 struct Level0Estimate {
     std::int64_t needles = 0;    // every needle of every instance (level 0 does not cull)
@@ -35,7 +37,7 @@ inline Level0Estimate estimateLevel0(const World& world, int samplesPerPixel,
     return e;
 }
 
-// "about 1.4 h (2.47e+09 needles x 1 spp at 4.9e+05 needles/s, the rate measured on llvmpipe)"
+// "about 19.5 h (7e+09 needles x 1 spp at 1e+05 needles/s, the rate measured on llvmpipe)"
 inline std::string describeLevel0(const Level0Estimate& e) {
     char buf[200];
     const double s = e.seconds;

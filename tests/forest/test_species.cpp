@@ -27,7 +27,7 @@ struct Species {
     double needleLength, needleRadius, angleDeg;
 };
 const Species kPine{"scots_pine.lsys", 16, 0.055, 0.0009, 40};
-const Species kSpruce{"norway_spruce.lsys", 16, 0.02, 0.0006, 60};
+const Species kSpruce{"norway_spruce.lsys", 16, 0.025, 0.0006, 60};
 
 struct Grown {
     TreeModel tree;
@@ -141,22 +141,22 @@ TEST(SpeciesGrammars, YoungTreesAreConicalOldPinesRounded) {
 }
 
 TEST(SpeciesGrammars, BranchHabitPineFlatSpruceComb) {
-    // Mean heading (y) of the order-2 segments: a pine's shoots spread in the plane of their
-    // branch (about horizontal), a spruce's branchlets hang (the comb).
+    // Length-weighted mean of the vertical component of the order-2 segments' direction: a
+    // pine's shoots spread in the plane of their branch (about horizontal), a spruce's
+    // branchlets hang (the comb).
     auto meanY = [](const TreeModel& t) {
-        double sum = 0;
-        int n = 0;
+        double sum = 0, length = 0;
         for (const BranchSegment& s : t.segments)
             if (s.order == 2) {
                 sum += s.axis.y * s.lengthWorld;
-                n += 1;
+                length += s.lengthWorld;
             }
-        return n ? sum / n : 0.0;
+        return length > 0 ? sum / length : 0.0;
     };
     const double pine = meanY(grow(kPine, {}).tree), spruce = meanY(grow(kSpruce, {}).tree);
-    std::printf("[species] order-2 mean heading y x length: pine %.3f, spruce %.3f\n", pine, spruce);
-    EXPECT_LT(spruce, 0.0);
-    EXPECT_GT(pine, spruce);
+    std::printf("[species] order-2 mean direction y: pine %.3f, spruce %.3f\n", pine, spruce);
+    EXPECT_GT(pine, -0.2);
+    EXPECT_LT(spruce, -0.5);
 }
 
 TEST(SpeciesGrammars, EverySeedGrowsAnotherTree) {

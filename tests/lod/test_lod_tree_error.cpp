@@ -37,31 +37,36 @@ namespace {
 
 // The prototypes every whole-tree test runs on: the seed's two pines of
 // assets/scenes/single_{simple,complex}_pine.json, and the species of assets/grammars (young
-// trees, AGE 15 and 20, to keep level 0 within seconds; docs/species.md), with tests/lod's
+// trees, AGE 10, to keep level 0 within seconds; docs/species.md), with tests/lod's
 // lights. `twigsPerWhorl` groups the "one whorl" subject (CONIFER_LOD_DECOMPOSE=1).
 struct LodPrototype {
     const char* name;
     const char* json;
     std::size_t twigsPerWhorl;
+    // The pixel footprints of each level are the seed pine's (0.216, 0.575, 1.725 m, where
+    // auto uses the levels on it) times this: the prototype's cone radius R = l sin(phi) over
+    // the simple pine's (0.35 sin 45 deg), so that each level sees cones of the same size in
+    // pixels as on the seed's pines, i.e. where auto would use it (render/lod.hpp).
+    double pixelScale;
     double maxTreeCoverage[4]; // regression guards per level (docs/lod-accuracy.md)
 };
 const LodPrototype kLodPrototypes[] = {
     {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
           "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     4, {0, 0.19, 0.21, 0.55}},
+     4, 1.0, {0, 0.19, 0.21, 0.55}},
     {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     12, {0, 0.19, 0.21, 0.55}},
-    {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 15, "CROWN_RATIO": 0.8 },
+     12, 1.0, {0, 0.19, 0.21, 0.55}},
+    {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
           "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
           "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
-     40, {0, 0.19, 0.21, 0.55}},
-    {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 20, "CROWN_RATIO": 1 },
-          "needles": { "per_cone": 16, "length": 0.02, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
+     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}},
+    {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
+          "needles": { "per_cone": 16, "length": 0.025, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
-     40, {0, 0.19, 0.21, 0.55}},
+     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}},
 };
 
 std::string prototypeScene(const LodPrototype& p) {
@@ -123,9 +128,10 @@ forest::TreeModel onlyTwigs(const forest::TreeModel& t, std::size_t first, std::
 TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
     const glm::vec3 views[] = {{0, 0, 1}, {1, 0, 0.2f}, {0.45f, 0.57f, 0.69f}};
     const char* viewNames[] = {"front", "side", "above35"};
-    const float pixel[4] = {0, 0.216f, 0.575f, 1.725f};
-    const bool decompose = std::getenv("CONIFER_LOD_DECOMPOSE") != nullptr;
     const LodPrototype& proto = GetParam();
+    const float k = static_cast<float>(proto.pixelScale);
+    const float pixel[4] = {0, 0.216f * k, 0.575f * k, 1.725f * k};
+    const bool decompose = std::getenv("CONIFER_LOD_DECOMPOSE") != nullptr;
     const char* protoName = proto.name;
     {
         const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
@@ -159,7 +165,7 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
             for (int v = 0; v < 3; ++v) {
                 for (int level = 1; level <= 3; ++level) {
                     const int size = std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level])));
-                    const int refScale = static_cast<int>(std::ceil(pixel[level] / 0.03f));
+                    const int refScale = static_cast<int>(std::ceil(pixel[level] / (0.03f * k)));
                     // A cone or a twig alone gets few level-0 samples (a cone ~120 at 4 spp): 16 spp there.
                     const bool small = std::string(sub.name).rfind("one ", 0) == 0;
                     const Measure ref = measure(s, w, part, 0, views[v], 60, pixel[level], size, small ? 16 : 4, refScale);

@@ -3,11 +3,13 @@
 #include "core/error.hpp"
 #include "forest/twig.hpp"
 #include "scene/scene.hpp"
+#include "world/level0_budget.hpp"
 #include "world/world.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <glm/geometric.hpp>
 
 using namespace conifer;
@@ -221,4 +223,41 @@ TEST(WorldCpu, CrowdedForestPlacesWhatFitsAndSaysSo) {
     EXPECT_GT(w.placement.placed, 10);
     EXPECT_FALSE(w.placement.message.empty());
     EXPECT_EQ(static_cast<std::int64_t>(w.instances.size()), w.placement.placed + 1);
+}
+
+// The species scenes (docs/species.md): a mature tree of each species carries >= 1e5 needles;
+// the stand has >= 10 000 trees of both species at 400-1000 trees per hectare on the relief,
+// each prototype a different tree (its own seed); level 0 of the stand is estimated at hours
+// (world/level0_budget.hpp), of one tree at seconds.
+TEST(WorldCpu, SpeciesScenesAndTheStand) {
+    for (const char* file : {"scots_pine.json", "norway_spruce.json"}) {
+        const world::World w = world::buildWorld(sceneFile(file));
+        EXPECT_GE(w.prototypes.at(0).counts.needles, 100'000) << file;
+        EXPECT_LT(world::estimateLevel0(w, 1).seconds, 60.0) << file;
+    }
+    const scene::Scene s = sceneFile("forest_stand.json");
+    const world::World w = world::buildWorld(s);
+    ASSERT_GE(w.instances.size(), 10'000u) << w.placement.message;
+    const double hectares = s.terrain.extentWorld * s.terrain.extentWorld / 1e4;
+    const double density = static_cast<double>(w.instances.size()) / hectares;
+    std::printf("[species] stand: %zu trees on %.1f ha, %.0f per ha, %lld needles, level 0 %s\n", w.instances.size(),
+                hectares, density, static_cast<long long>(w.landscapeCounts.needles),
+                world::describeLevel0(world::estimateLevel0(w, 1)).c_str());
+    EXPECT_GE(density, 400.0);
+    EXPECT_LE(density, 1000.0);
+    std::size_t pines = 0, spruces = 0;
+    for (const forest::TreeInstance& t : w.instances) {
+        const std::string& g = s.prototypes.at(t.prototype).grammar.filename().string();
+        pines += g == "scots_pine.lsys";
+        spruces += g == "norway_spruce.lsys";
+    }
+    EXPECT_GT(pines, 3000u);
+    EXPECT_GT(spruces, 3000u);
+    // Variants of one species are different trees.
+    EXPECT_NE(w.prototypes.at(0).counts.needles, w.prototypes.at(1).counts.needles);
+    EXPECT_GT(world::estimateLevel0(w, 1).seconds, 3600.0);
+    // The walk sees the same stand from 1.7 m above the ground.
+    const scene::Scene walk = sceneFile("forest_walk.json");
+    EXPECT_EQ(walk.forest.count, s.forest.count);
+    EXPECT_NEAR(walk.camera.eye.y - w.terrain.height(walk.camera.eye.x, walk.camera.eye.z), 1.7, 0.01);
 }
