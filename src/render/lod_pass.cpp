@@ -1,5 +1,9 @@
 #include "render/lod_pass.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
 #include "render/lod.hpp"
 
 #include <algorithm>
@@ -45,12 +49,22 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, co
     kind.clusters = gl::staticBuffer(clusters, bytes);
     kind.perCluster.assign(clusterCount, 0);
     for (std::uint32_t c : clusters) ++kind.perCluster[c];
-    std::vector<std::uint32_t> orders;
-    orders.reserve(items.size() * kOrderBuckets);
-    for (const glm::vec3& dir : orderBucketDirections()) {
-        const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, dir);
-        orders.insert(orders.end(), o.begin(), o.end());
-    }
+    // The 26 sorts are independent: one per hardware thread at a time (a mature spruce's
+    // 10^6 needles make this the largest part of the start-up; docs/species.md). Each thread
+    // writes its own bucket's slice, so the result is the sequential one.
+    std::vector<std::uint32_t> orders(items.size() * kOrderBuckets);
+    std::atomic<int> next{0};
+    const auto work = [&] {
+        for (int b = next++; b < kOrderBuckets; b = next++) {
+            const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, orderBucketDirections()[static_cast<std::size_t>(b)]);
+            std::copy(o.begin(), o.end(), orders.begin() + static_cast<std::ptrdiff_t>(o.size() * static_cast<std::size_t>(b)));
+        }
+    };
+    const unsigned threads = items.size() < 4096 ? 1u : std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
     kind.orders = gl::staticBuffer(orders, bytes);
     kind.keyPoints = std::move(keyPoints);
 }

@@ -14,8 +14,9 @@ endfunction()
 conifer_lod_test(test_lod 300)
 # Isolated needle, cone and twig at each level against level 0: coverage and radiance apart.
 conifer_lod_test(test_lod_isolated 300)
-# The same on the species' needles (Scots pine, Norway spruce; docs/species.md).
-conifer_lod_test(test_lod_isolated_species 300)
+# The same on the species' needles (Scots pine, Norway spruce; docs/species.md): 20-90 s a
+# test on llvmpipe with the machine loaded (level 0 rendered 128 times finer).
+conifer_lod_test(test_lod_isolated_species 600)
 # Where the whole tree's error comes from: coverage and radiance apart, level k vs level 0, for
 # the whole tree of both pines (CONIFER_LOD_DECOMPOSE=1: one twig, one whorl, the needles, the
 # wood too).

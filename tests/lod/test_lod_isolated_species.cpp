@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -37,12 +38,20 @@ struct SpeciesNeedles {
     // view for level 2); of levels 1, 2, 3 on a twig.
     double needleCov, needleRad, coneCov1, coneCov2, coneRad2, twigCov[4], twigRad[4];
 };
+// Measured (llvmpipe, docs/species.md): Scots pine needle 4.6 / 5.3 %, cone level 1 +62.6 %
+// (the exact side view, where needle theta and pi - theta project onto one line, as for the
+// seed's pine), level 2 outside it 0.5 / 6.3 %, twig levels 1-3 coverage 9.5 / 11.2 / 7.5 %,
+// radiance 9.0 / 14.0 / 10.1 %; Norway spruce needle 2.7 / 2.7 %, cone level 1 +77.2 %,
+// level 2 outside the side view 1.8 / 5.1 %, twig 26.4 / 9.0 / 6.9 %, 16.0 / 8.1 / 16.0 %.
+// Guards: those plus about a third.
 const SpeciesNeedles kSpecies[] = {
-    {"scots_pine", 0.055, 0.0009, 40, 0.011, 16, 0.09, 0.09, 0.80, 0.05, 0.05, {0, 0.16, 0.07, 0.09},
-     {0, 0.09, 0.12, 0.09}},
-    {"norway_spruce", 0.025, 0.0006, 60, 0.01, 16, 0.09, 0.09, 0.80, 0.05, 0.05, {0, 0.16, 0.07, 0.09},
-     {0, 0.09, 0.12, 0.09}},
+    {"scots_pine", 0.055, 0.0009, 40, 0.011, 16, 0.09, 0.09, 0.80, 0.05, 0.09, {0, 0.13, 0.15, 0.10},
+     {0, 0.12, 0.18, 0.13}},
+    {"norway_spruce", 0.025, 0.0006, 60, 0.01, 16, 0.09, 0.09, 0.95, 0.05, 0.08, {0, 0.33, 0.12, 0.09},
+     {0, 0.20, 0.11, 0.20}},
 };
+
+void PrintTo(const SpeciesNeedles& s, std::ostream* os) { *os << s.name; }
 
 forest::NeedleParams needlesOf(const SpeciesNeedles& s, int perCone) {
     forest::NeedleParams p;

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <ostream>
 #include <functional>
 #include <string>
 #include <glm/geometric.hpp>
@@ -68,6 +69,8 @@ const LodPrototype kLodPrototypes[] = {
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
      40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}},
 };
+
+void PrintTo(const LodPrototype& p, std::ostream* os) { *os << p.name; }
 
 std::string prototypeScene(const LodPrototype& p) {
     return R"({ "seed": 11,
