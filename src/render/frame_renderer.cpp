@@ -58,7 +58,7 @@ void FrameRenderer::buildPasses() {
     terrainPass_ = std::make_unique<TerrainPass>(shaders_, world_.terrain, variant_);
     treePass_ = std::make_unique<TreePass>(shaders_, world_, variant_);
     shadowPass_.reset();
-    if (variant_.shadows) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod_.twigSelfShadowing);
+    if (variant_.shadows) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_);
 }
 
 void FrameRenderer::ensureVariant() {
@@ -173,7 +173,7 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     // A different level-3 shader variant: the level passes are rebuilt (the sun's view too).
     if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) {
         lodPass_.reset();
-        if (shadowPass_) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod.twigSelfShadowing);
+        if (shadowPass_) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod.twigSelfShadowing, tableCache_);
     }
     // The level passes' per-prototype tables are built here, once, not inside a frame (the
     // sun's view too).
@@ -183,7 +183,10 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, variant_);
+    const auto start = std::chrono::steady_clock::now();
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_, variant_);
+    glFinish(); // the cone tables' compute dispatches and the uploads are part of the start-up
+    lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }

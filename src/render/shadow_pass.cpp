@@ -70,7 +70,10 @@ SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, i
         hi = glm::max(hi, q);
     }
     // A square map (one texel size both ways), a texel of margin, the origin on whole texels.
-    const float side = std::max(std::max(hi.x - lo.x, hi.y - lo.y), 1e-3f);
+    // Its side is the box's diagonal, which holds the box's projection from any sun: the texel
+    // does not change as the sun moves, nor does the level each tree casts with (a texel that
+    // followed the projected extent moved trees across a level limit during a sun sweep).
+    const float side = std::max(glm::length(bounds.max - bounds.min), 1e-3f);
     const float texel = side / static_cast<float>(resolution - 2);
     const float x0 = (std::floor(lo.x / texel) - 1.0f) * texel;
     const float y0 = (std::floor(lo.y / texel) - 1.0f) * texel;
@@ -92,8 +95,10 @@ SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, i
     return f;
 }
 
-ShadowPass::ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing)
-    : shaders_(shaders), world_(world), twigSelfShadowing_(twigSelfShadowing), bounds_(worldBounds(world)),
+ShadowPass::ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+                       NeedleTableCache& tables)
+    : shaders_(shaders), world_(world), twigSelfShadowing_(twigSelfShadowing), tables_(tables),
+      bounds_(worldBounds(world)),
       terrain_(shaders, world.terrain, PassVariant{false, false, true}),
       frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
       casterEnvironment_(gl::dynamicBuffer(sizeof(EnvironmentUniforms))) {
@@ -148,7 +153,7 @@ void ShadowPass::prepare(const scene::LodSettings& lod) {
     if (parseLodLevel(lod.level, "lod.level") == 0) {
         if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
     } else if (!levels_) {
-        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, PassVariant{false, false, true});
+        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, tables_, PassVariant{false, false, true});
     }
 }
 

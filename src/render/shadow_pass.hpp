@@ -46,14 +46,17 @@ struct SunShadowFrame {
     float texelWorld = 0;       // side of a texel (m)
     float depthRangeWorld = 0;  // extent of the map along the light (m)
 };
-// Right and up of the light's frame are continuous in the sun's direction, and the map's
-// origin is a whole number of texels in that frame, so a small change of the sun moves the
-// shadow by a small amount (no texel crawl).
+// Right and up of the light's frame are continuous in the sun's direction, the map's side is
+// the box's diagonal (one texel size for every sun) and its origin a whole number of texels
+// in that frame, so a small change of the sun moves the shadow by a small amount (no texel
+// crawl, no change of the casters' levels).
 SunShadowFrame sunShadowFrame(glm::vec3 dirToLight, const WorldBounds& bounds, int resolution);
 
 class ShadowPass {
 public:
-    ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing);
+    // `tables`: the renderer's start-up tables (render/table_cache.hpp), shared with its levels.
+    ShadowPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
+               NeedleTableCache& tables);
     ~ShadowPass();
 
     // Renders the maps of the suns that ask for shadows (the first kMaxSuns) when the sun, its
@@ -85,6 +88,7 @@ private:
     const gl::ShaderLibrary& shaders_;
     const world::World& world_;
     bool twigSelfShadowing_;
+    NeedleTableCache& tables_;
     WorldBounds bounds_;
     TerrainPass terrain_;
     std::unique_ptr<TreePass> level0_;   // built when a map needs level 0
