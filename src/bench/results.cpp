@@ -71,8 +71,9 @@ void computeLevel0Ratios(std::vector<Record>& records) {
     for (Record& r : records) {
         const Record* base = find(records, r.scenario, "level0");
         r.speedupVsLevel0 = base && r.frameMsMedian > 0 ? base->frameMsMedian / r.frameMsMedian : NAN;
-        // NaN propagates from a still view; a level 0 with no excess at all leaves no ratio.
-        r.flickerExcessVsLevel0 = base && base->flickerExcess != 0 ? r.flickerExcess / base->flickerExcess : NAN;
+        // NaN propagates from a still view; a level 0 that flickers no more than the
+        // reference leaves no scale to compare with.
+        r.flickerExcessVsLevel0 = base && base->flickerExcess > 0 ? r.flickerExcess / base->flickerExcess : NAN;
     }
 }
 

@@ -288,6 +288,10 @@ TEST(BenchCpu, ResultsJsonCsvAndTableAgree) {
     EXPECT_FALSE(j.at("alpha_error_null_reason").get<std::string>().empty());
     EXPECT_DOUBLE_EQ(j.at("tree_signal_error").get<double>(), 0.1);
     EXPECT_DOUBLE_EQ(j.at("flicker_excess_vs_level0").get<double>(), 0.2);
+    std::vector<Record> calm = rs;
+    calm[0].flickerExcess = -0.001; // level 0 under the reference: no ratio
+    computeLevel0Ratios(calm);
+    EXPECT_TRUE(std::isnan(calm[1].flickerExcessVsLevel0));
     Record measured = b;
     measured.gpuMsNullReason.clear();
     measured.gpuMsMedian = 3.5;
@@ -607,8 +611,11 @@ std::vector<Record> plotRecords() {
         r.flickerExcess = flicker;
         rs.push_back(r);
     }
-    for (auto [trees, ms0, msAuto] : {std::tuple{36, 90.0, 8.0}, {204, 450.0, 21.0}, {1000, 2100.0, 150.0}}) {
-        for (auto [policy, ms] : {std::pair{"level0", ms0}, {"auto", msAuto}}) {
+    // One policy per tree count: a line in time_vs_trees, no per-scenario plot (each figure
+    // costs matplotlib about a second here).
+    for (auto [trees, ms] : {std::pair{36, 90.0}, {204, 450.0}, {1000, 2100.0}}) {
+        {
+            const char* policy = "level0";
             Record r;
             r.scenario = std::to_string(trees) + " trees";
             r.group = trees == 1000 ? "large" : "5.2";
@@ -641,9 +648,10 @@ TEST(BenchPlots, MatplotlibDrawsTheTreeErrorsOfResultsCsv) {
     // Per scenario with two or more policies, the overview, time vs trees, flicker.
     std::set<std::string> names;
     for (const auto& f : files) names.insert(f.filename().string());
-    for (const char* want : {"time_vs_error.png", "time_vs_error_fly_through_204_trees.png", "time_vs_error_36_trees.png",
-                             "time_vs_trees.png", "flicker.png"})
+    for (const char* want : {"time_vs_error.png", "time_vs_error_fly_through_204_trees.png", "time_vs_trees.png",
+                             "flicker.png"})
         EXPECT_TRUE(names.count(want)) << want;
+    EXPECT_EQ(files.size(), 4u); // no per-scenario plot for a scenario with one policy
     for (const auto& f : files) {
         const image::LinearImage img = image::readImage(f.string());
         EXPECT_GE(img.width, 600) << f;
