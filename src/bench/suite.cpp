@@ -110,8 +110,9 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
                                 flythroughFromFile, flickerFrames);
     // Flicker of every level along the path (each sample is followed by flickerFrames - 1
-    // frames); among the trees many cross the frustum: what twig-cluster culling saves.
-    fly.policies = {"level0", "level1", "level2", "level3", "auto", "auto_no_cluster_cull"};
+    // frames); among the trees many cross the frustum: what twig-cluster culling saves;
+    // auto_lim_x0.5 mixes levels 2 and 3 here, so trees change level along the path.
+    fly.policies = {"level0", "level1", "level2", "level3", "auto", "auto_lim_x0.5", "auto_no_cluster_cull"};
     s.scenarios.push_back(fly);
     for (int trees : {1000, 10000}) {
         Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",
