@@ -14,26 +14,30 @@ namespace {
 
 void requireSameSize(const image::LinearImage& a, const image::LinearImage& b, const char* what) {
     if (a.width != b.width || a.height != b.height)
-        throw InputError(what, "images differ in size: " + std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                   " and " + std::to_string(b.width) + "x" + std::to_string(b.height));
+        throw InputError(what, "images differ in size: " + std::to_string(a.width) + "x" +
+                                   std::to_string(a.height) + " and " + std::to_string(b.width) +
+                                   "x" + std::to_string(b.height));
 }
 
 void requireMask(const image::LinearImage& a, const TreeMask& m) {
     if (a.width != m.width || a.height != m.height)
-        throw InputError("tree mask", "mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                                          ", image " + std::to_string(a.width) + "x" + std::to_string(a.height));
+        throw InputError("tree mask", "mask is " + std::to_string(m.width) + "x" +
+                                          std::to_string(m.height) + ", image " +
+                                          std::to_string(a.width) + "x" + std::to_string(a.height));
 }
 
 double treeSignal(const image::LinearImage& img, const image::LinearImage& background) {
     double s = 0;
     for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) s += linearLuma(img.pixel(x, y)) - linearLuma(background.pixel(x, y));
+        for (int x = 0; x < img.width; ++x)
+            s += linearLuma(img.pixel(x, y)) - linearLuma(background.pixel(x, y));
     return s;
 }
 
 } // namespace
 
-TreeMask treeMask(const image::LinearImage& reference, const image::LinearImage& withoutTrees, float threshold) {
+TreeMask treeMask(const image::LinearImage& reference, const image::LinearImage& withoutTrees,
+                  float threshold) {
     requireSameSize(reference, withoutTrees, "tree mask: reference vs reference without trees");
     TreeMask m;
     m.width = reference.width;
@@ -44,7 +48,8 @@ TreeMask treeMask(const image::LinearImage& reference, const image::LinearImage&
             const float* a = reference.pixel(x, y);
             const float* b = withoutTrees.pixel(x, y);
             float worst = 0;
-            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(a[c] - b[c]));
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, std::abs(a[c] - b[c]));
             if (worst > threshold) {
                 m.covered[static_cast<std::size_t>(y) * m.width + x] = 1;
                 ++m.count;
@@ -54,7 +59,8 @@ TreeMask treeMask(const image::LinearImage& reference, const image::LinearImage&
 }
 
 TreeMask maskUnion(const TreeMask& a, const TreeMask& b) {
-    if (a.width != b.width || a.height != b.height) throw InputError("tree mask", "masks differ in size");
+    if (a.width != b.width || a.height != b.height)
+        throw InputError("tree mask", "masks differ in size");
     TreeMask m = a;
     m.count = 0;
     for (std::size_t i = 0; i < m.covered.size(); ++i) {
@@ -74,24 +80,31 @@ TreeErrorSums& TreeErrorSums::operator+=(const TreeErrorSums& o) {
     return *this;
 }
 
-double TreeErrorSums::rmse() const { return pixels ? std::sqrt(squaredError / (3.0 * double(pixels))) : NAN; }
+double TreeErrorSums::rmse() const {
+    return pixels ? std::sqrt(squaredError / (3.0 * double(pixels))) : NAN;
+}
 
 double TreeErrorSums::psnrDb() const {
     const double e = rmse();
     return std::isnan(e) ? NAN : e > 0 ? 20.0 * std::log10(1.0 / e) : INFINITY;
 }
 
-double TreeErrorSums::meanSsim() const { return pixels ? ssim / double(pixels) : NAN; }
+double TreeErrorSums::meanSsim() const {
+    return pixels ? ssim / double(pixels) : NAN;
+}
 
-double TreeErrorSums::alphaRmse() const { return pixels ? std::sqrt(squaredAlphaError / double(pixels)) : NAN; }
+double TreeErrorSums::alphaRmse() const {
+    return pixels ? std::sqrt(squaredAlphaError / double(pixels)) : NAN;
+}
 
 double TreeErrorSums::signalError() const {
     return signalReference != 0 ? signalImage / signalReference - 1.0 : NAN;
 }
 
-TreeErrorSums treeErrorSums(const image::LinearImage& img, const image::LinearImage& imgWithoutTrees,
-                            const image::LinearImage& ref, const image::LinearImage& refWithoutTrees,
-                            const TreeMask& mask) {
+TreeErrorSums treeErrorSums(const image::LinearImage& img,
+                            const image::LinearImage& imgWithoutTrees,
+                            const image::LinearImage& ref,
+                            const image::LinearImage& refWithoutTrees, const TreeMask& mask) {
     requireSameSize(img, ref, "tree error: image vs reference");
     requireSameSize(img, imgWithoutTrees, "tree error: image vs image without trees");
     requireSameSize(ref, refWithoutTrees, "tree error: reference vs reference without trees");
@@ -102,10 +115,12 @@ TreeErrorSums treeErrorSums(const image::LinearImage& img, const image::LinearIm
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * img.width + x;
-            if (!mask.covered[i]) continue;
+            if (!mask.covered[i])
+                continue;
             const float* a = img.pixel(x, y);
             const float* b = ref.pixel(x, y);
-            for (int c = 0; c < 3; ++c) s.squaredError += double(a[c] - b[c]) * double(a[c] - b[c]);
+            for (int c = 0; c < 3; ++c)
+                s.squaredError += double(a[c] - b[c]) * double(a[c] - b[c]);
             s.squaredAlphaError += double(a[3] - b[3]) * double(a[3] - b[3]);
             s.ssim += map[i];
             ++s.pixels;
@@ -117,7 +132,8 @@ TreeErrorSums treeErrorSums(const image::LinearImage& img, const image::LinearIm
     return s;
 }
 
-double frameChangeSum(const image::LinearImage& a, const image::LinearImage& b, const TreeMask& mask) {
+double frameChangeSum(const image::LinearImage& a, const image::LinearImage& b,
+                      const TreeMask& mask) {
     requireSameSize(a, b, "flicker: consecutive frames");
     requireMask(a, mask);
     double s = 0;
@@ -130,21 +146,27 @@ double frameChangeSum(const image::LinearImage& a, const image::LinearImage& b, 
 
 bool alphaVaries(const image::LinearImage& reference) {
     for (std::size_t i = 3; i < reference.rgba.size(); i += 4)
-        if (reference.rgba[i] < 1.0f - 1e-3f) return true;
+        if (reference.rgba[i] < 1.0f - 1e-3f)
+            return true;
     return false;
 }
 
 std::string gpuTimeNullReason(const std::string& glRenderer, double gpuMs, double wallMs) {
-    if (std::isnan(gpuMs)) return "no GL_TIMESTAMP queries on this driver";
+    if (std::isnan(gpuMs))
+        return "no GL_TIMESTAMP queries on this driver";
     std::string lower = glRenderer;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     std::ostringstream why;
     why.precision(3);
-    for (const char* software : {"llvmpipe", "softpipe", "lavapipe", "swiftshader", "software rasterizer"}) {
+    for (const char* software :
+         {"llvmpipe", "softpipe", "lavapipe", "swiftshader", "software rasterizer"}) {
         if (lower.find(software) != std::string::npos) {
-            why << software << " (a software rasteriser) takes GL_TIMESTAMP when a command is submitted, not when "
-                << "it runs: the pair does not bracket the frame's work (it read " << gpuMs << " ms for a "
-                << wallMs << " ms frame)";
+            why << software
+                << " (a software rasteriser) takes GL_TIMESTAMP when a command is submitted, not "
+                   "when "
+                << "it runs: the pair does not bracket the frame's work (it read " << gpuMs
+                << " ms for a " << wallMs << " ms frame)";
             return why.str();
         }
     }

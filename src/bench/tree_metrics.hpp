@@ -32,17 +32,22 @@ struct TreeMask {
     int width = 0, height = 0;
     std::vector<unsigned char> covered; // row-major, 1 = tree pixel
     std::size_t count = 0;              // tree pixels
-    double fraction() const { return covered.empty() ? 0.0 : double(count) / double(covered.size()); }
+    double fraction() const {
+        return covered.empty() ? 0.0 : double(count) / double(covered.size());
+    }
 };
 
 // Throws InputError when the sizes differ.
-TreeMask treeMask(const image::LinearImage& reference, const image::LinearImage& referenceWithoutTrees,
+TreeMask treeMask(const image::LinearImage& reference,
+                  const image::LinearImage& referenceWithoutTrees,
                   float threshold = kTreeMaskThreshold);
 // Pixels in either mask (the tree pixels of two consecutive frames).
 TreeMask maskUnion(const TreeMask& a, const TreeMask& b);
 
 // Linear luma, Rec. 709 weights (as the LOD tests' tree signal).
-inline double linearLuma(const float* rgba) { return 0.2126 * rgba[0] + 0.7152 * rgba[1] + 0.0722 * rgba[2]; }
+inline double linearLuma(const float* rgba) {
+    return 0.2126 * rgba[0] + 0.7152 * rgba[1] + 0.0722 * rgba[2];
+}
 
 // Sums over the tree pixels of one view, to pool over views before the ratios are taken.
 struct TreeErrorSums {
@@ -54,23 +59,26 @@ struct TreeErrorSums {
     double signalReference = 0;   // tree signal of the reference
 
     TreeErrorSums& operator+=(const TreeErrorSums& o);
-    double rmse() const;          // NaN for no pixels
-    double psnrDb() const;        // 20 log10(1 / rmse): peak 1 in linear radiance; +inf when equal
-    double meanSsim() const;      // NaN for no pixels
+    double rmse() const;     // NaN for no pixels
+    double psnrDb() const;   // 20 log10(1 / rmse): peak 1 in linear radiance; +inf when equal
+    double meanSsim() const; // NaN for no pixels
     double alphaRmse() const;
-    double signalError() const;   // signalImage / signalReference - 1; NaN when the reference has none
+    double
+    signalError() const; // signalImage / signalReference - 1; NaN when the reference has none
 };
 
 // `image` and `imageWithoutTrees`: the policy's frame and its own background (same camera,
 // same samples per pixel); `reference` and `referenceWithoutTrees` the level-0 ones the
 // mask was made from. Throws InputError when sizes differ.
-TreeErrorSums treeErrorSums(const image::LinearImage& image, const image::LinearImage& imageWithoutTrees,
-                            const image::LinearImage& reference, const image::LinearImage& referenceWithoutTrees,
-                            const TreeMask& mask);
+TreeErrorSums treeErrorSums(const image::LinearImage& image,
+                            const image::LinearImage& imageWithoutTrees,
+                            const image::LinearImage& reference,
+                            const image::LinearImage& referenceWithoutTrees, const TreeMask& mask);
 
 // Sum over the mask pixels of |luma(b) - luma(a)| (linear), for the flicker of a frame pair;
 // divide by mask.count (pooled over pairs) for the mean.
-double frameChangeSum(const image::LinearImage& a, const image::LinearImage& b, const TreeMask& mask);
+double frameChangeSum(const image::LinearImage& a, const image::LinearImage& b,
+                      const TreeMask& mask);
 
 // Whether alpha means something in the reference: some pixel is not opaque. The shipped
 // scenes draw a sky behind everything (alpha 1 at every pixel), so it does not there.
@@ -80,6 +88,7 @@ bool alphaVaries(const image::LinearImage& reference);
 // (llvmpipe, softpipe, lavapipe, SwiftShader) take GL_TIMESTAMP when a command is submitted,
 // not when it runs, so the pair does not bracket the frame's work; a GPU time longer than the
 // frame's wall time with glFinish cannot bracket it either. `gpuMsMedian` NaN: no queries.
-std::string gpuTimeNullReason(const std::string& glRenderer, double gpuMsMedian, double wallMsMedian);
+std::string gpuTimeNullReason(const std::string& glRenderer, double gpuMsMedian,
+                              double wallMsMedian);
 
 } // namespace conifer::bench
