@@ -4,3 +4,8 @@ target_link_libraries(test_render PRIVATE conifer_render conifer_world conifer_p
                       conifer_warnings)
 target_compile_definitions(test_render PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
 gtest_discover_tests(test_render TEST_PREFIX "render." DISCOVERY_TIMEOUT 60)
+
+# CPU only: the disk cache of the levels' start-up tables.
+add_executable(test_table_cache test_table_cache.cpp)
+target_link_libraries(test_table_cache PRIVATE conifer_render GTest::gtest_main conifer_warnings)
+gtest_discover_tests(test_table_cache TEST_PREFIX "render." DISCOVERY_TIMEOUT 60)
