@@ -66,18 +66,18 @@ TEST(LodCpu, DefaultLimitsFollowTheNeedleAndTheTwig) {
     const render::LodLimits l = render::defaultLodLimits(tree, pixel);
     // At lim1 a needle (2r = 2 mm) is kLevel1NeedlePixels wide (tests/lod/test_lod_limits:
     // level 2 within the error target and cheaper below that); at lim2 the twig (8 x 0.05 m) is
-    // a pixel.
+    // kLevel3TwigPixels long (at a pixel level 3 was slower and less accurate than level 2).
     EXPECT_NEAR(l.lim1World * pixel / 0.002, 1.0 / render::kLevel1NeedlePixels, 1e-12);
-    EXPECT_NEAR(l.lim2World * pixel, 0.4, 1e-12);
+    EXPECT_NEAR(l.lim2World * pixel / 0.4, 1.0 / render::kLevel3TwigPixels, 1e-12);
     // Twice the resolution (half the pixel angle): twice the distances.
     EXPECT_NEAR(render::defaultLodLimits(tree, pixel / 2).lim1World, 2 * l.lim1World, 1e-9);
     scene::LodSettings s;
     s.lim1World = 50;
     const render::LodLimits o = render::resolveLodLimits(s, tree, pixel);
     EXPECT_EQ(o.lim1World, 50);
-    EXPECT_NEAR(o.lim2World, 4000, 1e-9);
-    s.lim1World = 10000; // beyond the derived lim2: lim2 follows
-    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 10000);
+    EXPECT_NEAR(o.lim2World, 0.4 / (render::kLevel3TwigPixels * pixel), 1e-9);
+    s.lim1World = 20000; // beyond the derived lim2: lim2 follows
+    EXPECT_EQ(render::resolveLodLimits(s, tree, pixel).lim2World, 20000);
     // Needles so thick that lim1 would pass lim2: lim1 stops at lim2 (no level 1 beyond level 3).
     tree.cone.params.needleRadiusWorld = 0.5;
     const render::LodLimits thick = render::defaultLodLimits(tree, pixel);
@@ -392,7 +392,11 @@ TEST_F(LodGl, TransitionsAtLim1AndLim2AreSmall) {
     // (level 2 follows the explicit twig's union more closely, level 1 still over-covers twigs
     // by 12-25 %), asserted 0.04; 2->3 0.0021 with level 3 unshadowed (0.0026 before), asserted
     // 0.003.
-    const Case cases[] = {{lim.lim1World, "1", "2", 0.04}, {lim.lim2World, "2", "3", 0.003}};
+    // lim1 moved to where a needle is 0.4 px wide (was: a cone 1 px; tests/lod/test_lod_limits):
+    // 2.6 m here, where the 32 px image holds 0.29 m of needles, every pixel tree, so the same
+    // per-pixel difference weighs over the whole image: measured 0.0556 (PSNR 25.1 dB),
+    // asserted 0.065; level 1 and 2 against level 0 there: test_lod_limits (0.23 / 0.28).
+    const Case cases[] = {{lim.lim1World, "1", "2", 0.065}, {lim.lim2World, "2", "3", 0.003}};
     for (const Case& c : cases) {
         const render::CameraView cam = view(static_cast<float>(c.d), fov);
         const image::LinearImage a = renderLevel(s, c.nearL, cam, size, size, 4);
