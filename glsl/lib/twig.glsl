@@ -203,6 +203,35 @@ TwigShading twigShade(vec3 L, vec3 V, vec3 twigAxis, float chordOffset, TwigPara
     return result;
 }
 
+// The opacity of one chord alone (twigShade's, without the light): the view depth along the
+// chord through the medium, exactly integrated in u = asinh(y/B) as in twigShade.
+float twigChordOpacity(vec3 V, vec3 twigAxis, float chordOffset, TwigParams p) {
+    vec3 z = normalize(twigAxis);
+    vec3 vPerp = V - dot(V, z) * z;
+    float svTrue = length(vPerp);
+    vec3 eV = svTrue > 1e-6 ? vPerp / svTrue : twigAnyPerpendicular(z);
+    float sv = max(svTrue, 1e-5);
+    vec3 eU = cross(z, eV);
+    float R = p.twigRadius;
+    float xw = clamp(chordOffset, -1.0, 1.0) * R;
+    float yEdge = sqrt(max(R * R - xw * xw, 0.0));
+    if (yEdge <= 0.0 || p.depthScale <= 0.0) return 0.0;
+    float B = sqrt(xw * xw + p.apexRadius * p.apexRadius);
+    float uEdge = asinh(yEdge / B);
+    float du = 2.0 * uEdge / float(TWIG_CHORD_STEPS);
+    float cphi = cos(p.coneAngle), sphi = sin(p.coneAngle);
+    float sum = 0.0;
+    for (int k = 0; k < TWIG_CHORD_STEPS; ++k) {
+        float y = B * sinh(uEdge - (float(k) + 0.5) * du);
+        vec3 pPerp = xw * eU + y * eV;
+        float rho = length(pPerp);
+        vec3 a = cphi * z + sphi * (rho > 1e-12 * R ? pPerp / rho : eV);
+        float va = dot(V, a);
+        sum += sqrt(max(1.0 - va * va, 0.0));
+    }
+    return 1.0 - exp(-p.depthScale / sv * sum * du);
+}
+
 // The chord shading averaged over the twig's projected width 2R (and, the medium being
 // homogeneous along the axis, over a stacking period). 8-point Gauss-Legendre in t,
 // x = sin(π/2·t³): the sine flattens the √(1 − x²) of the chord length at the rim, the cube
@@ -229,6 +258,115 @@ TwigShading twigShadeWidthAveragedNodes(vec3 L, vec3 V, vec3 twigAxis, TwigParam
 
 TwigShading twigShadeWidthAveraged(vec3 L, vec3 V, vec3 twigAxis, TwigParams p) {
     return twigShadeWidthAveragedNodes(L, V, twigAxis, p, 8);
+}
+
+// Tabulated visibility (forest/twig_light_table.hpp): what the eye sees of the twig, ray cast
+// once per prototype from its explicit needles. Per view: the twig's band opacity, and the
+// share of its visible area in each cell: needles at azimuth θ − θ_V in one of TWIG_LIGHT_BINS
+// bins over [−π, π), and which part of them (a quarter of the projected width, or an end cap,
+// see twigNeedleParts). It carries what the medium above misses: the radial depth profile,
+// the back half of a cone behind its own front half, cone behind cone, needles lying like
+// shingles (the eye sees one side or the middle of each), caps seen along the needles.
+// The table's owner (lod/twig_table.glsl) fills a TwigVisibility and defines
+// twigVisibleShare; lib/ only reads it through that function.
+#ifndef TWIG_LIGHT_BINS
+#define TWIG_LIGHT_BINS 32
+#endif
+#define TWIG_LIGHT_PARTS 5
+struct TwigVisibility {
+    float opacity;
+    int entry[4];    // the table entries interpolated (lod/twig_table.glsl)
+    float weight[4]; // their weights
+};
+// The share of cell bin · TWIG_LIGHT_PARTS + part (the shares of all cells sum to 1).
+float twigVisibleShare(TwigVisibility vis, int cell);
+
+// A needle's light per projected area over each part the table distinguishes, no shadowing,
+// as level 0's Phong (lib/phong.glsl). With e1 the unit projection of V normal to the axis a,
+// e2 = a × e1, the visible lateral normals are N(α) = cos α e1 + sin α e2, α in [−π/2, π/2],
+// with projected width du = cos α dα (u = sin α); quarter q covers u in [−1 + q/2, −½ + q/2],
+// i.e. α in [−π/2, −π/6], [−π/6, 0], [0, π/6], [π/6, π/2]. Per quarter, the mean over its width:
+//   diffuse  = 2 ∫ (N·L)⁺ cos α dα, closed form: N·L = s_l cos(α − δ_L) and
+//              ∫ cos(α − δ) cos α dα = ½(α cos δ + ½ sin(2α − δ)) on the lit part |α − δ_L| < π/2;
+//   specular = 2 ∫ ((N·H)⁺)ⁿ I(N·L > 0) cos α dα, N·H = s_h cos(α − δ_H), by 4-point
+//              Gauss-Legendre on the quarter ∩ the lit part ∩ the lobe |α − δ_H| < √(40/n)
+//              (outside it cosⁿ < e⁻²⁰).
+// The mean of the four quarters is seed Eq 1 / Eq 3's R_d / R_s (needleDiffuse,
+// needleSpecular), up to the I(N·L > 0) of the specular. The cap facing the eye (normal
+// ±a): (N·L)⁺ and ((N·H)⁺)ⁿ I(N·L > 0). diffuse[q], specular[q]: the quarters q = 0..3;
+// cap: (diffuse, specular) of the cap.
+void twigNeedleParts(vec3 L, vec3 V, vec3 a, float n, out vec4 diffuse, out vec4 specular, out vec2 cap) {
+    vec3 vPerp = V - dot(V, a) * a;
+    vec3 e1 = length(vPerp) > 1e-6 ? normalize(vPerp) : twigAnyPerpendicular(a);
+    vec3 e2 = cross(a, e1);
+    vec2 l2 = vec2(dot(L, e1), dot(L, e2));
+    float sl = length(l2);
+    float halfPi = 0.5 * TWIG_PI;
+    float dL = atan(l2.y, l2.x);
+    vec3 Hs = L + V;
+    bool hasH = dot(Hs, Hs) > 1e-12;
+    vec3 H = hasH ? normalize(Hs) : V;
+    vec2 h2 = vec2(dot(H, e1), dot(H, e2));
+    float dH = atan(h2.y, h2.x);
+    float shn = hasH ? needleSinPow(dot(H, a), length(h2), n) : 0.0;
+    float lobe = min(halfPi, sqrt(40.0 / max(n, 1e-3)));
+    diffuse = vec4(0.0);
+    specular = vec4(0.0);
+    for (int q = 0; q < 4; ++q) {
+        if (sl <= 1e-7) continue;
+        // u = sin α in [−1 + q/2, −½ + q/2]
+        float lo = asin(clamp(-1.0 + 0.5 * float(q), -1.0, 1.0)), hi = asin(clamp(-0.5 + 0.5 * float(q), -1.0, 1.0));
+        float a0 = max(lo, dL - halfPi), a1 = min(hi, dL + halfPi);
+        if (!(a1 > a0)) continue;
+        float cd = cos(dL);
+        diffuse[q] = max(sl * ((a1 - a0) * cd + 0.5 * (sin(2.0 * a1 - dL) - sin(2.0 * a0 - dL))), 0.0);
+        float b0 = max(a0, dH - lobe), b1 = min(a1, dH + lobe);
+        if (!(shn > 0.0) || !(b1 > b0)) continue;
+        float mid = 0.5 * (b0 + b1), halfWidth = 0.5 * (b1 - b0), sum = 0.0;
+        for (int i = 0; i < 2; ++i) {
+            float x, w;
+            gaussLegendreNode(4, i, x, w);
+            for (int sgn = -1; sgn <= 1; sgn += 2) {
+                float alpha = mid + float(sgn) * x * halfWidth;
+                float c = cos(alpha - dH);
+                sum += w * (c > 0.0 ? exp(n * log(c)) : 0.0) * cos(alpha);
+            }
+        }
+        specular[q] = 2.0 * shn * sum * halfWidth;
+    }
+    vec3 capNormal = dot(V, a) >= 0.0 ? a : -a;
+    float nl = dot(capNormal, L);
+    cap = vec2(max(nl, 0.0), (nl > 0.0 && hasH) ? pow(max(dot(capNormal, H), 0.0), n) : 0.0);
+}
+
+// The twig's light from its tabulated visibility, no shadowing between needles (as level 0's
+// explicit needles and the cone level): each cell's needles, at the middle azimuth of their
+// bin, reflect the exact light of the part the eye sees (twigNeedleParts). Within the bins,
+// this is the explicit twig's light (measured in tests/twig, docs/twig.md). Same result as
+// twigShade: opacity, and light per screen area (premultiplied by the opacity).
+TwigShading twigShadeVisible(vec3 L, vec3 V, vec3 twigAxis, TwigParams p, TwigVisibility vis) {
+    vec3 z = normalize(twigAxis);
+    vec3 vPerp = V - dot(V, z) * z;
+    vec3 eV = length(vPerp) > 1e-6 ? normalize(vPerp) : twigAnyPerpendicular(z);
+    vec3 eU = cross(z, eV);
+    float cphi = cos(p.coneAngle), sphi = sin(p.coneAngle);
+    float diffuse = 0.0, specular = 0.0;
+    for (int b = 0; b < TWIG_LIGHT_BINS; ++b) {
+        int cell = b * TWIG_LIGHT_PARTS;
+        vec4 w = vec4(twigVisibleShare(vis, cell), twigVisibleShare(vis, cell + 1), twigVisibleShare(vis, cell + 2),
+                      twigVisibleShare(vis, cell + 3));
+        float wCap = twigVisibleShare(vis, cell + 4);
+        if (!(dot(w, vec4(1.0)) + wCap > 0.0)) continue;
+        float theta = TWIG_PI * (2.0 * (float(b) + 0.5) / float(TWIG_LIGHT_BINS) - 1.0);
+        vec3 a = cphi * z + sphi * (cos(theta) * eV + sin(theta) * eU);
+        vec4 d, s;
+        vec2 cap;
+        twigNeedleParts(L, V, a, p.specularExponent, d, s, cap);
+        diffuse += dot(w, d) + wCap * cap.x;
+        specular += dot(w, s) + wCap * cap.y;
+    }
+    float opacity = clamp(vis.opacity, 0.0, 1.0);
+    return TwigShading(opacity, max(diffuse, 0.0) * opacity, max(specular, 0.0) * opacity);
 }
 
 // The seed's linear form, for comparison (Eq 19-21, typos corrected per math-notes): first

@@ -17,6 +17,7 @@
 #define TWIG_SELF_SHADOWING 0
 #endif
 #include "lib/twig.glsl"
+#include "lod/twig_table.glsl"
 #include "lod/lod_overlap.glsl"
 
 uniform vec3 uDiffuse;
@@ -24,13 +25,49 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 
+#if !TWIG_SELF_SHADOWING
+// A resolved chord's opacity: the medium's chord profile across the width (twigChordOpacity,
+// within 5.3 % per chord of the explicit needles, docs/twig.md), scaled so that its width
+// average is the table's opacity (4 chords, 4-point Gauss-Legendre as the width average).
+float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float tableOpacity) {
+    float mean = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        float x, wt;
+        gaussLegendreNode(4, (i < 2) ? 1 - i : i - 2, x, wt);
+        float t = (i < 2) ? -x : x;
+        float psi = 0.5 * TWIG_PI * t * t * t;
+        mean += 0.5 * wt * cos(psi) * 1.5 * TWIG_PI * t * t * twigChordOpacity(V, axis, sin(psi), p);
+    }
+    float chord = twigChordOpacity(V, axis, clamp(across, -1.0, 1.0), p);
+    return clamp(chord * tableOpacity / max(mean, 1e-6), 0.0, 1.0);
+}
+#endif
+
 // The twig's premultiplied light (rgb) and opacity (a) seen along V: on the chord at offset
-// `across` (in [-1, 1] of R) when resolved, else averaged over the width (4 chords).
+// `across` (in [-1, 1] of R) when resolved, else averaged over the width.
+// Without self-shadowing (the default, as levels 0-2) the light is the tabulated twig's
+// (lib/twig.glsl twigShadeVisible, lod/twig_table.glsl: within 5 % of the explicit needles,
+// tests/twig), the same mean per covered area on every chord of a resolved twig. With it, the
+// needle-normalised medium with shadow rays (twigShade).
 vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd) {
     TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
                               uShininess);
-    float opacity = 0.0;
     vec3 radiance = vec3(0.0);
+#if !TWIG_SELF_SHADOWING
+    TwigVisibility vis = twigVisibility(dot(V, axis), p.coneSpacing / p.needleLength,
+                                         1.0 + 2.0 * p.needleRadius / p.twigRadius);
+    float opacity = resolved ? lodTwigChordOpacity(V, axis, across, p, vis.opacity) : vis.opacity;
+    float lightScale = opacity / max(vis.opacity, 1e-6); // the light per covered area is the table's
+    for (int i = 0; i < frame.counts.x; ++i) {
+        TwigShading t = twigShadeVisible(frame.sunDirToLight[i].xyz, V, axis, p, vis);
+        vec3 reflected = kd * (PHONG_INV_PI * t.diffuse);
+#if LOD_SPECULAR
+        reflected += uSpecular * t.specular;
+#endif
+        radiance += frame.sunRadiance[i].rgb * reflected * lightScale;
+    }
+#else
+    float opacity = 0.0;
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
         TwigShading t = resolved ? twigShade(L, V, axis, clamp(across, -1.0, 1.0), p)
@@ -46,6 +83,7 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
         opacity = resolved ? twigShade(V, V, axis, clamp(across, -1.0, 1.0), p).opacity
                            : twigShadeWidthAveragedNodes(V, V, axis, p, 4).opacity;
     }
+#endif
     radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, uNeedles.w) * opacity;
     return vec4(radiance, opacity);
 }

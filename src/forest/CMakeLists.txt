@@ -6,7 +6,9 @@ add_library(conifer_forest STATIC
     twig.cpp
     tree.cpp
     counts.cpp
-    placement.cpp)
+    placement.cpp
+    twig_light_table.cpp)
 target_include_directories(conifer_forest PUBLIC "${CMAKE_SOURCE_DIR}/src")
 # Only the header src/lsystem/module.hpp is used (Module, ModuleString): no link to conifer_lsystem.
-target_link_libraries(conifer_forest PUBLIC conifer_core glm::glm PRIVATE conifer_warnings)
+find_package(Threads REQUIRED) # twig_light_table: the ray cast over the hardware threads
+target_link_libraries(conifer_forest PUBLIC conifer_core glm::glm PRIVATE conifer_warnings Threads::Threads)

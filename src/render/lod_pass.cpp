@@ -1,5 +1,6 @@
 #include "render/lod_pass.hpp"
 
+#include "forest/twig_light_table.hpp"
 #include "render/lod.hpp"
 
 #include <algorithm>
@@ -109,6 +110,22 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         glDispatchCompute((kConeTableCells + 63) / 64, 1, 1);
         geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
         p.bark = src.bark;
+        // Level 3's light: which needles of this prototype's twigs the eye sees, ray cast once
+        // from its explicit needles over the cone spacings its twigs use (docs/twig.md).
+        {
+            double minDh = m.cone.coneSpacingWorld, maxDh = minDh;
+            for (const forest::TwigPlacement& t : m.twigs) {
+                const double dh = forest::twigConeSpacingWorld(m.cone, t);
+                minDh = std::min(minDh, dh);
+                maxDh = std::max(maxDh, dh);
+            }
+            // Ray cast once per needle shape and kept on disk (forest::defaultTwigLightCacheDir):
+            // ~1-4 s per prototype on two cores the first time.
+            const forest::TwigLightTable table =
+                forest::twigLightTable(np, minDh / np.needleLengthWorld, maxDh / np.needleLengthWorld, 12000, 150000, 1,
+                                       0, forest::defaultTwigLightCacheDir());
+            p.twigLightTable = gl::staticBuffer(table.entries, geometryBytes_);
+        }
 
         p.clusters = treeClusters(m);
         const std::vector<NeedleGpu> needles = explicitNeedles(m);
@@ -327,6 +344,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             countDrawn(p.cones, frame_.conePoints);
         } else {
             usePrototype(twigProgram_, tree.prototype, p.needle, d.weight);
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, p.twigLightTable.id());
             drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye, mask);
             countDrawn(p.twigs, frame_.twigStrips);
         }

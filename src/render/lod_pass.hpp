@@ -33,6 +33,8 @@ constexpr unsigned kConeTableBinding = 5;
 constexpr unsigned kItemClusterBinding = 6;
 constexpr unsigned kClusterMaskBinding = 7;
 constexpr int kConeTableCells = 24 * 24 * 16;
+// The twig level's light table (glsl/lod/twig_table.glsl, forest::twigLightTable): its binding.
+constexpr unsigned kTwigLightTableBinding = 8;
 
 // Level 2 draws a tree's cones as sprites (glsl/lod/cone_point.*) while its nearest cones are
 // below this many pixels across, and beyond as resolved cones (glsl/lod/cone_resolved.*, the
@@ -121,6 +123,7 @@ private:
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
+        gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.

@@ -50,13 +50,15 @@ bool intersectNeedle(const Needle& needle, double r, double l, const glm::dvec3&
 
 class ExplicitTwig {
 public:
-    ExplicitTwig(const TwigGeometry& g, int coneMin, int coneMax)
+    ExplicitTwig(const TwigGeometry& g, int coneMin, int coneMax, bool golden)
         : g_(g), coneMin_(coneMin), coneMax_(coneMax) {
         const int n = g.needlesPerCone;
         const double cphi = std::cos(g.coneAngle), sphi = std::sin(g.coneAngle);
         needles_.reserve(static_cast<size_t>((coneMax - coneMin + 1) * n));
         for (int k = coneMin; k <= coneMax; ++k) {
-            const double offset = (k & 1) ? kPi / n : 0.0; // half-spacing rotation per cone
+            // Half-spacing rotation per cone, or forest/twig.hpp's golden-ratio turn.
+            const double offset = golden ? 2 * kPi * std::fmod(k * 0.6180339887498949, 1.0) / n
+                                         : ((k & 1) ? kPi / n : 0.0);
             for (int j = 0; j < n; ++j) {
                 const double theta = 2 * kPi * j / n + offset;
                 needles_.push_back({glm::dvec3(0, 0, k * g.coneSpacing),
@@ -91,7 +93,16 @@ public:
         const int kHi = static_cast<int>(std::min<double>(coneMax_, kHiD));
         const int n = g_.needlesPerCone;
         bool any = false;
-        for (int k = kLo; k <= kHi; ++k) {
+        // Cones in the ray's order: once a cone's slab of needles starts beyond the closest hit,
+        // no further cone can be closer (near the axis a ray crosses hundreds of cones).
+        const bool down = d.z < 0;
+        for (int step = 0; step <= kHi - kLo; ++step) {
+            const int k = down ? kHi - step : kLo + step;
+            if (std::abs(d.z) > 1e-9 && std::isfinite(hit.t)) {
+                const double slabEnter =
+                    down ? (k * dh + needleZMax_ - o.z) / d.z : (k * dh + needleZMin_ - o.z) / d.z;
+                if (slabEnter > hit.t) break;
+            }
             const Needle* cone = &needles_[static_cast<size_t>((k - coneMin_) * n)];
             for (int j = 0; j < n; ++j) {
                 if (intersectNeedle(cone[j], g_.needleRadius, g_.needleLength, o, d, tMin, hit)) {
@@ -151,7 +162,8 @@ TwigBandAverage rayCastTwigStrip(const TwigGeometry& g, glm::dvec3 V0, glm::dvec
     const double reach = boundR * (std::abs(V.z) / sv + 2 * std::abs(L.z) / sl) +
                          2 * g.needleLength + 2 * g.coneSpacing;
     const int margin = static_cast<int>(std::min(20000.0, std::ceil(reach / g.coneSpacing))) + 2;
-    ExplicitTwig twig(g, -margin, margin);
+    const int sampledCones = options.goldenStacking ? std::max(options.goldenCones, 1) : 2;
+    ExplicitTwig twig(g, -margin, margin + sampledCones, options.goldenStacking);
 
     Rng rng(options.seed);
     TwigBandAverage sum;
@@ -172,7 +184,7 @@ TwigBandAverage rayCastTwigStrip(const TwigGeometry& g, glm::dvec3 V0, glm::dvec
             const double x = (x0 + (x1 - x0) * (i + rng.uniform()) / nx) * R;
             // Successive cones are rotated by half a needle spacing: the twig repeats every
             // 2·dh, so the average over "one stacking period" samples two cones.
-            const double t = 2 * g.coneSpacing * (j + rng.uniform()) / nt;
+            const double t = sampledCones * g.coneSpacing * (j + rng.uniform()) / nt;
             const glm::dvec3 p = x * eU + t * z;
             Hit hit;
             ++sum.raysCast;

@@ -52,6 +52,11 @@ struct RayCastOptions {
     // At a fixed roll, needles whose plane contains V coincide on screen (e.g. side view,
     // N = 20, V along a needle's azimuth: −25 % opacity).
     bool averageRoll = true;
+    // The renderer's stacking (forest/twig.hpp): cone k turned by frac(k·g) of the needle
+    // spacing, g the golden-ratio conjugate, instead of the half spacing on odd cones. The
+    // twig then has no period: the band is sampled over `goldenCones` cones.
+    bool goldenStacking = false;
+    int goldenCones = 32;
 };
 
 // V: unit, towards the eye; L: unit, towards the light; both in twig space (axis = +z).
