@@ -267,8 +267,10 @@ TwigShading twigShadeWidthAveraged(vec3 L, vec3 V, vec3 twigAxis, TwigParams p) 
 // see twigNeedleParts). It carries what the medium above misses: the radial depth profile,
 // the back half of a cone behind its own front half, cone behind cone, needles lying like
 // shingles (the eye sees one side or the middle of each), caps seen along the needles.
-// The table's owner (lod/twig_table.glsl) fills a TwigVisibility and defines
-// twigVisibleShare; lib/ only reads it through that function.
+// The table's owner (lod/twig_table.glsl) defines TWIG_VISIBILITY_TABLE before including this
+// file, fills a TwigVisibility and defines twigVisibleShare; lib/ only reads it through that
+// function. Without a table (probe/twig.frag) none of this is compiled.
+#ifdef TWIG_VISIBILITY_TABLE
 #ifndef TWIG_LIGHT_BINS
 #define TWIG_LIGHT_BINS 32
 #endif
@@ -368,6 +370,8 @@ TwigShading twigShadeVisible(vec3 L, vec3 V, vec3 twigAxis, TwigParams p, TwigVi
     float opacity = clamp(vis.opacity, 0.0, 1.0);
     return TwigShading(opacity, max(diffuse, 0.0) * opacity, max(specular, 0.0) * opacity);
 }
+
+#endif // TWIG_VISIBILITY_TABLE
 
 // The seed's linear form, for comparison (Eq 19-21, typos corrected per math-notes): first
 // order opacity α = α_Fv + α_Rv, α_F = (A R/dh)(π/4) K, K = |cot φ − cot φ_r| (front),

@@ -9,6 +9,7 @@
 #include "lib/frame.glsl"
 #include "lib/phong.glsl"
 #include "lib/lod_shading.glsl"
+#include "lib/shadow.glsl"
 // No shadowing between needles unless the scene asks for it (lod.twig_self_shadowing, set by
 // render/lod_pass): level 0's explicit needles and level 2's cones have none, and with it
 // level 3 was 15-30 % darker per covered area than level 0 on the whole tree
@@ -16,7 +17,7 @@
 #ifndef TWIG_SELF_SHADOWING
 #define TWIG_SELF_SHADOWING 0
 #endif
-#include "lib/twig.glsl"
+// lod/twig_table.glsl includes lib/twig.glsl with the table (TWIG_VISIBILITY_TABLE).
 #include "lod/twig_table.glsl"
 #include "lod/lod_overlap.glsl"
 
@@ -44,12 +45,14 @@ float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float t
 #endif
 
 // The twig's premultiplied light (rgb) and opacity (a) seen along V: on the chord at offset
-// `across` (in [-1, 1] of R) when resolved, else averaged over the width.
+// `across` (in [-1, 1] of R) when resolved, else averaged over the width; sun i's light times
+// sunVisible[i] (lib/shadow.glsl).
 // Without self-shadowing (the default, as levels 0-2) the light is the tabulated twig's
-// (lib/twig.glsl twigShadeVisible, lod/twig_table.glsl: within 5 % of the explicit needles,
-// tests/twig), the same mean per covered area on every chord of a resolved twig. With it, the
-// needle-normalised medium with shadow rays (twigShade).
-vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd) {
+// (lib/twig.glsl twigShadeVisible, lod/twig_table.glsl: measured against the explicit needles
+// in tests/twig, docs/twig.md), the same mean per covered area on every chord of a resolved
+// twig. With it, the needle-normalised medium with shadow rays (twigShade).
+vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd,
+                  vec4 sunVisible) {
     TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
                               uShininess);
     vec3 radiance = vec3(0.0);
@@ -64,7 +67,7 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
 #if LOD_SPECULAR
         reflected += uSpecular * t.specular;
 #endif
-        radiance += frame.sunRadiance[i].rgb * reflected * lightScale;
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * reflected * lightScale;
     }
 #else
     float opacity = 0.0;
@@ -77,7 +80,7 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
 #if LOD_SPECULAR
         reflected += uSpecular * t.specular;
 #endif
-        radiance += frame.sunRadiance[i].rgb * reflected;
+        radiance += sunVisible[i] * frame.sunRadiance[i].rgb * reflected;
     }
     if (frame.counts.x == 0) {
         opacity = resolved ? twigShade(V, V, axis, clamp(across, -1.0, 1.0), p).opacity

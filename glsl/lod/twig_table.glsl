@@ -12,6 +12,7 @@
 #define TWIG_LIGHT_SPACING0 0.025
 #define TWIG_LIGHT_STRIDE (1 + 5 * TWIG_LIGHT_BINS)
 #define TWIG_LIGHT_TABLE_BINDING 8
+#define TWIG_VISIBILITY_TABLE 1
 
 #include "lib/twig.glsl"
 

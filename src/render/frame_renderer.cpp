@@ -1,9 +1,13 @@
 #include "render/frame_renderer.hpp"
 
+#include "core/error.hpp"
+
 #include "render/frame_uniforms.hpp"
 #include "render/lod.hpp"
 #include "render/lod_clusters.hpp"
+#include "render/environment_uniforms.hpp"
 #include "render/lod_pass.hpp"
+#include "render/shadow_pass.hpp"
 #include "render/terrain_pass.hpp"
 #include "render/tree_pass.hpp"
 
@@ -22,12 +26,12 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
 
 FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene, world::World world)
     : scene_(scene), world_(std::move(world)), frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
-      skyProgram_(shaders.program({"fullscreen.vert", "sky.frag"})),
+      environmentUniforms_(gl::dynamicBuffer(sizeof(EnvironmentUniforms))),
       emptyVao_(gl::VertexArray::create()),
-      terrainPass_(std::make_unique<TerrainPass>(shaders, world_.terrain)),
-      treePass_(std::make_unique<TreePass>(shaders, world_)),
       shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()),
       fragments_(gl::FragmentQuery::create()) {
+    variant_ = sceneVariant(scene_, kMaxSuns);
+    buildPasses();
     // Level 0 until setLod(): callers that predate the levels (conifer view, tests/render)
     // keep the explicit-needle reference; `conifer render` applies the scene's lod.
     scene::LodSettings lod = scene.lod;
@@ -49,10 +53,51 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
 
 FrameRenderer::~FrameRenderer() = default;
 
+void FrameRenderer::buildPasses() {
+    skyProgram_ = shaders_.program({"fullscreen.vert", "sky.frag"}, variant_.defines());
+    terrainPass_ = std::make_unique<TerrainPass>(shaders_, world_.terrain, variant_);
+    treePass_ = std::make_unique<TreePass>(shaders_, world_, variant_);
+    shadowPass_.reset();
+    if (variant_.shadows) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_);
+}
+
+void FrameRenderer::ensureVariant() {
+    const PassVariant want = sceneVariant(scene_, kMaxSuns);
+    if (want == variant_) return;
+    variant_ = want;
+    buildPasses();
+    lodPass_.reset();
+    if (level_ != 0) ensureLodPass();
+    if (shadowPass_) shadowPass_->prepare(lod_);
+}
+
 void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::vec2 jitter) {
     const auto start = std::chrono::steady_clock::now();
     if (target.width() == 0 || target.height() == 0) return; // minimised: nothing to draw
+    ensureVariant();
     const CameraMatrices m = cameraMatrices(camera, target.width(), target.height(), jitter);
+
+    // GPU time from timestamps around the frame (GL_TIMESTAMP; llvmpipe's
+    // GL_TIME_ELAPSED reads garbage here), the sun maps included when they are rendered.
+    glQueryCounter(timerStart_.id(), GL_TIMESTAMP);
+    const bool countFragments = GLAD_GL_ARB_pipeline_statistics_query;
+    if (countFragments) glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragments_.id());
+
+    // Shadows and atmosphere: only for the variants that read them.
+    stats_.shadowMapsRendered = 0;
+    if (variant_.shadows || variant_.atmosphere) {
+        EnvironmentUniforms env{};
+        if (shadowPass_) {
+            shadowPass_->update(scene_.lights, lod_, env);
+            shadowPass_->bind();
+            stats_.shadowMapsRendered = static_cast<std::size_t>(shadowPass_->mapsRendered());
+        }
+        const scene::Atmosphere& a = scene_.atmosphere;
+        env.atmosphereColor = glm::vec4(a.color, a.enabled ? static_cast<float>(a.densityPerWorld) : 0.0f);
+        env.atmosphereParams = glm::vec4(static_cast<float>(a.heightFalloffPerWorld), 0, 0, 0);
+        glNamedBufferSubData(environmentUniforms_.id(), 0, sizeof env, &env);
+        glBindBufferBase(GL_UNIFORM_BUFFER, kEnvironmentUniformBinding, environmentUniforms_.id());
+    }
 
     FrameUniforms u{};
     u.viewProjection = m.viewProjection;
@@ -71,12 +116,6 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     u.counts = {suns, 0, 0, 0};
     glNamedBufferSubData(frameUniforms_.id(), 0, sizeof u, &u);
     glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, frameUniforms_.id());
-
-    // GPU time from timestamps around the frame (GL_TIMESTAMP; llvmpipe's
-    // GL_TIME_ELAPSED reads garbage here).
-    glQueryCounter(timerStart_.id(), GL_TIMESTAMP);
-    const bool countFragments = GLAD_GL_ARB_pipeline_statistics_query;
-    if (countFragments) glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, fragments_.id());
     target.bindForDrawing();
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
@@ -131,15 +170,23 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
     lod_ = lod;
-    // A different level-3 shader variant: the level passes are rebuilt.
-    if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) lodPass_.reset();
-    // The level passes' per-prototype tables are built here, once, not inside a frame.
+    // A different level-3 shader variant: the level passes are rebuilt (the sun's view too).
+    if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) {
+        lodPass_.reset();
+        if (shadowPass_) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod.twigSelfShadowing, tableCache_);
+    }
+    // The level passes' per-prototype tables are built here, once, not inside a frame (the
+    // sun's view too).
     if (level_ != 0) ensureLodPass();
+    if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
 void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
-    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing);
+    const auto start = std::chrono::steady_clock::now();
+    lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_, variant_);
+    glFinish(); // the cone tables' compute dispatches and the uploads are part of the start-up
+    lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
 }
@@ -147,6 +194,11 @@ void FrameRenderer::ensureLodPass() {
 void FrameRenderer::setClusterCulling(bool on) {
     clusterCulling_ = on;
     if (lodPass_) lodPass_->setClusterCulling(on);
+}
+
+void FrameRenderer::setLodScale(double scale) {
+    if (!(scale > 0 && scale <= 1)) throw InputError("lod scale", "must be in (0, 1], got " + std::to_string(scale));
+    lodScale_ = scale;
 }
 
 void FrameRenderer::setExactOrder(bool exact) {
@@ -191,6 +243,8 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         LodLimits lim = resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle);
         if (!(lod_.lim1World > 0)) lim.lim1World *= t.scale;
         if (!(lod_.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
+        lim.lim1World *= lodScale_; // the frame budget's factor (1: full quality)
+        lim.lim2World *= lodScale_;
         const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
@@ -203,9 +257,10 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     }
     if (!world_.prototypes.empty()) {
         const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
-        stats_.lim1World = lim.lim1World;
-        stats_.lim2World = lim.lim2World;
+        stats_.lim1World = lim.lim1World * lodScale_;
+        stats_.lim2World = lim.lim2World * lodScale_;
     }
+    stats_.lodScale = lodScale_;
     lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
     const LodPassFrameStats& f = lodPass_->frameStats();
     stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);

@@ -4,6 +4,7 @@
 // The format is documented in README.md, "Scene files".
 #include "terrain/fractal_terrain.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -27,10 +28,18 @@ struct ImageSettings {
     int samplesPerPixel = 1;
 };
 
+// `lights.suns[].shadows` (README, Shadows): a transmittance map of this sun, filled by the
+// levels' own opacity (render/shadow_pass.hpp). Absent: the sun casts no shadow.
+struct SunShadows {
+    bool enabled = false;
+    int resolution = 2048; // texels per side of the sun's map
+};
+
 struct SunLight {
     glm::vec3 dirToLight{0.4f, 0.8f, 0.3f}; // unit, world space, towards the light
     glm::vec3 color{1.0f, 0.96f, 0.9f};
     float intensity = 2.6f;
+    SunShadows shadows;
 };
 
 struct Lights {
@@ -39,6 +48,16 @@ struct Lights {
     float skyIntensity = 0.45f;
     glm::vec3 skyZenith{0.30f, 0.48f, 0.80f}; // background gradient, linear
     glm::vec3 skyHorizon{0.75f, 0.83f, 0.92f};
+};
+
+// `atmosphere` (README, Aerial perspective): an exponential-height fog, extinction
+// density * exp(-height_falloff * y) per metre at altitude y, in-scattering `color`.
+// Absent: no aerial perspective, and the shaders are built without it.
+struct Atmosphere {
+    bool enabled = false;
+    double densityPerWorld = 0.0015;    // extinction at y = 0 (1/m)
+    double heightFalloffPerWorld = 0.01; // 1/m; 0: uniform
+    glm::vec3 color{0.75f, 0.83f, 0.92f};
 };
 
 struct Material {
@@ -52,6 +71,7 @@ struct TreePrototype {
     std::filesystem::path grammar;          // resolved path of the .lsys file
     int steps = -1;                         // -1: the grammar's own
     std::map<std::string, double> defines;  // overrides of the grammar's #define constants
+    std::int64_t seed = -1;                 // the derivation's seed (stochastic rules); -1: the scene's
     int needlesPerCone = 16;
     double needleLengthWorld = 0.12;
     double needleRadiusWorld = 0.0012;
@@ -98,6 +118,7 @@ struct Scene {
     ImageSettings image;
     terrain::TerrainParams terrain;
     Lights lights;
+    Atmosphere atmosphere;
     std::vector<TreePrototype> prototypes;
     ForestSettings forest;
     LodSettings lod;
@@ -114,5 +135,10 @@ Scene loadScene(const std::filesystem::path& file);
 Scene loadDefaultScene();
 
 std::string fnv1aHex(const std::string& bytes);
+
+// The scene file's JSON with what the viewer can change written back into it: the suns
+// (direction, colour, intensity, shadows), the sky and the atmosphere (removed when off).
+// Every other key of `originalJson` is kept as it was. Throws InputError on bad JSON.
+std::string sceneJsonWithLights(const std::string& originalJson, const std::string& fileName, const Scene& scene);
 
 } // namespace conifer::scene
