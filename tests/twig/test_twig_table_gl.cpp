@@ -6,6 +6,7 @@
 // and the table and the truth use independent random streams and independent casters.
 #include "twig/explicit_twig.hpp"
 
+#include "core/rng.hpp"
 #include "forest/twig_light_table.hpp"
 #include "gl/gpu_evaluator.hpp"
 #include "gl/objects.hpp"
@@ -251,6 +252,63 @@ TEST(TwigTableGl, DensitySweepOffTheTableGrid) {
     expectBounds(measure(twigs[0], sweep(false), 20, true), twigs[0].name, 0.15, 0.30, 0.10);
     // Measured: diffuse up to 5.6 %, specular up to 16 % (dense, V 3.5° from the axis).
     for (std::size_t i = 1; i < twigs.size(); ++i) expectBounds(measure(twigs[i], sweep(false), 20, true), twigs[i].name, 0.08, 0.20);
+}
+
+TEST(TwigTableGl, RandomAndAdversarialInputsStayFinite) {
+    // The tabulated shading of the seed pine's table (any table: it only weights needles) on
+    // 65 536 random and degenerate inputs: V or L along the axis or a needle, L = ±V, grazing,
+    // n from 1 to 10^4, spacings outside the table, r = 0.
+    const Twig twig = seedPine();
+    const forest::NeedleParams np = needleParams(twig.g);
+    const double dhOverL = twig.g.coneSpacing / twig.g.needleLength;
+    const forest::TwigLightTable table =
+        forest::twigLightTable(np, dhOverL, dhOverL, 12000, 150000, 1, 0, forest::defaultTwigLightCacheDir());
+    Gpu& gpu = Gpu::get(); // the context, before any GL object
+    std::int64_t bytes = 0;
+    const gl::Buffer buffer = gl::staticBuffer(table.entries, bytes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, buffer.id());
+    Rng rng(11);
+    auto randomUnit = [&]() {
+        const double z = rng.uniform(-1, 1), p = rng.uniform(0, 2 * kPi), s = std::sqrt(1 - z * z);
+        return glm::vec3(float(s * std::cos(p)), float(s * std::sin(p)), float(z));
+    };
+    const int total = 1 << 16;
+    std::vector<std::vector<glm::vec4>> in(4, std::vector<glm::vec4>(total));
+    const glm::vec3 axis(0, 0, 1);
+    const float phi = float(twig.g.coneAngle);
+    const glm::vec3 needle(std::sin(phi), 0.0f, std::cos(phi));
+    for (int i = 0; i < total; ++i) {
+        glm::vec3 V = randomUnit(), L = randomUnit();
+        float n = float(std::pow(10.0, rng.uniform(0, 4))), r = float(twig.g.needleRadius);
+        float dh = float(twig.g.coneSpacing * std::pow(10.0, rng.uniform(-2, 2)));
+        switch (i % 10) {
+        case 1: V = axis; break;
+        case 2: V = -axis; L = axis; break;
+        case 3: L = V; break;
+        case 4: L = -V; break;
+        case 5: V = needle; break;
+        case 6: L = needle; V = -needle; break;
+        case 7: L = glm::normalize(glm::cross(V, axis) + glm::vec3(1e-7f)); break;
+        case 8: r = 0; break;
+        case 9: n = 1e4f; L = V; break;
+        default: break;
+        }
+        in[0][i] = glm::vec4(L, n);
+        in[1][i] = glm::vec4(V, 0.0f);
+        in[2][i] = glm::vec4(axis, phi);
+        in[3][i] = glm::vec4(float(twig.g.needlesPerCone), r, float(twig.g.needleLength), dh);
+    }
+    const auto out = gpu.probe->evaluate(in);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, 0);
+    int bad = 0;
+    for (int i = 0; i < total; ++i) {
+        const glm::vec4 v = out[0][i];
+        const bool ok = std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && v.x >= 0 && v.x <= 1 &&
+                        v.y >= 0 && v.z >= 0 && v.y <= 1.0001f * v.x && v.z <= 1.0001f * v.x;
+        if (!ok && bad++ < 10)
+            std::printf("bad output of sample %d (case %d): %g %g %g\n", i, i % 10, v.x, v.y, v.z);
+    }
+    EXPECT_EQ(bad, 0);
 }
 
 TEST(TwigTableGl, GlslTableLayoutMatchesTheBuilder) {
