@@ -43,10 +43,15 @@ struct SpeciesNeedles {
 // seed's pine), level 2 outside it 0.5 / 6.3 %, twig levels 1-3 coverage 9.5 / 11.2 / 7.5 %,
 // radiance 9.0 / 14.0 / 10.1 %; Norway spruce needle 2.7 / 2.7 %, cone level 1 +77.2 %,
 // level 2 outside the side view 1.8 / 5.1 %, twig 26.4 / 9.0 / 6.9 %, 16.0 / 8.1 / 16.0 %.
-// Guards: those plus about a third.
+// Guards: those plus about a third. Level 3's light since the tabulated twig (issue #16,
+// docs/twig.md): Scots pine twig radiance per view side / oblique / near-axis / away /
+// vertical +2.0 / −4.7 / +14.9 / +10.0 / +3.5 % (the medium's +8.4 / −8.5 / +10.1 / +6.4 /
+// +7.4 %): better in three views, worse near the axis of this 8-cone twig (the table is
+// ray cast on a long twig), so its guard 0.13 → 0.19; Norway spruce +1.7 / −1.0 / +5.1 / +6.9 /
+// +5.0 % (worst 16.0 → 6.9 %; its guard kept).
 const SpeciesNeedles kSpecies[] = {
     {"scots_pine", 0.055, 0.0009, 40, 0.011, 16, 0.09, 0.09, 0.80, 0.05, 0.09, {0, 0.13, 0.15, 0.10},
-     {0, 0.12, 0.18, 0.13}},
+     {0, 0.12, 0.18, 0.19}},
     {"norway_spruce", 0.025, 0.0006, 60, 0.01, 16, 0.09, 0.09, 0.95, 0.05, 0.08, {0, 0.33, 0.12, 0.09},
      {0, 0.20, 0.11, 0.20}},
 };
