@@ -261,7 +261,9 @@ TEST(Turtle, RollToHorizontalLevelsTheLeftVector) {
         EXPECT_NEAR(t.segments[0].axis.y, 0.0, 1e-12) << "roll " << roll;
         // Without $ the same turn leaves the horizontal (except for roll 0).
         const TreeModel u = interpretTree({{"&", {60}}, {"/", {roll}}, {"+", {90}}, {"F", {1}}}, {});
-        if (roll != 0.0) EXPECT_GT(std::abs(u.segments[0].axis.y), 0.1) << "roll " << roll;
+        if (roll != 0.0) {
+            EXPECT_GT(std::abs(u.segments[0].axis.y), 0.1) << "roll " << roll;
+        }
     }
     // $ does not move the heading: H stays, L ⟂ H and horizontal, U = H x L.
     const TreeModel h = interpretTree({{"&", {30}}, {"\\", {25}}, {"$", {}}, {"F", {1}}}, {});
