@@ -7,10 +7,17 @@
 // the apex at angle φ to the axis, at azimuths θ_j = 2πj/N (+π/N on odd cones: successive cones
 // are rotated by half a needle spacing). Needle j of cone k is the capped cylinder of radius r
 // around the segment apex + s·a(θ_j), s in [0, l], a(θ) = cos φ z + sin φ (cos θ x + sin θ y).
+#include <cmath>
 #include <cstdint>
 #include <glm/vec3.hpp>
 
 namespace conifer::twigtest {
+
+// Unit direction at `fromAxisDeg` from the twig axis (+z), azimuth `azimuthDeg` from +x.
+inline glm::dvec3 dirFromAngles(double fromAxisDeg, double azimuthDeg) {
+    const double t = fromAxisDeg * 3.14159265358979323846 / 180, p = azimuthDeg * 3.14159265358979323846 / 180;
+    return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
 
 struct TwigGeometry {
     int needlesPerCone = 20;      // N

@@ -2,6 +2,7 @@
 // against the explicit-needle ray caster (explicit_twig.hpp), against level 2 (cone.glsl),
 // and for numerical safety. Figures printed here are the ones in docs/twig.md.
 #include "twig/explicit_twig.hpp"
+#include "shading/gpu_fixture.hpp"
 
 #include "core/rng.hpp"
 #include "gl/gpu_evaluator.hpp"
@@ -27,25 +28,10 @@ using namespace conifer;
 using namespace conifer::twigtest;
 constexpr double kPi = 3.14159265358979323846;
 
-struct Gpu {
-    std::unique_ptr<platform::GlContext> context;
-    std::unique_ptr<gl::ShaderLibrary> shaders;
-    std::unique_ptr<gl::GpuEvaluator> probe;
-    static Gpu& get() {
-        static Gpu gpu = [] {
-            Gpu g;
-            g.context = platform::createHeadlessContext(platform::Backend::Auto);
-            g.shaders = std::make_unique<gl::ShaderLibrary>(gl::defaultGlslRoot());
-            g.probe = std::make_unique<gl::GpuEvaluator>(*g.shaders, "probe/twig.frag", 4, 3);
-            return g;
-        }();
-        return gpu;
-    }
-};
-
-glm::dvec3 dirFromAngles(double fromAxisDeg, double azimuthDeg) {
-    const double t = fromAxisDeg * kPi / 180, p = azimuthDeg * kPi / 180;
-    return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+// This file's probe, on the executable's one GL context (shading/gpu_fixture.hpp).
+gl::GpuEvaluator& probe() {
+    static gl::GpuEvaluator p(*shading_test::Gpu::get().shaders, "probe/twig.frag", 4, 3);
+    return p;
 }
 
 // The shader sees the twig in a rotated frame (axis not along z), to exercise its own frame.
@@ -81,7 +67,7 @@ std::vector<ProbeResult> runProbe(const std::vector<Config>& configs) {
         in[3].push_back(glm::vec4(float(c.g.needlesPerCone), float(c.g.needleRadius),
                                   float(c.g.needleLength), float(c.g.coneSpacing)));
     }
-    const auto out = Gpu::get().probe->evaluate(in);
+    const auto out = probe().evaluate(in);
     std::vector<ProbeResult> r(configs.size());
     for (size_t i = 0; i < configs.size(); ++i) r[i] = {out[0][i], out[1][i], out[2][i]};
     return r;
@@ -321,7 +307,7 @@ TEST(TwigGl, MillionRandomAndAdversarialInputsStayFinite) {
         in[3][i] = glm::vec4(N, r, l, dh);
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const auto out = Gpu::get().probe->evaluate(in);
+    const auto out = probe().evaluate(in);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%d inputs evaluated in %.2f s\n", total, s);
     int bad = 0;

@@ -5,6 +5,7 @@
 // Every direction tested is off the table's 5° view grid and every spacing between its rows,
 // and the table and the truth use independent random streams and independent casters.
 #include "twig/explicit_twig.hpp"
+#include "shading/gpu_fixture.hpp"
 
 #include "core/rng.hpp"
 #include "forest/twig_light_table.hpp"
@@ -33,25 +34,10 @@ using namespace conifer;
 using namespace conifer::twigtest;
 constexpr double kPi = 3.14159265358979323846;
 
-struct Gpu {
-    std::unique_ptr<platform::GlContext> context;
-    std::unique_ptr<gl::ShaderLibrary> shaders;
-    std::unique_ptr<gl::GpuEvaluator> probe;
-    static Gpu& get() {
-        static Gpu gpu = [] {
-            Gpu g;
-            g.context = platform::createHeadlessContext(platform::Backend::Auto);
-            g.shaders = std::make_unique<gl::ShaderLibrary>(gl::defaultGlslRoot());
-            g.probe = std::make_unique<gl::GpuEvaluator>(*g.shaders, "probe/twig_table.frag", 4, 2);
-            return g;
-        }();
-        return gpu;
-    }
-};
-
-glm::dvec3 dirFromAngles(double fromAxisDeg, double azimuthDeg) {
-    const double t = fromAxisDeg * kPi / 180, p = azimuthDeg * kPi / 180;
-    return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+// This file's probe, on the executable's one GL context (shading/gpu_fixture.hpp).
+gl::GpuEvaluator& probe() {
+    static gl::GpuEvaluator p(*shading_test::Gpu::get().shaders, "probe/twig_table.frag", 4, 2);
+    return p;
 }
 
 forest::NeedleParams needleParams(const TwigGeometry& g) {
@@ -155,7 +141,7 @@ TwigErrors measure(const Twig& twig, const std::vector<Config>& configs, double 
     const forest::TwigLightTable table =
         forest::twigLightTable(np, dhOverL, dhOverL, 12000, 150000, 1, 0, forest::defaultTwigLightCacheDir());
     if (tableSeconds) *tableSeconds = table.seconds;
-    Gpu& gpu = Gpu::get();
+    shading_test::Gpu::get(); // the context, before any GL object
     std::int64_t bytes = 0;
     const gl::Buffer buffer = gl::staticBuffer(table.entries, bytes);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, buffer.id());
@@ -167,7 +153,7 @@ TwigErrors measure(const Twig& twig, const std::vector<Config>& configs, double 
         in[3].push_back(glm::vec4(float(twig.g.needlesPerCone), float(twig.g.needleRadius),
                                   float(twig.g.needleLength), float(twig.g.coneSpacing)));
     }
-    const auto out = gpu.probe->evaluate(in);
+    const auto out = probe().evaluate(in);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, 0);
     TwigErrors e;
     if (print) {
@@ -263,7 +249,7 @@ TEST(TwigTableGl, RandomAndAdversarialInputsStayFinite) {
     const double dhOverL = twig.g.coneSpacing / twig.g.needleLength;
     const forest::TwigLightTable table =
         forest::twigLightTable(np, dhOverL, dhOverL, 12000, 150000, 1, 0, forest::defaultTwigLightCacheDir());
-    Gpu& gpu = Gpu::get(); // the context, before any GL object
+    shading_test::Gpu::get(); // the context, before any GL object
     std::int64_t bytes = 0;
     const gl::Buffer buffer = gl::staticBuffer(table.entries, bytes);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, buffer.id());
@@ -298,7 +284,7 @@ TEST(TwigTableGl, RandomAndAdversarialInputsStayFinite) {
         in[2][i] = glm::vec4(axis, phi);
         in[3][i] = glm::vec4(float(twig.g.needlesPerCone), r, float(twig.g.needleLength), dh);
     }
-    const auto out = gpu.probe->evaluate(in);
+    const auto out = probe().evaluate(in);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, 0);
     int bad = 0;
     for (int i = 0; i < total; ++i) {
