@@ -394,12 +394,15 @@ TEST_F(ShadowGl, EnvironmentUniformsMatchTheGlslBlock) {
     }
 }
 
-// Not a test (it asserts nothing about speed): the cost of shadows and atmosphere on the
-// bench's 204-tree stand at auto, frames of the two renderers interleaved so that the
-// machine's load falls on both alike; medians. Run with
-//   ./build/tests/shadow/test_shadow --gtest_also_run_disabled_tests --gtest_filter='*Cost*'
-TEST_F(ShadowGl, DISABLED_CostOnTheStandSideBySide) {
-    const int frames = std::getenv("CONIFER_COST_FRAMES") ? std::atoi(std::getenv("CONIFER_COST_FRAMES")) : 15;
+// The 204-tree stand at auto with shadows and atmosphere on and off, frames of the four
+// renderers interleaved: the sun's map is rendered on the first frame only (a steady frame
+// does no shadow-map work: the map does not depend on the camera), a frame without either
+// renders no map, and each feature changes the picture (shadows darken it, fog brightens the
+// far relief towards the horizon colour). It also prints the cost side by side, the medians
+// of the interleaved frames so that the machine's load falls on all four alike (a figure, not
+// an assertion: CONIFER_COST_FRAMES=15 for the README's).
+TEST_F(ShadowGl, StandSideBySideMapOnceAndCost) {
+    const int frames = std::getenv("CONIFER_COST_FRAMES") ? std::atoi(std::getenv("CONIFER_COST_FRAMES")) : 3;
     const auto scenes = scene::defaultAssetsRoot() / "scenes";
     const scene::Scene on = scene::loadScene(scenes / "paper_5_2_204_trees_shadows.json");
     scene::Scene shadowsOnly = on;
@@ -409,6 +412,7 @@ TEST_F(ShadowGl, DISABLED_CostOnTheStandSideBySide) {
     const scene::Scene off = scene::loadScene(scenes / "paper_5_2_204_trees.json");
     const scene::Scene* all[4] = {&off, &on, &shadowsOnly, &atmosphereOnly};
     const char* names[4] = {"off", "shadows + atmosphere", "shadows only", "atmosphere only"};
+    const bool shadowed[4] = {false, true, true, false};
     std::vector<std::unique_ptr<render::FrameRenderer>> r;
     for (const scene::Scene* s : all) {
         r.push_back(std::make_unique<render::FrameRenderer>(*shaders_, *s));
@@ -416,15 +420,24 @@ TEST_F(ShadowGl, DISABLED_CostOnTheStandSideBySide) {
     }
     render::RenderTarget target(320, 180);
     std::vector<double> ms[4], mapMs;
+    double meanLuma[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
         r[k]->render(render::sceneCamera(*all[k]), target); // the sun map, once
+        EXPECT_EQ(r[k]->stats().shadowMapsRendered, shadowed[k] ? 1u : 0u) << names[k] << ", first frame";
         if (k == 1) mapMs.push_back(r[k]->stats().cpuMs);
+        const image::LinearImage img = target.read();
+        for (std::size_t i = 0; i < img.rgba.size(); i += 4)
+            meanLuma[k] += 0.2126 * img.rgba[i] + 0.7152 * img.rgba[i + 1] + 0.0722 * img.rgba[i + 2];
+        meanLuma[k] /= static_cast<double>(img.rgba.size() / 4);
     }
     for (int f = 0; f < frames; ++f)
         for (int k = 0; k < 4; ++k) {
             r[k]->render(render::sceneCamera(*all[k]), target);
+            EXPECT_EQ(r[k]->stats().shadowMapsRendered, 0u) << names[k] << ", steady frame " << f;
             ms[k].push_back(r[k]->stats().cpuMs);
         }
+    EXPECT_LT(meanLuma[2], meanLuma[0]) << "shadows must darken the stand";
+    EXPECT_NE(meanLuma[3], meanLuma[0]) << "the atmosphere must change the picture";
     double median[4];
     for (int k = 0; k < 4; ++k) {
         std::sort(ms[k].begin(), ms[k].end());
