@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <functional>
+#include <glm/trigonometric.hpp>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 #include <string>
@@ -27,10 +28,9 @@ namespace conifer::lodtest {
 // small field of view never shows.
 inline const glm::dvec3 kIsolatedCentre{0, 500, 0};
 
-// A "tree" that is one twig of `cones` cones of N needles (no wood), axis `axis`.
-inline forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
+// A "tree" that is one twig of `cones` cones of these needles (no wood), axis `axis`.
+inline forest::TreeModel isolatedTwig(const forest::NeedleParams& p, int cones, glm::dvec3 axis) {
     forest::TreeModel m;
-    const forest::NeedleParams p = lodPineNeedles(needlesPerCone);
     m.needles = p;
     m.cone = forest::deriveNeedleCone(p, "isolated");
     forest::TwigPlacement t;
@@ -48,6 +48,23 @@ inline forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 
     m.sphereRadiusWorld = reach * std::sqrt(3.0);
     return m;
 }
+// The same with the test pine's needles, N to a cone.
+inline forest::TreeModel isolatedTwig(int needlesPerCone, int cones, glm::dvec3 axis) {
+    return isolatedTwig(lodPineNeedles(needlesPerCone), cones, axis);
+}
+
+// The eye looks horizontally along -Z (from +Z): the ground, 500 m below, stays out of the
+// small field of view. The element's twig axis takes these directions (world space).
+inline const glm::dvec3 kDirToEye{0, 0, 1};
+struct View {
+    const char* name;
+    glm::dvec3 axis;
+};
+inline const View kViews[] = {{"side", {std::cos(glm::radians(20.0)), std::sin(glm::radians(20.0)), 0}},
+                              {"oblique", {0.6, 0.3, 0.75}},
+                              {"near-axis", {0.1, 0.34, 0.95}},
+                              {"away", {0.3, 0.2, -0.9}},
+                              {"vertical", {0.05, 1, 0.1}}};
 
 // Summed over an image: coverage (pixels) and premultiplied radiance (luma x pixels).
 struct Measure {

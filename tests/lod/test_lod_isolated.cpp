@@ -55,18 +55,9 @@ protected:
     }
 };
 
-// The eye looks horizontally along -Z (from +Z): the ground, 500 m below, stays out of the
-// small field of view. The element's twig axis takes these directions (world space).
-const glm::dvec3 kDirToEye{0, 0, 1};
-struct View {
-    const char* name;
-    glm::dvec3 axis;
-};
-const View kViews[] = {{"side", {std::cos(glm::radians(20.0)), std::sin(glm::radians(20.0)), 0}},
-                       {"oblique", {0.6, 0.3, 0.75}},
-                       {"near-axis", {0.1, 0.34, 0.95}},
-                       {"away", {0.3, 0.2, -0.9}},
-                       {"vertical", {0.05, 1, 0.1}}};
+using lodtest::kDirToEye;
+using lodtest::kViews;
+using lodtest::View;
 
 void report(const char* what, const char* view, const Measure& ref, const Measure& m, double& worstCov,
             double& worstRad) {

@@ -68,36 +68,10 @@ forest::NeedleParams needlesOf(const SpeciesNeedles& s, int perCone) {
     return p;
 }
 
-// lodtest::isolatedTwig with these needles.
-forest::TreeModel speciesTwig(const forest::NeedleParams& p, int cones, glm::dvec3 axis) {
-    forest::TreeModel m;
-    m.needles = p;
-    m.cone = forest::deriveNeedleCone(p, "isolated");
-    forest::TwigPlacement t;
-    t.axis = glm::normalize(axis);
-    const glm::dvec3 helper = std::abs(t.axis.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
-    t.reference = glm::normalize(glm::cross(helper, t.axis));
-    t.coneCount = cones;
-    const double length = cones * m.cone.coneSpacingWorld + m.cone.axialReachWorld;
-    t.base = lodtest::kIsolatedCentre - 0.5 * length * t.axis;
-    m.twigs = {t};
-    const double reach = 0.5 * length + p.needleLengthWorld;
-    m.bounds = {lodtest::kIsolatedCentre - glm::dvec3(reach), lodtest::kIsolatedCentre + glm::dvec3(reach)};
-    m.sphereCentre = lodtest::kIsolatedCentre;
-    m.sphereRadiusWorld = reach * std::sqrt(3.0);
-    return m;
-}
 
-const glm::dvec3 kDirToEye{0, 0, 1};
-struct View {
-    const char* name;
-    glm::dvec3 axis;
-};
-const View kViews[] = {{"side", {std::cos(glm::radians(20.0)), std::sin(glm::radians(20.0)), 0}},
-                       {"oblique", {0.6, 0.3, 0.75}},
-                       {"near-axis", {0.1, 0.34, 0.95}},
-                       {"away", {0.3, 0.2, -0.9}},
-                       {"vertical", {0.05, 1, 0.1}}};
+using lodtest::kDirToEye;
+using lodtest::kViews;
+using lodtest::View;
 
 class LodIsolatedSpeciesGl : public conifer::testing::GlSuite,
                              public ::testing::WithParamInterface<SpeciesNeedles> {
@@ -127,7 +101,7 @@ TEST_P(LodIsolatedSpeciesGl, OneNeedleLevel1MatchesExplicit) {
     const SpeciesNeedles& s = GetParam();
     double wc = 0, wr = 0;
     for (const View& v : kViews) {
-        const forest::TreeModel m = speciesTwig(needlesOf(s, 1), 1, v.axis);
+        const forest::TreeModel m = lodtest::isolatedTwig(needlesOf(s, 1), 1, v.axis);
         report("needle, level 1 vs 0", v.name, measure(m, 0, 0.107, 12, 256), measure(m, 1, 0.107, 12, 64), wc, wr);
     }
     std::printf("[lod-iso-species] %s needle level 1: worst coverage %.1f %%, radiance %.1f %%\n", s.name, 100 * wc,
@@ -140,7 +114,7 @@ TEST_P(LodIsolatedSpeciesGl, OneConeLevels1And2MatchExplicit) {
     const SpeciesNeedles& s = GetParam();
     double wc1 = 0, wr1 = 0, wc2 = 0, wr2 = 0, wc2o = 0, wr2o = 0;
     for (const View& v : kViews) {
-        const forest::TreeModel m = speciesTwig(needlesOf(s, s.perCone), 1, v.axis);
+        const forest::TreeModel m = lodtest::isolatedTwig(needlesOf(s, s.perCone), 1, v.axis);
         report("cone, level 1 vs 0", v.name, measure(m, 0, 0.107, 12, 256), measure(m, 1, 0.107, 12, 64), wc1, wr1);
         const Measure ref2 = measure(m, 0, 0.29, 6, 256), l2 = measure(m, 2, 0.29, 6, 16);
         report("cone, level 2 vs 0", v.name, ref2, l2, wc2, wr2);
@@ -162,7 +136,7 @@ TEST_P(LodIsolatedSpeciesGl, OneTwigLevels1To3MatchExplicit) {
     double wc[4] = {0, 0, 0, 0}, wr[4] = {0, 0, 0, 0};
     const double pixel[4] = {0, 0.107, 0.29, 0.9};
     for (const View& v : kViews) {
-        const forest::TreeModel m = speciesTwig(needlesOf(s, s.perCone), 8, v.axis);
+        const forest::TreeModel m = lodtest::isolatedTwig(needlesOf(s, s.perCone), 8, v.axis);
         for (int level = 1; level <= 3; ++level) {
             const int size = level == 3 ? 6 : 24 / level;
             char what[64];

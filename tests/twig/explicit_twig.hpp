@@ -7,6 +7,7 @@
 // the apex at angle φ to the axis, at azimuths θ_j = 2πj/N (+π/N on odd cones: successive cones
 // are rotated by half a needle spacing). Needle j of cone k is the capped cylinder of radius r
 // around the segment apex + s·a(θ_j), s in [0, l], a(θ) = cos φ z + sin φ (cos θ x + sin θ y).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <glm/vec3.hpp>
@@ -17,6 +18,23 @@ namespace conifer::twigtest {
 inline glm::dvec3 dirFromAngles(double fromAxisDeg, double azimuthDeg) {
     const double t = fromAxisDeg * 3.14159265358979323846 / 180, p = azimuthDeg * 3.14159265358979323846 / 180;
     return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+// Largest and rms of a sweep's errors.
+struct ErrorStats {
+    double maxAbs = 0, sumSq = 0;
+    int count = 0;
+    void add(double e) {
+        maxAbs = std::max(maxAbs, std::abs(e));
+        sumSq += e * e;
+        ++count;
+    }
+    double rms() const { return count ? std::sqrt(sumSq / count) : 0.0; }
+};
+
+// Relative error where the truth is well above its noise, else the error relative to `floor`.
+inline double relError(double model, double truth, double floor) {
+    return (model - truth) / std::max(std::abs(truth), floor);
 }
 
 struct TwigGeometry {

@@ -98,22 +98,6 @@ TwigBandAverage truthFor(const Config& c, std::uint64_t seed) {
     return rayCastTwig(c.g, c.V, c.L, c.n, o);
 }
 
-struct ErrorStats {
-    double maxAbs = 0, sumSq = 0;
-    int count = 0;
-    void add(double e) {
-        maxAbs = std::max(maxAbs, std::abs(e));
-        sumSq += e * e;
-        ++count;
-    }
-    double rms() const { return count ? std::sqrt(sumSq / count) : 0.0; }
-};
-
-// Relative error where the truth is well above its noise, else the error relative to `floor`.
-double relError(double model, double truth, double floor) {
-    return (model - truth) / std::max(std::abs(truth), floor);
-}
-
 struct Sweep {
     ErrorStats opacity, diffuse, specular, seedOpacity, seedDiffuse, seedSpecular;
 };

@@ -84,21 +84,6 @@ std::vector<Twig> densitySweep() {
             {"dense (A 0.3, R/dh 7)", twigWithDensity(0.3, 7.0)}};
 }
 
-struct ErrorStats {
-    double maxAbs = 0, sumSq = 0;
-    int count = 0;
-    void add(double e) {
-        maxAbs = std::max(maxAbs, std::abs(e));
-        sumSq += e * e;
-        ++count;
-    }
-    double rms() const { return count ? std::sqrt(sumSq / count) : 0.0; }
-};
-
-double relError(double model, double truth, double floor) {
-    return (model - truth) / std::max(std::abs(truth), floor);
-}
-
 struct Config {
     glm::dvec3 V, L;
     std::string label;
