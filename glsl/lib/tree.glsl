@@ -34,6 +34,14 @@
 #ifndef TREE_MAX_STEPS
 #define TREE_MAX_STEPS 96
 #endif
+// The march's step, in grid cells: the midpoint rule on the trilinear density, exact
+// exponentials per step (so the step only sets how well the optical depth is integrated). A
+// cell, not half of one: the marched coverage of the test trees moved by < 1 % (test_lod_tree)
+// and a level-4 frame of the 204-tree scene took 217-230 ms instead of 255-353 ms (viewer p50,
+// 960x540, interleaved runs, llvmpipe loaded; docs/lod.md).
+#ifndef TREE_STEP_CELLS
+#define TREE_STEP_CELLS 1.0
+#endif
 
 // The volume of one prototype in tree space (metres, Y up, the trunk's foot at the origin):
 // the density grid spans [gridMin, gridMax] (texel centres at cell centres, one empty cell
@@ -62,18 +70,22 @@ vec2 treeDensity(sampler3D density, TreeVolume v, vec3 p) {
 // The eye ray's march: the transmittance through the whole crown, and the shares of the
 // covered fraction (1 − T) that come from twigs and from wood (x + y = 1 − T):
 // Σ_k T_k (1 − e^(−Δτ_k)) Δτ_twig,k / Δτ_k, and the same for wood. `gain` = (G_twig(V),
-// G_wood(V)), the direction factors of the extinction. Steps of half a cell at most.
+// G_wood(V)), the direction factors of the extinction. Steps of TREE_STEP_CELLS cells at most.
 struct TreeMarch {
     float transmittance;
     float twig; // share of the covered fraction from twigs
     float wood; // from wood
 };
 
-TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+// The march, stopping once the transmittance is below `stopTransmittance` (0: never): what is
+// left behind it can change the pixel by at most that fraction of its light. The start-up
+// tables (tree_opacity.comp) march to the end, since they scale the optical depth afterwards.
+TreeMarch treeVolumeMarchUntil(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain,
+                               float stopTransmittance) {
     TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
     vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
     if (!(t.y > t.x)) return m;
-    int steps = clamp(int(ceil((t.y - t.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
     float ds = (t.y - t.x) / float(steps);
     for (int k = 0; k < steps; ++k) {
         vec2 rho = treeDensity(density, v, origin + (t.x + (float(k) + 0.5) * ds) * dir);
@@ -84,8 +96,13 @@ TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir
         m.twig += absorbed * dTau.x / dt;
         m.wood += absorbed * dTau.y / dt;
         m.transmittance *= exp(-dt);
+        if (m.transmittance < stopTransmittance) break;
     }
     return m;
+}
+
+TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+    return treeVolumeMarchUntil(density, v, origin, dir, gain, 0.0);
 }
 
 // Optical depth along a ray through the crown (any direction: the eye's, or towards a sun
@@ -93,7 +110,7 @@ TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir
 float treeVolumeDepth(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
     vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
     if (!(t.y > t.x)) return 0.0;
-    int steps = clamp(int(ceil((t.y - t.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
     float ds = (t.y - t.x) / float(steps);
     float tau = 0.0;
     for (int k = 0; k < steps; ++k)

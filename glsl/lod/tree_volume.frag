@@ -2,8 +2,8 @@
 // Level 4: the eye ray of this pixel through the prototype's crown volume (lib/tree.glsl,
 // treeVolumeMarch), in tree space; premultiplied light = the twigs' and the wood's shares of
 // the covered fraction times their light per covered area (lod/tree_volume.vert). Trees of
-// a few pixels blend in their integrated coverage (vOpacity), uniform over the square. The
-// fragment's depth is the sphere's front (the square's), which the atmosphere reads.
+// a few pixels blend in their integrated coverage (vOpacity), uniform over the proxy. The
+// fragment's depth is the proxy's (the grid box's nearest corner), which the atmosphere reads.
 #include "lod/tree_volume.glsl"
 #include "lib/fragment_out.glsl"
 
@@ -28,7 +28,8 @@ void main() {
         vec3 dir = normalize(p.xyz / p.w - frame.eyeWorld.xyz);
         float scale = t.positionScale.w;
         vec3 origin = worldDirToTree(t, frame.eyeWorld.xyz - t.positionScale.xyz) / scale;
-        TreeMarch m = treeVolumeMarch(uDensity, treeVolume(), origin, worldDirToTree(t, dir), vGain);
+        TreeMarch m = treeVolumeMarchUntil(uDensity, treeVolume(), origin, worldDirToTree(t, dir), vGain,
+                                           TREE_OPAQUE_TRANSMITTANCE);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
     }
     vec4 c = mix(integrated, marched, vResolved);

@@ -35,4 +35,8 @@ vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
 #define TREE_RESOLVED_PX1 8.0
 #define TREE_TINY_FILL 0.6
 
+// The fragments' march stops once the eye ray's transmittance is below this: what lies behind
+// can change the pixel by at most 0.1 % of its light (1/4 of an 8-bit step at full white).
+#define TREE_OPAQUE_TRANSMITTANCE 1e-3
+
 #endif

@@ -1,7 +1,7 @@
 #version 450 core
-// Level 4: one proxy per tree, a square of whole pixels about the tree's bounding sphere
-// (4 vertices, indexed (0, 1, 2), (2, 1, 3) as the strips), at the depth of the sphere's
-// front. The tree is shaded here once (V from the eye to the sphere's centre, as level 3's
+// Level 4: one proxy per tree, a rectangle of whole pixels over the tree's density grid box
+// (4 vertices, indexed (0, 1, 2), (2, 1, 3) as the strips), at the depth of the box's nearest
+// corner. The tree is shaded here once (V from the eye to the sphere's centre, as level 3's
 // sub-pixel twigs are): its light per covered area for twigs and for wood, from the
 // prototype's light and direction tables, summed over the suns and the sky; the fragments
 // only march the coverage (lod/tree_volume.frag).
@@ -17,7 +17,7 @@ uniform vec3 uBarkSpecular;
 flat out vec3 vTwigLight;  // per covered area
 flat out vec3 vWoodLight;
 flat out vec2 vGain;       // (G_twig(V), G_wood(V))
-flat out vec2 vOpacity;    // (integrated coverage over the square's area, twig share)
+flat out vec2 vOpacity;    // (integrated coverage over the proxy's area, twig share)
 flat out float vResolved;  // weight of the marched coverage
 flat out int vTree;
 
@@ -37,18 +37,53 @@ void main() {
         gl_Position = vec4(0.0, 0.0, 2.0, 1.0); // the eye inside the sphere: not drawn
         return;
     }
-    // The square, of whole pixels: over the sphere's projected radius (plus a pixel) where the
-    // fragments march, TREE_TINY_FILL of its diameter (at least one pixel) where the tree is
-    // drawn with its integrated coverage only, so a tree below a pixel is one pixel, not a blob.
+    // The proxy, of whole pixels. Where the fragments march: the screen rectangle of the
+    // prototype's density grid box (8 corners projected), at the depth of its nearest corner.
+    // For a conifer (tall, narrow) that is 3-10x fewer pixels than a square over the bounding
+    // sphere, and every pixel whose ray meets the box is inside it (the box projects inside
+    // the rectangle of its corners). Where the tree is drawn with its integrated coverage
+    // only: a square of TREE_TINY_FILL of its diameter (at least one pixel), so a tree below a
+    // pixel is one pixel, not a blob.
     vec2 viewport = frame.viewport.xy;
     float pixelWorld = frame.viewport.z * dist;
     float radiusPx = radius / pixelWorld / sqrt(max(1.0 - (radius * radius) / (dist * dist), 1e-6));
     vResolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
-    float n = vResolved > 0.0 ? ceil(2.0 * radiusPx) + 2.0 : max(1.0, floor(2.0 * TREE_TINY_FILL * radiusPx + 0.5));
-    vec2 centrePx = (clipCentre.xy / clipCentre.w * 0.5 + 0.5) * viewport;
-    vec2 cornerPx = floor(centrePx - 0.5 * n + 0.5) + n * vec2((corner & 1) == 1 ? 1.0 : 0.0, corner >= 2 ? 1.0 : 0.0);
+    vec2 lowPx, highPx;
+    vec4 clipNear = clipFront;
+    bool boxInFront = true;
+    if (vResolved > 0.0) {
+        lowPx = vec2(1e30);
+        highPx = vec2(-1e30);
+        for (int k = 0; k < 8; ++k) {
+            vec3 c = mix(uGridMin, uGridMax, vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
+            vec4 clip = frame.viewProjection * vec4(treeToWorld(t, c), 1.0);
+            if (clip.w <= 1e-6 * dist) {
+                boxInFront = false;
+                break;
+            }
+            vec2 px = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
+            lowPx = min(lowPx, px);
+            highPx = max(highPx, px);
+            if (clip.w < clipNear.w) clipNear = clip;
+        }
+        lowPx = floor(lowPx);
+        highPx = ceil(highPx);
+        // A corner nearer than the near plane (reversed Z: depth above 1) would clip the
+        // whole proxy away: keep the sphere's front there.
+        if (clipNear.z > clipNear.w) clipNear = clipFront;
+    }
+    if (vResolved <= 0.0 || !boxInFront) {
+        // The tiny square, or a box reaching behind the eye (a forced level 4 close up): the
+        // square over the sphere, as the box has no rectangle then.
+        float n = vResolved > 0.0 ? ceil(2.0 * radiusPx) + 2.0 : max(1.0, floor(2.0 * TREE_TINY_FILL * radiusPx + 0.5));
+        vec2 centrePx = (clipCentre.xy / clipCentre.w * 0.5 + 0.5) * viewport;
+        lowPx = floor(centrePx - 0.5 * n + 0.5);
+        highPx = lowPx + n;
+        clipNear = clipFront;
+    }
+    vec2 cornerPx = mix(lowPx, highPx, vec2((corner & 1) == 1 ? 1.0 : 0.0, corner >= 2 ? 1.0 : 0.0));
     vec2 ndc = cornerPx / viewport * 2.0 - 1.0;
-    gl_Position = vec4(ndc * clipFront.w, clipFront.z, clipFront.w);
+    gl_Position = vec4(ndc * clipNear.w, clipNear.z, clipNear.w);
 
     // Light per covered area (twigs, wood): the tables are in tree space.
     vec3 Vt = worldDirToTree(t, V);
@@ -68,8 +103,8 @@ void main() {
         vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + uBarkSpecular * l.w);
     }
     vGain = dirs.xz;
-    // The integrated coverage spread evenly over the square (n^2 pixels at this distance).
+    // The integrated coverage spread evenly over the proxy (its pixels at this distance).
     vec2 opacity = texture(uOpacity, treeDirectionCoord(Vt)).rg;
-    float squareWorld = n * pixelWorld;
-    vOpacity = vec2(min(opacity.x * scale * scale / (squareWorld * squareWorld), 1.0), opacity.y);
+    vec2 proxyPx = highPx - lowPx;
+    vOpacity = vec2(min(opacity.x * scale * scale / (proxyPx.x * proxyPx.y * pixelWorld * pixelWorld), 1.0), opacity.y);
 }
