@@ -49,7 +49,8 @@ double treeVolumeCellWorld(const forest::TreeModel& tree) {
 }
 
 double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad) {
-    return treeVolumeCellWorld(tree) / std::max(pixelAngleRad, 1e-9);
+    // The tree kLevel4TreePixels across its largest extent (render/lod.hpp: measured).
+    return treeVolumeCellWorld(tree) * kTreeVolumeCells / (kLevel4TreePixels * std::max(pixelAngleRad, 1e-9));
 }
 
 LodChoice chooseLevel(double d, const LodLimits& limits, double fadeBand) {

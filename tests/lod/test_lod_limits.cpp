@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -153,4 +154,157 @@ TEST_F(LodLimits, LevelOneOnlyWhereLevelTwoMissesTheTarget) {
         ++checked;
     }
     EXPECT_EQ(checked, 6);
+}
+
+// Where lim3 belongs (issue 17, the measures of issue 14): level 4 (one ray-marched proxy per
+// tree) against the levels it replaces, at whole-tree sizes of 24, 48, 96 and 192 px across
+// the tree's largest extent, two views each (side, 35 degrees above), the tree alone in a black
+// sky. The simple pine against the explicit-needle reference (8 spp); the Scots pine of the
+// forest stand against level 3 at 8 spp (its 544 368 needles make a level-0 reference take
+// minutes). Error: treeError's relative RMS error at 1 spp (what view and render draw); cost:
+// fragments shaded per tree pixel (the tree's size squared) and the proxies the vertex stage runs.
+// The rule (render/lod.hpp): level 4 is good enough at a size where its error is at most
+// kLevel4ErrorMargin above the better of levels 2 and 3 (at 1 spp these alias: level 3 against
+// itself at 8 spp is 0.22-0.26). Asserted, with the default limits: level 4 is never chosen
+// where the rule fails; for the Scots pine (whose lim2 is near) it is chosen wherever the rule
+// holds at that size and every smaller one. The figures are printed ("[lod-limits] ...") and
+// copied into docs/lod.md, "Where lim3 belongs".
+namespace {
+
+struct SizeMeasure {
+    double errorL2 = 0, errorL3 = 0, errorL4 = 0, error4vs3 = 0, signal4 = 0, signal4vs3 = 0;
+    double fragmentsL2 = 0, fragmentsL3 = 0, fragmentsL4 = 0; // per tree pixel (the tree's box)
+    double proxiesL2 = 0, proxiesL3 = 0;
+};
+
+} // namespace
+
+class LodLimitsTree : public conifer::testing::GlSuite {
+protected:
+    // The scene with `prototype` in place of the simple pine (empty: the simple pine), a black
+    // sky (so an image is the tree's own premultiplied light, as in tests/lod/test_lod_tree).
+    static scene::Scene withPrototype(const std::string& prototype) {
+        std::string text = lodPineScene(R"({ "prototype": "simple_pine", "position": [0, 0], "rotation": 20 })");
+        const std::size_t a = text.find("\"prototypes\": [") + 15, b = text.find("\"forest\"");
+        if (!prototype.empty()) text = text.substr(0, a) + " " + prototype + " ], " + text.substr(b);
+        scene::Scene s = scene::parseScene(text, "lod_limits_tree.json", CONIFER_TEST_SCENES "/../grammars");
+        s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
+        return s;
+    }
+    image::LinearImage frame(render::FrameRenderer& r, const scene::Scene& s, const std::string& level,
+                             const render::CameraView& cam, int size, int spp, render::FrameStats* stats = nullptr) {
+        scene::LodSettings lod = s.lod;
+        lod.level = level;
+        r.setLod(lod);
+        render::Supersampler ss(*shaders_);
+        image::LinearImage img = ss.render(r, cam, size, size, spp);
+        if (stats) *stats = r.stats();
+        return img;
+    }
+    static constexpr float kLift = 500.0f; // the tree floats in the sky; near and far clip the ground
+    static constexpr float kD = 400.0f;    // eye distance
+    // The tree `sizePx` pixels across its largest extent, seen from direction `dirToEye` (the
+    // image 1.25 sizePx + 8 px square).
+    static render::CameraView view(const forest::TreeModel& m, double sizePx, glm::vec3 dirToEye, int* size,
+                                   float* pixelAngle) {
+        const glm::dvec3 e = m.bounds.max - m.bounds.min;
+        const double extent = std::max({e.x, e.y, e.z});
+        *pixelAngle = static_cast<float>(extent / (sizePx * kD));
+        *size = static_cast<int>(1.25 * sizePx) + 8;
+        const float fov = 2.0f * std::atan(0.5f * *size * *pixelAngle);
+        const glm::vec3 target = glm::vec3(0.5 * (m.bounds.min + m.bounds.max)) + glm::vec3(0, kLift, 0);
+        return {target + kD * glm::normalize(dirToEye), target, glm::degrees(fov), 0.5f * kD, 2.0f * kD};
+    }
+    SizeMeasure measure(const scene::Scene& s, double sizePx, bool withLevel0) {
+        world::World w = world::buildWorld(s);
+        const forest::TreeModel m = w.prototypes[0].model;
+        w.instances[0].position.y += kLift;
+        render::FrameRenderer r(*shaders_, s, std::move(w));
+        const glm::vec3 views[] = {{0, 0.02f, 1}, {0, 0.7f, 1}};
+        SizeMeasure out;
+        for (const glm::vec3& dir : views) {
+            int size = 0;
+            float pixelAngle = 0;
+            const render::CameraView cam = view(m, sizePx, dir, &size, &pixelAngle);
+            frame(r, s, "auto", cam, size, 1); // level 4's tables are built only for auto or 4
+            image::LinearImage bg; // the black sky
+            bg.width = bg.height = size;
+            bg.rgba.assign(static_cast<std::size_t>(size) * size * 4, 0.0f);
+            render::FrameStats st2, st3, st4;
+            const image::LinearImage l2 = frame(r, s, "2", cam, size, 1, &st2);
+            const image::LinearImage l3 = frame(r, s, "3", cam, size, 1, &st3);
+            const image::LinearImage l4 = frame(r, s, "4", cam, size, 1, &st4);
+            const image::LinearImage l3ref = frame(r, s, "3", cam, size, kReferenceSpp);
+            const image::LinearImage ref = withLevel0 ? frame(r, s, "0", cam, size, kReferenceSpp) : l3ref;
+            const TreeError a2 = treeError(l2, ref, bg), a3 = treeError(l3, ref, bg), a4 = treeError(l4, ref, bg);
+            const TreeError a43 = treeError(l4, l3ref, bg);
+            const double n = static_cast<double>(std::size(views));
+            out.errorL2 += a2.relative / n;
+            out.errorL3 += a3.relative / n;
+            out.errorL4 += a4.relative / n;
+            out.signal4 += a4.signal / n;
+            out.error4vs3 += a43.relative / n;
+            out.signal4vs3 += a43.signal / n;
+            // Per pixel of the tree's size squared: what each level shades for this tree.
+            const double px = sizePx * sizePx * n;
+            out.fragmentsL2 += static_cast<double>(st2.fragmentsShaded) / px;
+            out.fragmentsL3 += static_cast<double>(st3.fragmentsShaded) / px;
+            out.fragmentsL4 += static_cast<double>(st4.fragmentsShaded) / px;
+            out.proxiesL2 += static_cast<double>(st2.proxiesDrawn) / n;
+            out.proxiesL3 += static_cast<double>(st3.proxiesDrawn) / n;
+        }
+        return out;
+    }
+    void check(const std::string& name, const scene::Scene& s, bool withLevel0, bool expectLevel4) {
+        const world::World w = world::buildWorld(s);
+        const forest::TreeModel& m = w.prototypes[0].model;
+        const double sizes[] = {24, 48, 96, 192};
+        bool goodFromBelow = true; // the rule holds at this size and every smaller one
+        int level4Sizes = 0;
+        for (double sizePx : sizes) {
+            const SizeMeasure e = measure(s, sizePx, withLevel0);
+            int size = 0;
+            float pixelAngle = 0;
+            (void)view(m, sizePx, {0, 0.02f, 1}, &size, &pixelAngle);
+            const render::LodLimits lim = render::resolveLodLimits(s.lod, m, pixelAngle);
+            const glm::dvec3 ext = m.bounds.max - m.bounds.min;
+            // Just beyond the distance where the tree is sizePx across (at exactly lim3 the choice
+            // would rest on rounding).
+            const double distance = 1.001 * std::max({ext.x, ext.y, ext.z}) / (sizePx * pixelAngle);
+            const int chosen = render::chooseLevel(distance, lim, 0).nearLevel;
+            const double best = std::min(e.errorL2, e.errorL3);
+            const bool good = e.errorL4 <= best + render::kLevel4ErrorMargin;
+            std::printf("[lod-limits] %s %.0f px: error vs %s: level 2 %.3f, level 3 %.3f, level 4 %.3f (signal %+.1f %%); "
+                        "level 4 vs 3 %.3f (signal %+.1f %%); fragments per tree pixel %.2f / %.2f / %.2f; proxies "
+                        "level 2 %.0f, level 3 %.0f, level 4 1; lim2 %.0f m, lim3 %.0f m at d %.0f m: auto draws level %d\n",
+                        name.c_str(), sizePx, withLevel0 ? "level 0" : "level 3 at 8 spp", e.errorL2, e.errorL3,
+                        e.errorL4, 100 * e.signal4, e.error4vs3, 100 * e.signal4vs3, e.fragmentsL2, e.fragmentsL3,
+                        e.fragmentsL4, e.proxiesL2, e.proxiesL3, lim.lim2World, lim.lim3World, distance, chosen);
+            if (chosen == 4) {
+                ++level4Sizes;
+                EXPECT_TRUE(good) << name << " at " << sizePx << " px: level 4 chosen with error " << e.errorL4
+                                  << ", more than " << render::kLevel4ErrorMargin << " above levels 2-3's " << best;
+            }
+            goodFromBelow = goodFromBelow && good;
+            if (expectLevel4 && goodFromBelow) {
+                EXPECT_EQ(chosen, 4) << name << " at " << sizePx << " px: level 4 is good enough here and at every "
+                                     << "smaller size, yet not chosen";
+            }
+        }
+        if (expectLevel4) EXPECT_GT(level4Sizes, 0) << name << ": level 4 never chosen";
+    }
+};
+
+TEST_F(LodLimitsTree, LevelFourNeverWhereItMissesTheTargetSimplePine) {
+    // The paper's pines carry cones along whole branches: lim2 is kilometres away and level 2
+    // stays (lim3 >= lim2), so only "never where the rule fails" is checked here.
+    check("simple pine", withPrototype(""), true, false);
+}
+
+TEST_F(LodLimitsTree, LevelFourWhereItIsWithinTheTargetOfLevelThreeScotsPine) {
+    const std::string pine = R"({ "name": "simple_pine", "grammar": "scots_pine.lsys", "seed": 101,
+          "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
+          "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 },
+          "bark_material": { "diffuse": [0.36, 0.2, 0.11], "specular": [0.02, 0.02, 0.02], "shininess": 8 } })";
+    check("Scots pine", withPrototype(pine), false, true);
 }

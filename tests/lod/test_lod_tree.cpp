@@ -120,20 +120,21 @@ protected:
 
 // --- CPU ---------------------------------------------------------------------------------
 
-TEST(LodTreeCpu, Lim3FollowsTheVolumeCellAndChoosesLevel4) {
+TEST(LodTreeCpu, Lim3FollowsTheTreeSizeAndChoosesLevel4) {
     forest::TreeModel tree;
-    tree.cone.rimRadiusWorld = 0.1;
+    tree.cone.rimRadiusWorld = 0.05;
     tree.cone.coneSpacingWorld = 0.01;
     forest::TwigPlacement t;
     t.coneCount = 8;
     tree.twigs = {t};
     tree.bounds = {{-2, 0, -2}, {2, 12, 2}};
-    // (A twig of 8 cm: lim2, where it is half a pixel, stays below lim3.)
+    // (A twig of 8 cm, cones of 10 cm: lim2, where they are half a pixel, stays below lim3.)
     const double pixel = 1e-3;
-    // The grid's cell is the largest extent over kTreeVolumeCells; lim3 puts it at a pixel.
+    // The grid's cell is the largest extent over kTreeVolumeCells; lim3 is where the tree is
+    // kLevel4TreePixels across (render/lod.hpp, measured in tests/lod/test_lod_limits).
     EXPECT_NEAR(render::treeVolumeCellWorld(tree), 12.0 / render::kTreeVolumeCells, 1e-12);
     const render::LodLimits l = render::resolveLodLimits({}, tree, pixel);
-    EXPECT_NEAR(l.lim3World * pixel, 12.0 / render::kTreeVolumeCells, 1e-12);
+    EXPECT_NEAR(l.lim3World * pixel, 12.0 / render::kLevel4TreePixels, 1e-12);
     EXPECT_GE(l.lim3World, l.lim2World);
     scene::LodSettings s;
     s.lim3World = 900;
