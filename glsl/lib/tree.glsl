@@ -36,7 +36,7 @@
 #endif
 // The march's step, in grid cells: the midpoint rule on the trilinear density, exact
 // exponentials per step (so the step only sets how well the optical depth is integrated). A
-// cell, not half of one: the marched coverage of the test trees moved by < 1 % (test_lod_tree)
+// cell, not half of one: level 4 vs 3 on the test trees moved by at most 0.8 points (test_lod_tree)
 // and a level-4 frame of the 204-tree scene took 217-230 ms instead of 255-353 ms (viewer p50,
 // 960x540, interleaved runs, llvmpipe loaded; docs/lod.md).
 #ifndef TREE_STEP_CELLS

@@ -313,13 +313,15 @@ void Viewer::measureBudgetError() {
     const render::FrameStats fullStats = loaded_.renderer->stats();
     loaded_.renderer->setLodScale(scale);
     const image::DiffResult d = image::diffImages(full.read(), cutImage, image::DiffThresholds{1.0f, 100.0f, 1e30f});
-    char text[320];
+    char text[400];
     std::snprintf(text, sizeof text,
-                  "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m), trees at levels 1/2/3 "
-                  "%zu/%zu/%zu (full quality %zu/%zu/%zu); vs full quality PSNR %.1f dB, SSIM %.4f, RMSE %.4f",
-                  budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.treesPerLevel[1], cut.treesPerLevel[2],
-                  cut.treesPerLevel[3], fullStats.treesPerLevel[1], fullStats.treesPerLevel[2],
-                  fullStats.treesPerLevel[3], d.psnrDb, d.ssim, d.rmse);
+                  "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m, lim3 %.1f m), trees at levels "
+                  "1/2/3/4 %zu/%zu/%zu/%zu (full quality %zu/%zu/%zu/%zu); vs full quality PSNR %.1f dB, SSIM %.4f, "
+                  "RMSE %.4f",
+                  budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.lim3World, cut.treesPerLevel[1],
+                  cut.treesPerLevel[2], cut.treesPerLevel[3], cut.treesPerLevel[4], fullStats.treesPerLevel[1],
+                  fullStats.treesPerLevel[2], fullStats.treesPerLevel[3], fullStats.treesPerLevel[4], d.psnrDb, d.ssim,
+                  d.rmse);
     budgetError_ = scale < 1 ? text : "frame budget " + std::to_string(static_cast<int>(budget_.budgetMs())) +
                                           " ms: met at full quality";
     message(budgetError_);
