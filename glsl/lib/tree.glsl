@@ -77,13 +77,14 @@ struct TreeMarch {
     float wood; // from wood
 };
 
-// The march, stopping once the transmittance is below `stopTransmittance` (0: never): what is
-// left behind it can change the pixel by at most that fraction of its light. The start-up
-// tables (tree_opacity.comp) march to the end, since they scale the optical depth afterwards.
-TreeMarch treeVolumeMarchUntil(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain,
-                               float stopTransmittance) {
+// The march over the stretch [span.x, span.y] of the ray, stopping once the transmittance is
+// below `stopTransmittance` (0: never): what is left behind it can change the pixel by at most
+// that fraction of its light. The start-up tables (tree_opacity.comp) march the whole box to
+// the end, since they scale the optical depth afterwards.
+TreeMarch treeVolumeMarchSpan(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain, vec2 span,
+                              float stopTransmittance) {
     TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
-    vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
+    vec2 t = span;
     if (!(t.y > t.x)) return m;
     int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
     float ds = (t.y - t.x) / float(steps);
@@ -99,6 +100,55 @@ TreeMarch treeVolumeMarchUntil(sampler3D density, TreeVolume v, vec3 origin, vec
         if (m.transmittance < stopTransmittance) break;
     }
     return m;
+}
+
+TreeMarch treeVolumeMarchUntil(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain,
+                               float stopTransmittance) {
+    return treeVolumeMarchSpan(density, v, origin, dir, gain, treeBoxInterval(v.gridMin, v.gridMax, origin, dir),
+                               stopTransmittance);
+}
+
+// The stretch of the ray, within `span`, from the first to the last block of the occupancy
+// grid it crosses that holds density (render/lod_tree.cpp: a block is `block` cells on a side,
+// marked where any cell it reads from, its own or one beyond, is non-zero), by a 3D DDA over the
+// blocks (Amanatides & Woo 1987). The density is exactly zero outside the occupied blocks, so
+// marching only this stretch changes nothing but where the steps fall; the rays through a
+// conifer's grid box mostly cross empty corners and the air around a bare bole.
+vec2 treeOccupiedSpan(sampler3D occupancy, TreeVolume v, int block, vec3 origin, vec3 dir, vec2 span) {
+    if (!(span.y > span.x)) return span;
+    ivec3 blocks = textureSize(occupancy, 0);
+    float blockWorld = v.cell * float(block);
+    vec3 p = (origin + span.x * dir - v.gridMin) / blockWorld;
+    ivec3 cell = clamp(ivec3(floor(p)), ivec3(0), blocks - 1);
+    vec3 stepDir = sign(dir);
+    vec3 invDir = 1.0 / max(abs(dir), vec3(1e-12));
+    // The ray parameter at which it leaves the current block along each axis.
+    vec3 nextBoundary = (vec3(cell) + max(stepDir, vec3(0.0))) * blockWorld + v.gridMin;
+    vec3 tMax = span.x + abs(nextBoundary - (origin + span.x * dir)) * invDir;
+    tMax = mix(tMax, vec3(1e30), equal(dir, vec3(0.0)));
+    vec3 tDelta = blockWorld * invDir;
+    float tEnter = span.x, first = 1e30, last = -1e30;
+    for (int k = 0; k < 256; ++k) {
+        float tLeave = min(min(tMax.x, tMax.y), min(tMax.z, span.y));
+        if (texelFetch(occupancy, cell, 0).r > 0.0) { // R8 UNORM: 1/255 where occupied
+            first = min(first, tEnter);
+            last = tLeave;
+        }
+        if (tLeave >= span.y) break;
+        tEnter = tLeave;
+        if (tMax.x <= tMax.y && tMax.x <= tMax.z) {
+            cell.x += int(stepDir.x);
+            tMax.x += tDelta.x;
+        } else if (tMax.y <= tMax.z) {
+            cell.y += int(stepDir.y);
+            tMax.y += tDelta.y;
+        } else {
+            cell.z += int(stepDir.z);
+            tMax.z += tDelta.z;
+        }
+        if (any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, blocks))) break;
+    }
+    return vec2(max(first, span.x), min(last, span.y));
 }
 
 TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {

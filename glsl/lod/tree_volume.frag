@@ -28,8 +28,11 @@ void main() {
         vec3 dir = normalize(p.xyz / p.w - frame.eyeWorld.xyz);
         float scale = t.positionScale.w;
         vec3 origin = worldDirToTree(t, frame.eyeWorld.xyz - t.positionScale.xyz) / scale;
-        TreeMarch m = treeVolumeMarchUntil(uDensity, treeVolume(), origin, worldDirToTree(t, dir), vGain,
-                                           TREE_OPAQUE_TRANSMITTANCE);
+        vec3 dirTree = worldDirToTree(t, dir);
+        // Only the stretch between the first and the last occupied block (lib/tree.glsl).
+        vec2 span = treeBoxInterval(uGridMin, uGridMax, origin, dirTree);
+        span = treeOccupiedSpan(uOccupancy, treeVolume(), uOccupancyBlock, origin, dirTree, span);
+        TreeMarch m = treeVolumeMarchSpan(uDensity, treeVolume(), origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
     }
     vec4 c = mix(integrated, marched, vResolved);

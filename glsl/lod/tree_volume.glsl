@@ -11,11 +11,13 @@ layout(binding = 0) uniform sampler3D uDensity;    // (ρ_twig, ρ_wood), area p
 layout(binding = 1) uniform sampler2D uDirections; // (G_twig, sky_twig, G_wood, sky_wood)(V)
 layout(binding = 2) uniform sampler2D uOpacity;    // (A(V) tree units^2, twig share of it)
 layout(binding = 3) uniform sampler3D uLight;      // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
+layout(binding = 4) uniform sampler3D uOccupancy;  // 1 where a block of the density grid holds density
 
 uniform vec3 uGridMin;
 uniform vec3 uGridMax;
 uniform float uGridCell;
 uniform vec4 uSphere; // xyz centre (tree space), w radius
+uniform int uOccupancyBlock; // density cells per occupancy block, on a side
 
 TreeVolume treeVolume() { return TreeVolume(uGridMin, uGridMax, uGridCell); }
 

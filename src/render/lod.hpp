@@ -76,14 +76,16 @@ LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeMode
 //   lim3 = max(lim2, largest extent / (kLevel4TreePixels pixelAngle)),
 // times the instance scale, as lim1 and lim2. Measured (tests/lod/test_lod_limits,
 // LodLimitsTree; docs/lod.md "Where lim3 belongs"): the Scots pine at 24, 48, 96, 192 px, level
-// 4 against level 3 at 8 spp, relative RMS error 0.32, 0.28, 0.51, 0.61 where level 3 itself at
+// 4 against level 3 at 8 spp, relative RMS error 0.33, 0.28, 0.51, 0.61 where level 3 itself at
 // one sample per pixel is 0.22-0.26 and levels 2-3 shade 280-1900 fragments per tree pixel
 // against level 4's 2.7-3.8; on the simple pine level 4 is within 0.03 of the better of levels
 // 2 and 3 against level 0 at every size. The rule: level 4 where its error is at most
 // kLevel4ErrorMargin above the better of the levels it replaces, which holds at 48 px and
-// below, not at 96 px (was: 24 px, two grid cells per pixel). lim3 >= lim2 is kept: where a
-// "twig" is a whole branch (the paper's pines, lim2 1-3 km), level 2's few cones are cheaper
-// than the march on llvmpipe (the 204-tree scene's viewer frame, docs/lod.md).
+// below, not at 96 px (was: 24 px, two grid cells per pixel). The margin is 0.15, not 0.1: at
+// 24 px the march at one ray per pixel aliases (a 16-px tree's coverage moves -26…+16 % between
+// sub-pixel shifts, tests/lod/test_lod_tree) and the reference, level 3 itself, favours level
+// 3; 0.1 admitted 48 px and missed 24 px by 0.004. lim3 >= lim2 is kept: where a "twig" is a
+// whole branch (the paper's pines, lim2 1-3 km), level 2 stays (docs/lod.md).
 // The density grid has kTreeVolumeGridCells cells along that extent, two per pixel at
 // kTreeVolumeCells pixels (where its clumping index is calibrated): one per pixel blurred
 // the optical depth of the complex pine's branches over two pixels and covered 6-10 % more
@@ -91,7 +93,7 @@ LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeMode
 constexpr int kTreeVolumeCells = 24;
 constexpr int kTreeVolumeGridCells = 48;
 constexpr double kLevel4TreePixels = 48;
-constexpr double kLevel4ErrorMargin = 0.1;
+constexpr double kLevel4ErrorMargin = 0.15;
 double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
 double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad);
 

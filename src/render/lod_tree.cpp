@@ -75,6 +75,29 @@ TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<T
     return g;
 }
 
+TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells) {
+    TreeOccupancy o;
+    o.blockCells = std::max(1, blockCells);
+    for (int a = 0; a < 3; ++a) o.size[a] = (grid.size[a] + o.blockCells - 1) / o.blockCells;
+    o.occupied.assign(static_cast<std::size_t>(o.size.x) * o.size.y * o.size.z, 0);
+    // Each non-zero cell marks every block whose lookups read it: those its own index, one
+    // less and one more fall in (a point in block b reads cells b*B - 1 ... (b+1)*B).
+    for (int z = 0; z < grid.size.z; ++z)
+        for (int y = 0; y < grid.size.y; ++y)
+            for (int x = 0; x < grid.size.x; ++x) {
+                const glm::vec2 d = grid.density[(static_cast<std::size_t>(z) * grid.size.y + y) * grid.size.x + x];
+                if (!(d.x > 0 || d.y > 0)) continue;
+                const glm::ivec3 c(x, y, z);
+                const glm::ivec3 lo = glm::max((c - 1) / o.blockCells, glm::ivec3(0));
+                const glm::ivec3 hi = glm::min((c + 1) / o.blockCells, o.size - 1);
+                for (int bz = lo.z; bz <= hi.z; ++bz)
+                    for (int by = lo.y; by <= hi.y; ++by)
+                        for (int bx = lo.x; bx <= hi.x; ++bx)
+                            o.occupied[(static_cast<std::size_t>(bz) * o.size.y + by) * o.size.x + bx] = 1;
+            }
+    return o;
+}
+
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel) {
     const int cells = kTreeDirAzimuth * kTreeDirCos;
@@ -333,6 +356,21 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
                                             2 * dirCells * sizeof(glm::vec4) + lightCells * sizeof(glm::vec4));
         prototypes_.push_back(std::move(p));
     }
+    // The fragments' march skips the blocks of the grid without density (glsl/lib/tree.glsl).
+    occupancyBlock_ = glGetUniformLocation(id, "uOccupancyBlock");
+    for (TreeVolumePrototype& p : prototypes_) {
+        const TreeOccupancy o = treeOccupancy(p.grid);
+        p.occupancyBlock = o.blockCells;
+        p.occupancy = gl::Texture3D::create();
+        glTextureStorage3D(p.occupancy.id(), 1, GL_R8, o.size.x, o.size.y, o.size.z);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTextureSubImage3D(p.occupancy.id(), 0, 0, 0, 0, o.size.x, o.size.y, o.size.z, GL_RED, GL_UNSIGNED_BYTE,
+                            o.occupied.data());
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        glTextureParameteri(p.occupancy.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(p.occupancy.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        p.bytes += static_cast<std::int64_t>(o.occupied.size());
+    }
     glBindTextureUnit(0, 0);
     glBindTextureUnit(1, 0);
     glUseProgram(0);
@@ -361,11 +399,13 @@ void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fad
         glProgramUniform3fv(id, needleSpecular_, 1, &p.needle.specular.x);
         glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);
         glProgramUniform3fv(id, barkSpecular_, 1, &p.bark.specular.x);
+        glProgramUniform1i(id, occupancyBlock_, p.occupancyBlock);
     }
     glBindTextureUnit(0, p.density.id());
     glBindTextureUnit(1, p.directions.id());
     glBindTextureUnit(2, p.opacity.id());
     glBindTextureUnit(3, p.light.id());
+    glBindTextureUnit(4, p.occupancy.id());
     glDrawElements(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr);
 }
 

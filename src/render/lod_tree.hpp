@@ -72,6 +72,19 @@ struct TreeVolumeGrid {
 TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                               const std::vector<float>& meanCoverage);
 
+// Which blocks of `grid` (blockCells cells on a side, x fastest) hold density, for the
+// fragments' march to skip the rest (glsl/lib/tree.glsl treeOccupiedSpan): 1 where any cell
+// a trilinear lookup inside the block reads (the block's cells and one more on each side,
+// clamped to the grid) is non-zero, else 0. Conservative: the density is exactly zero in a
+// block marked 0.
+struct TreeOccupancy {
+    glm::ivec3 size{0};
+    int blockCells = 0;
+    std::vector<std::uint8_t> occupied;
+};
+constexpr int kTreeOccupancyBlock = 4;
+TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells = kTreeOccupancyBlock);
+
 // Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
 // of the direction tables, composited as level 3 draws it: every element a strip along its
 // projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
@@ -84,6 +97,8 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
 // One prototype's level-4 tables on the GPU.
 struct TreeVolumePrototype {
     gl::Texture3D density, light;
+    gl::Texture3D occupancy;       // treeOccupancy of the grid, for the fragments' march (R8)
+    int occupancyBlock = kTreeOccupancyBlock;
     gl::Texture2D directions, opacity;
     TreeVolumeGrid grid;           // density kept for tests and stats
     std::vector<glm::vec4> directionTable; // (G_twig, sky_twig, G_wood, sky_wood)
@@ -119,7 +134,7 @@ public:
 private:
     gl::Program program_;
     GLint firstTree_ = -1, fade_ = -1, gridMin_ = -1, gridMax_ = -1, gridCell_ = -1, sphere_ = -1, needleDiffuse_ = -1,
-          needleSpecular_ = -1, barkDiffuse_ = -1, barkSpecular_ = -1;
+          needleSpecular_ = -1, barkDiffuse_ = -1, barkSpecular_ = -1, occupancyBlock_ = -1;
     std::size_t current_ = SIZE_MAX; // the prototype whose uniforms the program holds
     std::vector<TreeVolumePrototype> prototypes_;
 };

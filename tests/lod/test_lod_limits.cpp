@@ -291,7 +291,9 @@ protected:
                                      << "smaller size, yet not chosen";
             }
         }
-        if (expectLevel4) EXPECT_GT(level4Sizes, 0) << name << ": level 4 never chosen";
+        if (expectLevel4) {
+            EXPECT_GT(level4Sizes, 0) << name << ": level 4 never chosen";
+        }
     }
 };
 

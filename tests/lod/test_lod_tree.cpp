@@ -5,6 +5,7 @@
 // lim3; trees of a few pixels and below keeping their coverage without sparkling.
 // The measured figures are printed ("[lod4] ...") and copied into docs/lod.md.
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "forest/twig.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_diff.hpp"
@@ -178,6 +179,62 @@ TEST(LodTreeCpu, SceneLim3IsValidated) {
     }
     EXPECT_THROW(parse(with(R"({ "lim3": -1 })")), InputError);
     EXPECT_THROW(parse(with(R"({ "level": "5" })")), InputError);
+}
+
+// The occupancy grid the fragments' march skips by (glsl/lib/tree.glsl treeOccupiedSpan) is
+// conservative: wherever a trilinear lookup of the density (texel centres at cell centres,
+// clamped to the edge, as the GL sampler reads it) is non-zero, its block is marked; and it
+// does skip: blocks two cells from any density are not marked.
+TEST(LodTreeCpu, OccupancyMarksEveryBlockTheDensityReaches) {
+    render::TreeVolumeGrid g;
+    g.size = {13, 22, 9};
+    g.cellWorld = 0.5f;
+    g.min = glm::vec3(-3.25f, 0.0f, -2.25f);
+    g.density.assign(static_cast<std::size_t>(g.size.x) * g.size.y * g.size.z, glm::vec2(0.0f));
+    auto at = [&](int x, int y, int z) -> glm::vec2& {
+        return g.density[(static_cast<std::size_t>(z) * g.size.y + y) * g.size.x + x];
+    };
+    Rng rng(7);
+    // A few lone cells (at block edges, at the grid's faces) and a dense clump.
+    at(0, 0, 0).x = 1;
+    at(12, 21, 8).y = 1;
+    at(4, 8, 4).x = 1;
+    at(7, 15, 3).y = 0.5f;
+    for (int i = 0; i < 20; ++i) at(8 + static_cast<int>(rng.uniform() * 3), 2 + static_cast<int>(rng.uniform() * 4), 5).x = 1;
+    const render::TreeOccupancy o = render::treeOccupancy(g, 4);
+    ASSERT_EQ(o.size, glm::ivec3(4, 6, 3));
+    auto density = [&](glm::dvec3 u) { // continuous texel coordinates
+        const glm::dvec3 q = u - 0.5;
+        const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
+        const glm::dvec3 f = q - glm::dvec3(i0);
+        double sum = 0;
+        for (int corner = 0; corner < 8; ++corner) {
+            const glm::ivec3 c(corner & 1, (corner >> 1) & 1, corner >> 2);
+            const glm::ivec3 j = glm::clamp(i0 + c, glm::ivec3(0), g.size - 1);
+            const double w = (c.x ? f.x : 1 - f.x) * (c.y ? f.y : 1 - f.y) * (c.z ? f.z : 1 - f.z);
+            const glm::vec2 d = at(j.x, j.y, j.z);
+            sum += w * (d.x + d.y);
+        }
+        return sum;
+    };
+    int nonZero = 0;
+    for (int k = 0; k < 200000; ++k) {
+        const glm::dvec3 u(rng.uniform() * g.size.x, rng.uniform() * g.size.y, rng.uniform() * g.size.z);
+        if (!(density(u) > 0)) continue;
+        ++nonZero;
+        const glm::ivec3 b = glm::ivec3(glm::floor(u / 4.0));
+        ASSERT_EQ(o.occupied[(static_cast<std::size_t>(b.z) * o.size.y + b.y) * o.size.x + b.x], 1)
+            << "density " << density(u) << " at texel coordinates " << u.x << ", " << u.y << ", " << u.z
+            << " in an unmarked block";
+    }
+    EXPECT_GT(nonZero, 1000);
+    int marked = 0;
+    for (std::uint8_t m : o.occupied) marked += m;
+    EXPECT_LT(marked, static_cast<int>(o.occupied.size())) << "nothing left to skip";
+    // Block (1, 4, 0): cells 4-7, 16-19, 0-3; the nearest density is cell (7, 15, 3), one cell
+    // beyond its y range: marked. Block (0, 3, 2): cells 0-3, 12-15, 8: nothing within a cell.
+    EXPECT_EQ(o.occupied[(static_cast<std::size_t>(0) * o.size.y + 4) * o.size.x + 1], 1);
+    EXPECT_EQ(o.occupied[(static_cast<std::size_t>(2) * o.size.y + 3) * o.size.x + 0], 0);
 }
 
 TEST(LodTreeCpu, GridHoldsEverySplattedCoverage) {
