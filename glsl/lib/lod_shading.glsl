@@ -4,7 +4,8 @@
 //
 // Light convention (docs/trees.md, level 0's lib/phong.glsl): a sun's sunRadiance is the
 // irradiance E on a surface facing it; the sky adds kd · skyAmbient · (1 + N.y)/2 per surface
-// point (no occlusion). Every level averages that same expression over what it represents,
+// point, times the sky's visibility through the crown (lib/sky_occlusion.glsl; 1 without
+// `lights.sky.occlusion`). Every level averages that same expression over what it represents,
 // so a tree keeps its colour when its level changes.
 #ifndef CONIFER_LOD_SHADING_GLSL
 #define CONIFER_LOD_SHADING_GLSL
@@ -31,9 +32,9 @@ float lodNeedleSkyFactor(vec3 V, vec3 axis) {
 
 // The light of a needle of unit axis `axis` per unit of its projected lateral area (the level-1
 // needle shader, seed Eq 1, 3): sum_suns E (kd/pi R_d + ks R_s) + kd skyAmbient <(1 + N.y)/2>,
-// sun i's E times sunVisible[i] (lib/shadow.glsl).
-vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess, vec4 sunVisible) {
-    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis);
+// sun i's E times sunVisible[i] (lib/shadow.glsl), the sky's times skyVisible.
+vec3 lodNeedleRadiance(vec3 V, vec3 axis, vec3 kd, vec3 ks, float shininess, vec4 sunVisible, float skyVisible) {
+    vec3 radiance = kd * frame.skyAmbient.rgb * lodNeedleSkyFactor(V, axis) * skyVisible;
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
         vec3 reflected = kd * (PHONG_INV_PI * needleDiffuse(L, V, axis));

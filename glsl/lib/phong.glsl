@@ -9,7 +9,8 @@
 // Eq 3 (specular) average over a needle's cylinder, so level 1 can be measured against it.
 // The sky adds kd · skyAmbient · (1 + N.y)/2: a Lambert surface under a uniform upper
 // hemisphere with no occlusion (irradiance π·L·(1 + N.y)/2 times kd/π), the terrain's form;
-// it is visibility-free (no self-shadowing by the tree), as the analytic levels assume.
+// The sky's visibility from the point through the crown (lib/sky_occlusion.glsl, 1 without
+// `lights.sky.occlusion`) scales it, as it scales every level's sky term.
 #ifndef CONIFER_PHONG_GLSL
 #define CONIFER_PHONG_GLSL
 
@@ -18,9 +19,10 @@
 const float PHONG_INV_PI = 0.318309886183791;
 
 // Radiance towards the eye of a surface point with unit normal N, unit dirToEye V; sun i's
-// light times sunVisible[i] (its shadow, lib/shadow.glsl: 1 without shadows).
-vec3 phongRadiance(vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, vec4 sunVisible) {
-    vec3 radiance = kd * frame.skyAmbient.rgb * (0.5 + 0.5 * N.y);
+// light times sunVisible[i] (its shadow, lib/shadow.glsl: 1 without shadows), the sky's
+// times skyVisible (lib/sky_occlusion.glsl: 1 without occlusion).
+vec3 phongRadiance(vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, vec4 sunVisible, float skyVisible) {
+    vec3 radiance = kd * frame.skyAmbient.rgb * (0.5 + 0.5 * N.y) * skyVisible;
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 L = frame.sunDirToLight[i].xyz;
         float nl = dot(N, L);

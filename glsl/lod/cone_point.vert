@@ -14,6 +14,7 @@
 #include "lod/cone_table.glsl"
 #include "lod/lod_overlap.glsl"
 #include "lib/shadow.glsl"
+#include "lib/sky_occlusion.glsl"
 #include "lib/atmosphere.glsl"
 
 #ifndef CONE_NODES
@@ -140,7 +141,12 @@ void main() {
     if (frame.counts.x == 0) {
         opacity = min(scale * unionHalfUnits, 1.0);
     }
-    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity;
+    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity
+#if SKY_OCCLUSION
+                * skyVisibilityAround(c.apex.xyz + c.axis.xyz * (0.5 * uNeedles.z * cos(phi)), c.axis.xyz,
+                                      0.5 * uNeedles.z * sin(phi)) // about the cone's middle
+#endif
+        ;
     // The cones of one twig overlap each other (render::twigOverlapTable): the twig's union
     // is U times the sum of its cones' unions. Sprites blend as independent layers: where k
     // of them overlap, alpha a' each gives 1 - (1 - a')^k, so a' is chosen to make that the

@@ -15,11 +15,17 @@
 #include "lib/lod_shading.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
 
 flat in vec3 vApexWorld;
 flat in vec3 vAxisWorld;
 flat in float vScale;
 flat in vec3 vTint;
+#if SKY_OCCLUSION
+flat in float vSkyVisible;
+#else
+const float vSkyVisible = 1.0;
+#endif
 layout(location = 0) out vec4 outColor;
 
 uniform vec3 uDiffuse;
@@ -49,7 +55,7 @@ ConeHit shadeHit(float t, vec3 eye, vec3 D, vec3 kd) {
     ConeHit hit;
     hit.t = t;
     hit.alpha = min(1.0, f * length(cross(T, V)) / max(abs(dot(n, V)), 1e-4));
-    hit.radiance = lodNeedleRadiance(V, T, kd, uSpecular, uShininess, sunVisibility(eye + t * D, vec3(0.0)));
+    hit.radiance = lodNeedleRadiance(V, T, kd, uSpecular, uShininess, sunVisibility(eye + t * D, vec3(0.0)), vSkyVisible);
     return hit;
 }
 

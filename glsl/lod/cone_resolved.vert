@@ -7,6 +7,7 @@
 #include "lib/shading_common.glsl"
 #define LOD_VERTICES_PER_ITEM 4
 #include "lod/lod_items.glsl"
+#include "lib/sky_occlusion.glsl"
 
 struct ConeGpu {
     vec4 apex; // xyz apex on the twig axis (tree space), w its twig's cone count n
@@ -20,6 +21,9 @@ flat out vec3 vApexWorld;
 flat out vec3 vAxisWorld;
 flat out float vScale;
 flat out vec3 vTint;
+#if SKY_OCCLUSION
+flat out float vSkyVisible; // the sky's visibility through the crown at the cone's middle
+#endif
 
 void main() {
     uint id = lodItem();
@@ -33,6 +37,10 @@ void main() {
     vApexWorld = treeToWorld(tree, items[id].apex.xyz);
     vScale = s;
     vTint = tree.tintRotation.rgb;
+#if SKY_OCCLUSION
+    vSkyVisible = skyVisibilityAround(items[id].apex.xyz + items[id].axis.xyz * (0.5 * uNeedles.z * cos(uNeedles.w)),
+                                      items[id].axis.xyz, 0.5 * uNeedles.z * sin(uNeedles.w));
+#endif
     float l = uNeedles.z * s, phi = uNeedles.w;
     vec3 centre;
     float radius;

@@ -12,6 +12,7 @@
 #include "lib/lod_shading.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -24,6 +25,11 @@ flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;
 flat in float vConeSpacingWorld;
+#if SKY_OCCLUSION
+in float vSkyVisible; // lib/sky_occlusion.glsl, from the strip's ends
+#else
+const float vSkyVisible = 1.0;
+#endif
 layout(location = 0) out vec4 outColor;
 
 uniform vec3 uDiffuse;
@@ -53,10 +59,10 @@ void main() {
         } else {
             N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
         }
-        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible), 1.0));
+        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible), 1.0));
         return;
     }
-    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible);
+    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
     // The end caps (seed Eq 5 neglects them; needleProjectedArea has them): the cap facing
     // the eye is a disc of normal +-axis and projected area pi r^2 |c_v|, shaded with level
     // 0's Phong. Per unit projected area the pixel's radiance is the area-weighted mean of
@@ -67,7 +73,7 @@ void main() {
     float lateralArea = 2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V));
     float capArea = PI * vRadiusWorld * vRadiusWorld * abs(cv);
     if (capArea > 0.0) {
-        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible);
+        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);

@@ -10,6 +10,7 @@
 #include "lib/needle.glsl"
 #define LOD_VERTICES_PER_ITEM 4
 #include "lod/lod_items.glsl"
+#include "lib/sky_occlusion.glsl"
 
 #ifndef ITEM_KIND
 #define ITEM_KIND 0
@@ -52,6 +53,11 @@ flat out float vResolved;     // 1: at least a pixel wide, drawn at its true wid
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
 flat out float vConeSpacingWorld;
+#if SKY_OCCLUSION
+out float vSkyVisible; // the sky's visibility through the crown at this end
+#else
+float vSkyVisible;     // 1: no varying without occlusion
+#endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
@@ -121,13 +127,19 @@ void main() {
     vScale = s;
     vPositionWorld = p;
 #if ITEM_KIND == 2
+    // About the twig's axis, where its needles are (lib/sky_occlusion.glsl).
+    vSkyVisible = skyVisibilityAround(top ? baseTree + axisTree * lenTree : baseTree, axisTree, 0.5 * uTwigRadius);
+#else
+    vSkyVisible = skyVisibility(top ? baseTree + axisTree * lenTree : baseTree);
+#endif
+#if ITEM_KIND == 2
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;
     if (vResolved < 0.5) {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
         vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
-                                  sunVisibility(pe, vec3(0.0)));
+                                  sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
     }
 #endif

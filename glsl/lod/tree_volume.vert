@@ -8,6 +8,7 @@
 #include "lod/tree_volume.glsl"
 #include "lib/phong.glsl"
 #include "lib/shadow.glsl"
+#include "lib/sky_occlusion.glsl"
 
 uniform vec3 uNeedleDiffuse;
 uniform vec3 uNeedleSpecular;
@@ -20,6 +21,10 @@ flat out vec2 vGain;       // (G_twig(V), G_wood(V))
 flat out vec2 vOpacity;    // (integrated coverage over the square's area, twig share)
 flat out float vResolved;  // weight of the marched coverage
 flat out int vTree;
+#if SKY_OCCLUSION
+flat out vec3 vTwigSky;    // the sky's part of vTwigLight, unoccluded (the fragments weight it by S)
+flat out vec3 vWoodSky;
+#endif
 
 void main() {
     vTree = uFirstTree + gl_VertexID / 4;
@@ -57,6 +62,13 @@ void main() {
     vec3 kdN = uNeedleDiffuse * tint, kdB = uBarkDiffuse * tint;
     vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
     vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
+#if SKY_OCCLUSION
+    // Sky occlusion (lib/sky_occlusion.glsl): the sky's light apart, occluded per step of the
+    // fragments' march (lod/tree_volume_sky.glsl).
+    vTwigSky = vTwigLight;
+    vWoodSky = vWoodLight;
+    vTwigLight = vWoodLight = vec3(0.0);
+#endif
     // Sun shadows (SHADOWS, lib/shadow.glsl): the light reaching the crown's centre, as
     // levels 2 and 3 take it at each cone and twig.
     vec4 sunVisible = sunVisibility(centre, vec3(0.0));

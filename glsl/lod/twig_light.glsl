@@ -46,13 +46,13 @@ float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float t
 
 // The twig's premultiplied light (rgb) and opacity (a) seen along V: on the chord at offset
 // `across` (in [-1, 1] of R) when resolved, else averaged over the width; sun i's light times
-// sunVisible[i] (lib/shadow.glsl).
+// sunVisible[i] (lib/shadow.glsl), the sky's times skyVisible (lib/sky_occlusion.glsl).
 // Without self-shadowing (the default, as levels 0-2) the light is the tabulated twig's
 // (lib/twig.glsl twigShadeVisible, lod/twig_table.glsl: measured against the explicit needles
 // in tests/twig, docs/twig.md), the same mean per covered area on every chord of a resolved
 // twig. With it, the needle-normalised medium with shadow rays (twigShade).
 vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd,
-                  vec4 sunVisible) {
+                  vec4 sunVisible, float skyVisible) {
     TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
                               uShininess);
     vec3 radiance = vec3(0.0);
@@ -87,7 +87,7 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
                            : twigShadeWidthAveragedNodes(V, V, axis, p, 4).opacity;
     }
 #endif
-    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, uNeedles.w) * opacity;
+    radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, uNeedles.w) * opacity * skyVisible;
     return vec4(radiance, opacity);
 }
 

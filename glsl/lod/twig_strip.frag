@@ -8,6 +8,7 @@
 // cylinder's share of the strip (vCoverage) normalised to the twig's true union.
 #include "lod/twig_light.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -22,6 +23,11 @@ flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;
 flat in float vConeSpacingWorld;
+#if SKY_OCCLUSION
+in float vSkyVisible; // lib/sky_occlusion.glsl, from the strip's ends
+#else
+const float vSkyVisible = 1.0;
+#endif
 layout(location = 0) out vec4 outColor;
 
 uniform float uFade;
@@ -32,7 +38,7 @@ void main() {
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
         outColor = finishFragment(uFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale,
                                                        vConeSpacingWorld, uDiffuse * vTint,
-                                                       sunVisibility(vPositionWorld, vec3(0.0))));
+                                                       sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible));
         return;
     }
     float opacity = vTwigLight.a;

@@ -5,6 +5,7 @@
 #include "lib/frame.glsl"
 #include "lib/shading_common.glsl"
 #include "tree/tree_instances.glsl"
+#include "lib/sky_occlusion.glsl"
 
 struct NeedleGpu {
     vec4 baseLength;     // xyz base (apex of its cone, tree space, m), w length l
@@ -22,6 +23,9 @@ layout(location = 1) in vec3 inNormal;
 out vec3 vPositionWorld;
 out vec3 vNormalWorld;
 flat out vec3 vTint;
+#if SKY_OCCLUSION
+out float vSkyVisible; // the sky's visibility through the crown at this vertex
+#endif
 
 void main() {
     TreeInstanceGpu tree = trees[uFirstTree + gl_InstanceID / uItemsPerTree];
@@ -35,5 +39,8 @@ void main() {
     vPositionWorld = treeToWorld(tree, p);
     vNormalWorld = treeDirToWorld(tree, normalTree);
     vTint = tree.tintRotation.rgb;
+#if SKY_OCCLUSION
+    vSkyVisible = skyVisibility(p);
+#endif
     gl_Position = frame.viewProjection * vec4(vPositionWorld, 1.0);
 }

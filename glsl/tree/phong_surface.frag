@@ -1,13 +1,20 @@
 #version 450 core
 // Per-pixel Phong of a tree surface (needles or wood), lib/phong.glsl; the tree's tint
-// multiplies the diffuse colour.
+// multiplies the diffuse colour; the sky's visibility through the crown (lib/sky_occlusion.glsl)
+// comes from the vertices.
 #include "lib/phong.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
 
 in vec3 vPositionWorld;
 in vec3 vNormalWorld;
 flat in vec3 vTint;
+#if SKY_OCCLUSION
+in float vSkyVisible;
+#else
+const float vSkyVisible = 1.0;
+#endif
 layout(location = 0) out vec4 outColor;
 
 uniform vec3 uDiffuse;   // kd
@@ -18,5 +25,5 @@ void main() {
     vec3 N = normalize(vNormalWorld);
     vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
     vec4 sunVisible = sunVisibility(vPositionWorld, N);
-    outColor = finishFragment(vec4(phongRadiance(N, V, uDiffuse * vTint, uSpecular, uShininess, sunVisible), 1.0));
+    outColor = finishFragment(vec4(phongRadiance(N, V, uDiffuse * vTint, uSpecular, uShininess, sunVisible, vSkyVisible), 1.0));
 }

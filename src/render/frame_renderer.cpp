@@ -8,6 +8,7 @@
 #include "render/environment_uniforms.hpp"
 #include "render/lod_pass.hpp"
 #include "render/shadow_pass.hpp"
+#include "render/sky_occlusion.hpp"
 #include "render/terrain_pass.hpp"
 #include "render/tree_pass.hpp"
 
@@ -58,6 +59,9 @@ void FrameRenderer::buildPasses() {
     terrainPass_ = std::make_unique<TerrainPass>(shaders_, world_.terrain, variant_);
     treePass_ = std::make_unique<TreePass>(shaders_, world_, variant_);
     shadowPass_.reset();
+    // The sky grids do not depend on the variant: built once, kept while the scene asks.
+    if (!variant_.skyOcclusion) skyOcclusion_.reset();
+    else if (!skyOcclusion_) skyOcclusion_ = std::make_unique<SkyOcclusion>(shaders_, world_, tableCache_, tableCache_.dir());
     if (variant_.shadows) shadowPass_ = std::make_unique<ShadowPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_);
 }
 
@@ -116,6 +120,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     u.counts = {suns, 0, 0, 0};
     glNamedBufferSubData(frameUniforms_.id(), 0, sizeof u, &u);
     glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, frameUniforms_.id());
+    if (skyOcclusion_) skyOcclusion_->bind();
     target.bindForDrawing();
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);

@@ -21,6 +21,7 @@ class TerrainPass;
 class TreePass;
 class LodPass;
 class ShadowPass;
+class SkyOcclusion;
 
 struct FrameStats {
     std::size_t terrainTriangles = 0;
@@ -73,6 +74,9 @@ public:
     // used), and where its tables came from (render/table_cache.hpp).
     double lodPassBuildMs() const { return lodPassBuildMs_; }
     const NeedleTableCache& tableCache() const { return tableCache_; }
+    // The prototypes' sky visibility grids (render/sky_occlusion.hpp), null without
+    // `lights.sky.occlusion`.
+    const SkyOcclusion* skyOcclusion() const { return skyOcclusion_.get(); }
     const terrain::FractalTerrain& terrain() const { return world_.terrain; }
     const world::World& world() const { return world_; }
     // Level of detail: level ("auto", "0".."4"), lim1/lim2/lim3 (0 = default rule), fade band.
@@ -106,6 +110,7 @@ private:
     // Before the passes that read it (the shadow pass and the levels keep a reference).
     NeedleTableCache tableCache_{defaultTableCacheDir()};
     std::unique_ptr<ShadowPass> shadowPass_; // scenes with a shadowed sun
+    std::unique_ptr<SkyOcclusion> skyOcclusion_; // scenes with lights.sky.occlusion
     gl::Program skyProgram_;
     gl::VertexArray emptyVao_;
     std::unique_ptr<TerrainPass> terrainPass_;

@@ -210,6 +210,7 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
+    skyPrototype = glGetUniformLocation(id, "uSkyPrototype");
 }
 
 void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
@@ -224,6 +225,7 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     // Only the programs that declare them (a location of -1 is not sent).
     if (lp.needles >= 0) glProgramUniform4fv(id, lp.needles, 1, &p.needleParams.x);
     if (lp.twigRadius >= 0) glProgramUniform1f(id, lp.twigRadius, p.twigRadius);
+    if (lp.skyPrototype >= 0) glProgramUniform1i(id, lp.skyPrototype, static_cast<GLint>(index));
     if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());

@@ -129,7 +129,8 @@ private:
     struct LodProgram {
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1,
+              skyPrototype = -1; // lib/sky_occlusion.glsl (a GPU-driven draw would carry it per draw)
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);

@@ -361,6 +361,9 @@ void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fad
         glProgramUniform3fv(id, needleSpecular_, 1, &p.needle.specular.x);
         glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);
         glProgramUniform3fv(id, barkSpecular_, 1, &p.bark.specular.x);
+        // Sky occlusion's prototype (lib/sky_occlusion.glsl; -1 without it: not sent).
+        if (const GLint sky = glGetUniformLocation(id, "uSkyPrototype"); sky >= 0)
+            glProgramUniform1i(id, sky, static_cast<GLint>(index));
     }
     glBindTextureUnit(0, p.density.id());
     glBindTextureUnit(1, p.directions.id());

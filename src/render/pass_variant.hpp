@@ -1,6 +1,6 @@
 #pragma once
 // Which shader variants a pass is built with: the sun shadows, the atmosphere, or the sun's
-// own view (the shadow casters). A scene without shadows or atmosphere gets the variants
+// own view (the shadow casters), and the sky's occlusion by the crowns. A scene without shadows or atmosphere gets the variants
 // without them, which compile to the shaders as they were (nothing sampled, nothing added).
 #include <map>
 #include <string>
@@ -14,13 +14,15 @@ struct PassVariant {
     bool atmosphere = false;   // ATMOSPHERE: aerial perspective (glsl/lib/atmosphere.glsl)
     bool shadowCaster = false; // SHADOW_CASTER: the sun's view (glsl/lib/fragment_out.glsl)
     int shadowSuns = 0;        // SHADOW_SUNS: a bit per sun that has a map (with `shadows`)
+    bool skyOcclusion = false; // SKY_OCCLUSION: the sky term occluded by the crown (glsl/lib/sky_occlusion.glsl)
     bool operator==(const PassVariant&) const = default;
 
     std::map<std::string, std::string> defines() const {
         return {{"SHADOWS", shadows ? "1" : "0"},
                 {"ATMOSPHERE", atmosphere ? "1" : "0"},
                 {"SHADOW_CASTER", shadowCaster ? "1" : "0"},
-                {"SHADOW_SUNS", std::to_string(shadowSuns)}};
+                {"SHADOW_SUNS", std::to_string(shadowSuns)},
+                {"SKY_OCCLUSION", skyOcclusion ? "1" : "0"}};
     }
     // `base` with this variant's defines added.
     std::map<std::string, std::string> defines(std::map<std::string, std::string> base) const {
@@ -36,6 +38,7 @@ inline PassVariant sceneVariant(const scene::Scene& scene, int maxSuns) {
         if (scene.lights.suns[static_cast<std::size_t>(i)].shadows.enabled) v.shadowSuns |= 1 << i;
     v.shadows = v.shadowSuns != 0;
     v.atmosphere = scene.atmosphere.enabled;
+    v.skyOcclusion = scene.lights.skyOcclusion && !scene.prototypes.empty();
     return v;
 }
 

@@ -131,7 +131,7 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, 
 }
 
 void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl::Buffer& items,
-                         GLint itemCount, const PrototypeGpu& p, const scene::Material& m) const {
+                         GLint itemCount, const PrototypeGpu& p, const scene::Material& m, std::size_t index) const {
     if (itemCount <= 0 || p.treeCount <= 0) return;
     const GLuint id = program.id();
     glUseProgram(id);
@@ -139,6 +139,8 @@ void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl:
     glProgramUniform3fv(id, glGetUniformLocation(id, "uSpecular"), 1, &m.specular.x);
     glProgramUniform1f(id, glGetUniformLocation(id, "uShininess"), m.shininess);
     glProgramUniform1i(id, glGetUniformLocation(id, "uItemsPerTree"), itemCount);
+    // The prototype's sky visibility grid (lib/sky_occlusion.glsl; absent without it: -1).
+    glProgramUniform1i(id, glGetUniformLocation(id, "uSkyPrototype"), static_cast<GLint>(index));
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, items.id());
     glBindVertexArray(mesh.vao.id());
     // gl_InstanceID is a signed int: split the trees so that trees x items stays below 2^30.
@@ -153,9 +155,10 @@ void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl:
 
 void TreePass::draw() const {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
-    for (const PrototypeGpu& p : prototypes_) {
-        drawItems(branchProgram_, woodMesh_, p.segments, p.segmentCount, p, p.bark);
-        drawItems(needleProgram_, needleMesh_, p.needles, p.needleCount, p, p.needle);
+    for (std::size_t i = 0; i < prototypes_.size(); ++i) {
+        const PrototypeGpu& p = prototypes_[i];
+        drawItems(branchProgram_, woodMesh_, p.segments, p.segmentCount, p, p.bark, i);
+        drawItems(needleProgram_, needleMesh_, p.needles, p.needleCount, p, p.needle, i);
     }
 }
 

@@ -91,7 +91,7 @@ private:
     };
     static Mesh uploadMesh(const CylinderMesh& mesh, std::int64_t& bytes);
     void drawItems(const gl::Program& program, const Mesh& mesh, const gl::Buffer& items,
-                   GLint itemCount, const PrototypeGpu& p, const scene::Material& m) const;
+                   GLint itemCount, const PrototypeGpu& p, const scene::Material& m, std::size_t index) const;
 
     gl::Program needleProgram_, branchProgram_;
     Mesh needleMesh_, woodMesh_;

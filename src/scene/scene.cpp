@@ -145,6 +145,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     s.lights.skyIntensity = static_cast<float>(sky.number("intensity", s.lights.skyIntensity, 0.0, 1e3));
     s.lights.skyZenith = sky.vec3("zenith", s.lights.skyZenith, 0.0, 1e3);
     s.lights.skyHorizon = sky.vec3("horizon", s.lights.skyHorizon, 0.0, 1e3);
+    s.lights.skyOcclusion = sky.boolean("occlusion", s.lights.skyOcclusion);
     sky.done();
     lights.done();
 
@@ -266,6 +267,8 @@ std::string sceneJsonWithLights(const std::string& originalJson, const std::stri
     if (!sky.is_object()) sky = nlohmann::json::object();
     sky["color"] = vec(scene.lights.skyColor);
     sky["intensity"] = scene.lights.skyIntensity;
+    if (scene.lights.skyOcclusion) sky["occlusion"] = true;
+    else sky.erase("occlusion");
     if (scene.atmosphere.enabled) {
         root["atmosphere"] = {{"density", scene.atmosphere.densityPerWorld},
                               {"height_falloff", scene.atmosphere.heightFalloffPerWorld},

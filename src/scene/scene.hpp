@@ -48,6 +48,10 @@ struct Lights {
     float skyIntensity = 0.45f;
     glm::vec3 skyZenith{0.30f, 0.48f, 0.80f}; // background gradient, linear
     glm::vec3 skyHorizon{0.75f, 0.83f, 0.92f};
+    // `lights.sky.occlusion` (docs/shadows.md, Sky occlusion): the sky's ambient term occluded
+    // by the crown around each point, from a per-prototype grid of sky visibility through the
+    // level-4 medium (render/sky_occlusion.hpp). Off: the shaders are built without it.
+    bool skyOcclusion = false;
 };
 
 // `atmosphere` (README, Aerial perspective): an exponential-height fog, extinction

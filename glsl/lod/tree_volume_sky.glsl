@@ -1,0 +1,40 @@
+// Level 4's march with sky occlusion (lib/sky_occlusion.glsl; tree_volume.frag under
+// SKY_OCCLUSION): lib/tree.glsl's treeVolumeMarch, plus the shares of the covered fraction
+// weighted by the sky's visibility S at each step, Σ_k T_k (1 − e^(−Δτ_k)) S(x_k) Δτ_c,k / Δτ_k
+// for c = twig, wood: the light of the sky that the eye sees, as every other level takes S
+// at its own proxies' positions (the crown's inside, seen through its rim, is dimmer).
+// A separate function so that the plain march stays as it is without occlusion.
+#ifndef CONIFER_LOD_TREE_VOLUME_SKY_GLSL
+#define CONIFER_LOD_TREE_VOLUME_SKY_GLSL
+
+#include "lib/tree.glsl"
+#include "lib/sky_occlusion.glsl"
+
+struct TreeMarchSky {
+    TreeMarch march;
+    vec2 sky; // (twig, wood) shares of the covered fraction, times S where they are absorbed
+};
+
+TreeMarchSky treeVolumeMarchSky(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
+    TreeMarchSky m = TreeMarchSky(TreeMarch(1.0, 0.0, 0.0), vec2(0.0));
+    vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
+    if (!(t.y > t.x)) return m;
+    int steps = clamp(int(ceil((t.y - t.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (t.y - t.x) / float(steps);
+    for (int k = 0; k < steps; ++k) {
+        vec3 p = origin + (t.x + (float(k) + 0.5) * ds) * dir;
+        vec2 rho = treeDensity(density, v, p);
+        vec2 dTau = rho * gain * ds;
+        float dt = dTau.x + dTau.y;
+        if (dt <= 0.0) continue;
+        float absorbed = m.march.transmittance * (1.0 - exp(-dt));
+        vec2 share = absorbed * dTau / dt;
+        m.march.twig += share.x;
+        m.march.wood += share.y;
+        m.sky += share * skyVisibility(p);
+        m.march.transmittance *= exp(-dt);
+    }
+    return m;
+}
+
+#endif
