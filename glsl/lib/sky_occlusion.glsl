@@ -50,22 +50,26 @@ float skyVisibility(vec3 pTree) {
     u.z = (float(uSkyPrototype) + u.z) * cells.z / float(size.z);
     return texture(uSkyVisibility, u).r;
 }
-// S over the needles of a cone or a twig about a point p of its axis (unit, tree space):
-// the mean of four lookups on the circle of radius radiusTree about the axis, where the
-// needles' middles lie (0.5 l sin(phi)). The level-4 medium is splatted along the elements'
-// axes, so S dips on an axis; the needles stand out of that dip, and levels 0 and 1 take S on
-// the needles themselves.
-float skyVisibilityAround(vec3 pTree, vec3 axisTree, float radiusTree) {
+// S over the needles of a cone of apex `apexTree` on unit axis `axisTree` (tree space),
+// needles of length lTree at angle phi to the axis, as levels 0 and 1 take it: each needle
+// interpolates S between its base (the apex) and its tip (its vertices), so the cone's mean
+// is half S at the apex plus half the mean at the tips (here four tips around the axis). S
+// varies across a twig's radius (the level-4 medium is splatted along the elements' axes:
+// at the tips' radius S is 0.55, on the axis 0.45 on the simple pine), so where it is taken
+// matters: the cone's middle alone made level 2 6 % darker than levels 0 and 1.
+float skyVisibilityNeedles(vec3 apexTree, vec3 axisTree, float lTree, float phi) {
     vec3 h = abs(axisTree.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
     vec3 e1 = normalize(cross(h, axisTree)), e2 = cross(axisTree, e1);
-    return 0.25 * (skyVisibility(pTree + radiusTree * e1) + skyVisibility(pTree - radiusTree * e1) +
-                   skyVisibility(pTree + radiusTree * e2) + skyVisibility(pTree - radiusTree * e2));
+    vec3 c = apexTree + lTree * cos(phi) * axisTree;
+    float r = lTree * sin(phi);
+    return 0.5 * skyVisibility(apexTree) + 0.125 * (skyVisibility(c + r * e1) + skyVisibility(c - r * e1) +
+                                                    skyVisibility(c + r * e2) + skyVisibility(c - r * e2));
 }
 // The prototype's mean S seen on its twigs (x) and wood (y), for trees too small to march.
 vec2 skyVisibilityMean() { return vec2(skyBoxes[uSkyPrototype].boxMin.w, skyBoxes[uSkyPrototype].boxMax.w); }
 #else
 float skyVisibility(vec3 pTree) { return 1.0; }
-float skyVisibilityAround(vec3 pTree, vec3 axisTree, float radiusTree) { return 1.0; }
+float skyVisibilityNeedles(vec3 apexTree, vec3 axisTree, float lTree, float phi) { return 1.0; }
 vec2 skyVisibilityMean() { return vec2(1.0); }
 #endif
 

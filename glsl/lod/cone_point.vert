@@ -143,8 +143,7 @@ void main() {
     }
     radiance += kd * frame.skyAmbient.rgb * lodConeSkyFactor(V, axis, phi) * opacity
 #if SKY_OCCLUSION
-                * skyVisibilityAround(c.apex.xyz + c.axis.xyz * (0.5 * uNeedles.z * cos(phi)), c.axis.xyz,
-                                      0.5 * uNeedles.z * sin(phi)) // about the cone's middle
+                * skyVisibilityNeedles(c.apex.xyz, c.axis.xyz, uNeedles.z, phi) // over the cone's needles
 #endif
         ;
     // The cones of one twig overlap each other (render::twigOverlapTable): the twig's union

@@ -22,7 +22,7 @@ flat out vec3 vAxisWorld;
 flat out float vScale;
 flat out vec3 vTint;
 #if SKY_OCCLUSION
-flat out float vSkyVisible; // the sky's visibility through the crown at the cone's middle
+flat out float vSkyVisible; // the sky's visibility through the crown over the cone's needles
 #endif
 
 void main() {
@@ -38,8 +38,7 @@ void main() {
     vScale = s;
     vTint = tree.tintRotation.rgb;
 #if SKY_OCCLUSION
-    vSkyVisible = skyVisibilityAround(items[id].apex.xyz + items[id].axis.xyz * (0.5 * uNeedles.z * cos(uNeedles.w)),
-                                      items[id].axis.xyz, 0.5 * uNeedles.z * sin(uNeedles.w));
+    vSkyVisible = skyVisibilityNeedles(items[id].apex.xyz, items[id].axis.xyz, uNeedles.z, uNeedles.w);
 #endif
     float l = uNeedles.z * s, phi = uNeedles.w;
     vec3 centre;

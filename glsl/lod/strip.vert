@@ -127,8 +127,8 @@ void main() {
     vScale = s;
     vPositionWorld = p;
 #if ITEM_KIND == 2
-    // About the twig's axis, where its needles are (lib/sky_occlusion.glsl).
-    vSkyVisible = skyVisibilityAround(top ? baseTree + axisTree * lenTree : baseTree, axisTree, 0.5 * uTwigRadius);
+    // Over the needles of a cone at this end (lib/sky_occlusion.glsl), as levels 0-2 take it.
+    vSkyVisible = skyVisibilityNeedles(top ? baseTree + axisTree * lenTree : baseTree, axisTree, uNeedles.z, uNeedles.w);
 #else
     vSkyVisible = skyVisibility(top ? baseTree + axisTree * lenTree : baseTree);
 #endif
