@@ -394,34 +394,44 @@ TEST_F(ShadowGl, EnvironmentUniformsMatchTheGlslBlock) {
     }
 }
 
-// The 204-tree stand at auto with shadows and atmosphere on and off, frames of the four
-// renderers interleaved: the sun's map is rendered on the first frame only (a steady frame
-// does no shadow-map work: the map does not depend on the camera), a frame without either
-// renders no map, and each feature changes the picture (shadows darken it, fog brightens the
-// far relief towards the horizon colour). It also prints the cost side by side, the medians
-// of the interleaved frames so that the machine's load falls on all four alike (a figure, not
-// an assertion: CONIFER_COST_FRAMES=15 for the README's).
+// The 204-tree stand at auto with shadows, sky occlusion and atmosphere on and off, frames of
+// the six renderers interleaved: the sun's map is rendered on the first frame only (a steady
+// frame does no shadow-map work: the map does not depend on the camera), a frame without
+// shadows renders no map, and each feature changes the picture (shadows and occlusion darken
+// it, fog brightens the far relief towards the horizon colour). It also prints the cost side
+// by side, the medians of the interleaved frames so that the machine's load falls on all alike
+// (a figure, not an assertion: CONIFER_COST_FRAMES=15 for the README's).
 TEST_F(ShadowGl, StandSideBySideMapOnceAndCost) {
     const int frames = std::getenv("CONIFER_COST_FRAMES") ? std::atoi(std::getenv("CONIFER_COST_FRAMES")) : 3;
     const auto scenes = scene::defaultAssetsRoot() / "scenes";
+    // The stand's shadows scene has all three (sun shadows, sky occlusion, atmosphere).
     const scene::Scene on = scene::loadScene(scenes / "paper_5_2_204_trees_shadows.json");
+    ASSERT_TRUE(on.lights.skyOcclusion);
     scene::Scene shadowsOnly = on;
     shadowsOnly.atmosphere.enabled = false;
+    shadowsOnly.lights.skyOcclusion = false;
     scene::Scene atmosphereOnly = on;
     atmosphereOnly.lights.suns[0].shadows.enabled = false;
+    atmosphereOnly.lights.skyOcclusion = false;
+    scene::Scene shadowsOcclusion = on; // the cost bound: shadows and sky occlusion
+    shadowsOcclusion.atmosphere.enabled = false;
+    scene::Scene occlusionOnly = shadowsOcclusion;
+    occlusionOnly.lights.suns[0].shadows.enabled = false;
     const scene::Scene off = scene::loadScene(scenes / "paper_5_2_204_trees.json");
-    const scene::Scene* all[4] = {&off, &on, &shadowsOnly, &atmosphereOnly};
-    const char* names[4] = {"off", "shadows + atmosphere", "shadows only", "atmosphere only"};
-    const bool shadowed[4] = {false, true, true, false};
+    constexpr int kRenderers = 6;
+    const scene::Scene* all[kRenderers] = {&off, &on, &shadowsOnly, &atmosphereOnly, &shadowsOcclusion, &occlusionOnly};
+    const char* names[kRenderers] = {"off", "all three", "shadows only", "atmosphere only", "shadows + sky occlusion",
+                                     "sky occlusion only"};
+    const bool shadowed[kRenderers] = {false, true, true, false, true, false};
     std::vector<std::unique_ptr<render::FrameRenderer>> r;
     for (const scene::Scene* s : all) {
         r.push_back(std::make_unique<render::FrameRenderer>(*shaders_, *s));
         r.back()->setLod(s->lod);
     }
     render::RenderTarget target(320, 180);
-    std::vector<double> ms[4], mapMs;
-    double meanLuma[4] = {0, 0, 0, 0};
-    for (int k = 0; k < 4; ++k) {
+    std::vector<double> ms[kRenderers], mapMs;
+    double meanLuma[kRenderers] = {0, 0, 0, 0, 0, 0};
+    for (int k = 0; k < kRenderers; ++k) {
         r[k]->render(render::sceneCamera(*all[k]), target); // the sun map, once
         EXPECT_EQ(r[k]->stats().shadowMapsRendered, shadowed[k] ? 1u : 0u) << names[k] << ", first frame";
         if (k == 1) mapMs.push_back(r[k]->stats().cpuMs);
@@ -431,19 +441,20 @@ TEST_F(ShadowGl, StandSideBySideMapOnceAndCost) {
         meanLuma[k] /= static_cast<double>(img.rgba.size() / 4);
     }
     for (int f = 0; f < frames; ++f)
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < kRenderers; ++k) {
             r[k]->render(render::sceneCamera(*all[k]), target);
             EXPECT_EQ(r[k]->stats().shadowMapsRendered, 0u) << names[k] << ", steady frame " << f;
             ms[k].push_back(r[k]->stats().cpuMs);
         }
     EXPECT_LT(meanLuma[2], meanLuma[0]) << "shadows must darken the stand";
     EXPECT_NE(meanLuma[3], meanLuma[0]) << "the atmosphere must change the picture";
-    double median[4];
-    for (int k = 0; k < 4; ++k) {
+    EXPECT_LT(meanLuma[5], meanLuma[0]) << "sky occlusion must darken the stand";
+    double median[kRenderers];
+    for (int k = 0; k < kRenderers; ++k) {
         std::sort(ms[k].begin(), ms[k].end());
         median[k] = ms[k][ms[k].size() / 2];
     }
     std::printf("[cost] 204-tree stand, auto, 320x180, %d interleaved frames, medians: off %.1f ms", frames, median[0]);
-    for (int k = 1; k < 4; ++k) std::printf(", %s %.1f ms (%+.0f %%)", names[k], median[k], 100 * (median[k] / median[0] - 1));
+    for (int k = 1; k < kRenderers; ++k) std::printf(", %s %.1f ms (%+.0f %%)", names[k], median[k], 100 * (median[k] / median[0] - 1));
     std::printf("; the first frame with shadows (the 2048^2 map rendered) %.1f ms\n", mapMs[0]);
 }
