@@ -3,7 +3,8 @@
 // treeVolumeMarch), in tree space; premultiplied light = the twigs' and the wood's shares of
 // the covered fraction times their light per covered area (lod/tree_volume.vert). Trees of
 // a few pixels blend in their integrated coverage (vOpacity), uniform over the square. The
-// fragment's depth is the sphere's front (the square's), which the atmosphere reads.
+// fragment's depth is the sphere's front (the square's), which the atmosphere reads. In the
+// sun's view (SHADOW_CASTER) the optical depth's moments along the light instead.
 #include "lod/tree_volume.glsl"
 #include "lib/fragment_out.glsl"
 #include "lib/sky_occlusion.glsl"
@@ -23,7 +24,54 @@ layout(location = 0) out vec4 outColor;
 
 uniform float uFade;
 
+#if SHADOW_CASTER
+// The sun's view (render/shadow_pass, issue #15): level 4 as a shadow caster. The parallel ray
+// through this texel, from its points on the near and far planes (reversed Z: 1 near; as
+// lod/cone_resolved.frag, the sun's nominal eye 100 km away would cost the march its
+// precision), marched through the same medium as the eye's (lib/tree.glsl: σ = ρ · G(L), G
+// for the direction towards the sun); it writes the moments (Σ Δτ, Σ Δτ z, Σ Δτ z²) of the
+// optical depth at the depths z along the light where the medium lies, which is what the
+// other levels' layers sum to (lib/fragment_out.glsl), so a receiver inside the crown gets the
+// part of the crown in front of it (lib/shadow.glsl). A cross-fade weight w turns the
+// coverage 1 − e^(−τ) into w (1 − e^(−τ)), as finishFragment does for the other levels.
+vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
+    vec2 ndc = gl_FragCoord.xy / frame.viewport.xy * 2.0 - 1.0;
+    vec4 pNear = frame.inverseViewProjection * vec4(ndc, 1.0, 1.0);
+    vec4 pFar = frame.inverseViewProjection * vec4(ndc, 0.0, 1.0);
+    float scale = t.positionScale.w;
+    vec3 a = worldDirToTree(t, pNear.xyz / pNear.w - t.positionScale.xyz) / scale;
+    vec3 b = worldDirToTree(t, pFar.xyz / pFar.w - t.positionScale.xyz) / scale;
+    float len = length(b - a);
+    vec3 dir = (b - a) / len;
+    TreeVolume v = treeVolume();
+    vec2 span = treeBoxInterval(v.gridMin, v.gridMax, a, dir);
+    if (!(span.y > span.x)) return vec3(0.0);
+    int steps = clamp(int(ceil((span.y - span.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (span.y - span.x) / float(steps);
+    float range = env.sunShadowParams[0].z; // the map's depth range (m): z = (0.5 - window depth) range
+    vec3 m = vec3(0.0);
+    for (int k = 0; k < steps; ++k) {
+        float s = span.x + (float(k) + 0.5) * ds;
+        float dTau = dot(treeDensity(uDensity, v, a + s * dir), vGain) * ds;
+        float z = (s / len - 0.5) * range; // window depth 1 - s / len (orthographic: linear)
+        m += dTau * vec3(1.0, z, z * z);
+    }
+    if (!(m.x > 0.0)) return vec3(0.0);
+    float alpha = min(uFade * (1.0 - exp(-m.x)), 0.9999);
+    return m * (-log(1.0 - alpha) / m.x);
+}
+#endif
+
 void main() {
+#if SHADOW_CASTER
+    // Trees of a few texels: their integrated coverage at the square's depth; larger: marched.
+    vec4 integratedMoments = finishFragment(uFade * vec4(0.0, 0.0, 0.0, vOpacity.x));
+    vec4 moments = integratedMoments;
+    if (vResolved > 0.0) moments = mix(integratedMoments, vec4(treeVolumeCasterMoments(trees[vTree]), 0.0), vResolved);
+    if (!(moments.x > 0.0)) discard;
+    outColor = moments;
+    return;
+#endif
     vec4 integrated = vOpacity.x * vec4(vOpacity.y * vTwigLight + (1.0 - vOpacity.y) * vWoodLight, 1.0);
     vec4 marched = vec4(0.0);
 #if SKY_OCCLUSION

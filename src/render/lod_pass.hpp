@@ -95,7 +95,8 @@ public:
     // proxy is blended additively (its optical depth's moments) and nothing writes depth.
     // wholeTrees: build level 4's tables (render/lod_tree.hpp; a frame that draws level 4
     // needs them), a start-up cost the forced levels 1-3 need not pay. Without them a level-4
-    // draw is drawn at level 3 (the sun's view: level 4 has no shadow-caster variant yet).
+    // draw is drawn at level 3. The sun's view builds its own (its caster variant of level 4,
+    // glsl/lod/tree_volume.frag; render/shadow_pass.cpp).
     LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
             NeedleTableCache& tables, const PassVariant& variant = {}, bool wholeTrees = false);
     const PassVariant& variant() const { return variant_; }

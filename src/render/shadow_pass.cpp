@@ -150,10 +150,15 @@ void ShadowPass::update(const scene::Lights& lights, const scene::LodSettings& l
 
 void ShadowPass::prepare(const scene::LodSettings& lod) {
     if (world_.instances.empty()) return;
-    if (parseLodLevel(lod.level, "lod.level") == 0) {
+    const int level = parseLodLevel(lod.level, "lod.level");
+    // Level 4 casts through its own volume (glsl/lod/tree_volume.frag, SHADOW_CASTER), whose
+    // tables are built only where the sun's view may choose it (auto, or forced).
+    const bool wholeTrees = level == kLodLevelAuto || level == 4;
+    if (level == 0) {
         if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
-    } else if (!levels_) {
-        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, tables_, PassVariant{false, false, true});
+    } else if (!levels_ || (wholeTrees && !levels_->hasTreeVolumes())) {
+        levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, tables_, PassVariant{false, false, true},
+                                            wholeTrees);
     }
 }
 
@@ -231,10 +236,13 @@ void ShadowPass::drawTrees(const SunShadowFrame& f, const scene::LodSettings& lo
         LodLimits lim = resolveLodLimits(lod, model, f.pixelAngle);
         if (!(lod.lim1World > 0)) lim.lim1World *= t.scale;
         if (!(lod.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
+        if (!(lod.lim3World > 0)) lim.lim3World = std::max(lim.lim3World * t.scale, lim.lim2World);
         const LodChoice choice = chooseLevel(kSunEyeDistanceWorld, lim, lod.fadeBand);
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
             draws_.push_back({i, choice.farLevel, choice.weightFar, true, false});
-            draws_.push_back({i, choice.nearLevel, 1.0f - choice.weightFar, false, false});
+            // Level 4's volume holds its own wood: the nearer level then draws its wood faded.
+            const bool nearWood = choice.farLevel == 4;
+            draws_.push_back({i, choice.nearLevel, 1.0f - choice.weightFar, nearWood, false, nearWood ? 1.0f - choice.weightFar : 1.0f});
         } else {
             draws_.push_back({i, choice.nearLevel, 1.0f, true, false});
         }

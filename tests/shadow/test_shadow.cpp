@@ -156,12 +156,14 @@ TEST_F(ShadowGl, GroundTransmittanceUnderOnePineAtEachLevelMatchesExplicitNeedle
     double occludedRef = 0;
     for (const glm::vec4& p : points) occludedRef += (1.0 - reference.transmittance(glm::dvec3(p))) * cellArea;
     ASSERT_GT(occludedRef, 1.0); // m^2: the shadow is on the grid
-    // Goal 5 % (issue #15), met by levels 0-2 (texel 5 cm: level 2's cones drawn resolved).
-    // Level 3 is 8-11 % light at 256-2048 texels (docs/shadows.md): its twigs, at least a texel
-    // wide here, take their opacity from the medium along each chord, not normalised to the
-    // twig's explicit union as the sub-pixel strips are: open work, bound 12 % until then.
-    const double bound[4] = {0.05, 0.05, 0.05, 0.12};
-    for (int level = 0; level <= 3; ++level) {
+    // Goal 5 % (issue #15), met by levels 0-2 (texel 5 cm: level 2's cones drawn resolved) and
+    // by level 4, which casts through its own volume (glsl/lod/tree_volume.frag, SHADOW_CASTER):
+    // -1.4 % here, -1.3 ... -1.9 % at 256-2048 texels. Level 3 is -1.6 ... -5.7 % light at
+    // 256-2048 texels since the tabulated twig (it was 8-11 %; docs/shadows.md): its resolved
+    // twigs take their opacity from the medium along each chord, not normalised to the twig's
+    // explicit union as the sub-pixel strips are; bound 8 % until that is done.
+    const double bound[5] = {0.05, 0.05, 0.05, 0.08, 0.05};
+    for (int level = 0; level <= 4; ++level) {
         const std::vector<glm::vec4> v = groundVisibility(s, std::to_string(level), points, &renderer);
         double occluded = 0, reliefMin = 1;
         for (std::size_t i = 0; i < v.size(); ++i) {
