@@ -633,6 +633,9 @@ void Viewer::drawLightControls() {
     }
     ImGui::ColorEdit3("sky ambient", &lights.skyColor.x);
     ImGui::SliderFloat("sky intensity", &lights.skyIntensity, 0, 3);
+    // Sky occlusion through the crowns (render/sky_occlusion.hpp): a shader variant too; its
+    // grids are built (or read from the cache) the first time it is switched on.
+    ImGui::Checkbox("sky occlusion", &lights.skyOcclusion);
     scene::Atmosphere& atmosphere = loaded_.scene->atmosphere;
     ImGui::Checkbox("atmosphere", &atmosphere.enabled);
     if (atmosphere.enabled) {

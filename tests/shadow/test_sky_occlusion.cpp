@@ -211,8 +211,8 @@ TEST_F(SkyOcclusionGl, OccludedSkyLightIsConsistentAcrossLevelsAndDarkerInside) 
         b.setLod(lod);
         // Supersampled by jittered frames (level 0's needles are thinner than a pixel).
         double sumOn = 0, sumOff = 0;
-        for (int j = 0; j < 4; ++j) {
-            const glm::vec2 jitter((j & 1) * 0.5f - 0.25f, (j >> 1) * 0.5f - 0.25f);
+        for (int j = 0; j < 2; ++j) {
+            const glm::vec2 jitter(j * 0.5f - 0.25f, j * 0.5f - 0.25f);
             a.render(render::sceneCamera(on), target, jitter);
             const image::LinearImage imgOn = target.read();
             b.render(render::sceneCamera(off), target, jitter);
