@@ -164,8 +164,8 @@ TEST_F(SkyOcclusionGl, VisibilityMatchesRayCastThroughExplicitNeedles) {
     EXPECT_GT(sky.grid(0).at(glm::vec3(0, hi.y + 0.3, 0)), 0.97) << "above the crown the sky is open";
 }
 
-// The disk cache: a second build reads the grid the first wrote, bit for bit; a changed tree
-// is a different key.
+// The disk cache: a second build reads the grid the first wrote, bit for bit; a truncated file
+// is computed again; a changed tree is a different key.
 TEST_F(SkyOcclusionGl, GridIsCachedOnDiskAndKeyedByTheTree) {
     const scene::Scene s = scene::parseScene(pineScene(R"({ "eye": [0, 5, 20], "target": [0, 5, 0] })", "2",
                                                        R"({ "occlusion": true })"),
@@ -181,6 +181,17 @@ TEST_F(SkyOcclusionGl, GridIsCachedOnDiskAndKeyedByTheTree) {
     EXPECT_EQ(first.grid(0).visibility, second.grid(0).visibility);
     EXPECT_EQ(first.grid(0).meanTwig, second.grid(0).meanTwig);
     std::printf("[sky] grid built in %.0f ms, read from the disk in %.1f ms\n", first.buildMs(), second.buildMs());
+    // A truncated or foreign file under the name is not read: the grid is computed again (and
+    // the file rewritten), the same bits.
+    for (const auto& entry : std::filesystem::directory_iterator(cache.dir)) {
+        if (entry.path().filename().string().rfind("sky-visibility-", 0) != 0) continue;
+        std::filesystem::resize_file(entry.path(), std::filesystem::file_size(entry.path()) / 2);
+    }
+    const render::SkyOcclusion third(*shaders_, world, tables, cache.dir);
+    EXPECT_EQ(third.computed(), 1);
+    EXPECT_EQ(third.grid(0).visibility, first.grid(0).visibility);
+    const render::SkyOcclusion fourth(*shaders_, world, tables, cache.dir);
+    EXPECT_EQ(fourth.diskHits(), 1) << "the file was not rewritten";
     scene::Scene other = s;
     other.prototypes[0].defines["BRANCHES"] = 12;
     const world::World otherWorld = world::buildWorld(other);
