@@ -60,4 +60,18 @@ float twigUnionFraction(float n, float dhOverL, float cosPhiV, float phi) {
     return mix(a[0], a[1], fy) / cones;
 }
 
+// render::kStripOverlapWidths, kStripOverlapWidth0. Level 1's strips: the scale of each
+// needle strip's alpha for which a twig's strips, blended as independent layers, cover the
+// twig's exact union (render::stripOverlapTable), per needle width in pixels.
+#define STRIP_OVERLAP_WIDTHS 15
+#define STRIP_OVERLAP_WIDTH0 0.0078125
+uniform float uStripOverlap[STRIP_OVERLAP_WIDTHS];
+
+// render::stripOverlapScale: linear in log2 of the width, clamped to the table.
+float stripOverlapScale(float widthPixels) {
+    float x = clamp(2.0 * log2(max(widthPixels, 1e-30) / STRIP_OVERLAP_WIDTH0), 0.0, float(STRIP_OVERLAP_WIDTHS - 1));
+    int i = min(int(x), STRIP_OVERLAP_WIDTHS - 2);
+    return mix(uStripOverlap[i], uStripOverlap[i + 1], x - float(i));
+}
+
 #endif

@@ -12,6 +12,11 @@
 #include "lib/lod_shading.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lod/lod_overlap.glsl"
+
+#ifndef ITEM_KIND
+#define ITEM_KIND 0
+#endif
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -71,5 +76,13 @@ void main() {
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
+#if ITEM_KIND == 0
+    // The needles of one twig overlap below the pixel (at their cones' apexes, across the
+    // twig axis), which blending the strips as independent layers does not see: each strip's
+    // alpha is scaled so that a twig's strips cover its explicit needles' union
+    // (render::stripOverlapTable; measured on whole trees in tests/lod/test_lod_tree_error).
+    float widthPixels = 2.0 * vRadiusWorld / (frame.viewport.z * length(frame.eyeWorld.xyz - vPositionWorld));
+    alpha = clamp(alpha * stripOverlapScale(widthPixels), 0.0, 1.0);
+#endif
     outColor = finishFragment(uFade * vec4(radiance * alpha, alpha));
 }

@@ -378,6 +378,155 @@ double twigUnionFraction(const TwigOverlapTable& t, const forest::NeedleParams& 
     return ((1 - fy) * unionOfRow(j) + fy * unionOfRow(j + 1)) / cones;
 }
 
+namespace {
+
+// One view of the strip overlap measure: a twig's needles projected along V (screen
+// coordinates in world units), their exact union, and each needle's strip as strip.vert
+// builds it for a given pixel size.
+struct StripView {
+    struct Projected { glm::dvec2 p0, p1; double sv, projectedArea; };
+    std::vector<Projected> needles;
+    double unionWorld = 0;
+    glm::dvec2 lo{1e30}, hi{-1e30};
+};
+
+std::vector<StripView> stripViews(const forest::NeedleParams& np, int coneCount, double spacingWorld, int views,
+                                  int rolls) {
+    const int cones = std::clamp(coneCount, 1, kStripOverlapMaxCones);
+    const double r = np.needleRadiusWorld, l = np.needleLengthWorld;
+    std::vector<StripView> out;
+    for (int v = 0; v < views; ++v) {
+        // cos(phi_V) uniform in [0, 1] is uniform over the sphere; -V is the mirror image.
+        const double c = (v + 0.5) / views, s = std::sqrt(1.0 - c * c);
+        const glm::dvec3 V(s, 0, c), sx(0, 1, 0), sy(c, 0, -s);
+        for (int k = 0; k < rolls; ++k) {
+            const double roll = (k + 0.5) / rolls * 2.0 * std::numbers::pi / np.needlesPerCone;
+            const std::vector<forest::Needle> needles = twigFrameNeedles(np, cones, spacingWorld, roll);
+            StripView view;
+            const int rows = static_cast<int>(std::ceil(128.0 * (1.0 + cones * spacingWorld / l)));
+            view.unionWorld = needlesUnionArea(needles, sx, sy, rows);
+            for (const forest::Needle& n : needles) {
+                const glm::dvec3 a = n.direction;
+                StripView::Projected p;
+                p.p0 = {glm::dot(n.base, sx), glm::dot(n.base, sy)};
+                p.p1 = {glm::dot(n.tip(), sx), glm::dot(n.tip(), sy)};
+                p.sv = glm::length(glm::cross(a, V));
+                // seed Eq 5 with caps (needleProjectedArea in glsl/lib/needle.glsl).
+                p.projectedArea = 2.0 * r * l * p.sv + std::numbers::pi * r * r * std::abs(glm::dot(a, V));
+                view.lo = glm::min(view.lo, glm::min(p.p0, p.p1));
+                view.hi = glm::max(view.hi, glm::max(p.p0, p.p1));
+                view.needles.push_back(p);
+            }
+            out.push_back(std::move(view));
+        }
+    }
+    return out;
+}
+
+// The strips' composite over one view, pixels, at needle width w (pixel = 2r / w) and alpha
+// scale `scale`: each strip as glsl/lod/strip.vert draws it (half-width max(r, pixel / 2),
+// both ends extended by the half-width, alpha = projected area / strip area), blended on a
+// sample grid of `spp` x `spp` per pixel as independent layers.
+double stripComposite(const StripView& view, double r, double l, double widthPixels, double scale, int spp,
+                      std::vector<float>& transmittance) {
+    const double pixel = 2.0 * r / widthPixels, h = pixel / spp;
+    const double hw = std::max(r, 0.5 * pixel), ext = hw;
+    const glm::dvec2 origin = view.lo - glm::dvec2(2.0 * hw);
+    const int nx = static_cast<int>(std::ceil((view.hi.x - view.lo.x + 4.0 * hw) / h)) + 1;
+    const int ny = static_cast<int>(std::ceil((view.hi.y - view.lo.y + 4.0 * hw) / h)) + 1;
+    transmittance.assign(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 1.0f);
+    for (const StripView::Projected& p : view.needles) {
+        glm::dvec2 along = p.p1 - p.p0;
+        const double len = glm::length(along);
+        along = len > 1e-12 * l ? along / len : glm::dvec2(1, 0);
+        const glm::dvec2 across(-along.y, along.x);
+        const double stripArea = 2.0 * hw * (l * p.sv + 2.0 * ext);
+        const float keep = static_cast<float>(1.0 - std::min(1.0, scale * std::min(1.0, p.projectedArea / stripArea)));
+        const glm::dvec2 a0 = p.p0 - ext * along, a1 = p.p1 + ext * along;
+        const glm::dvec2 corner[4] = {a0 - hw * across, a1 - hw * across, a1 + hw * across, a0 + hw * across};
+        double yMin = 1e30, yMax = -1e30;
+        for (const glm::dvec2& q : corner) {
+            yMin = std::min(yMin, q.y);
+            yMax = std::max(yMax, q.y);
+        }
+        const int j0 = std::max(0, static_cast<int>(std::ceil((yMin - origin.y) / h - 0.5)));
+        const int j1 = std::min(ny - 1, static_cast<int>(std::floor((yMax - origin.y) / h - 0.5)));
+        for (int j = j0; j <= j1; ++j) {
+            const double y = origin.y + (j + 0.5) * h;
+            double x0 = 1e30, x1 = -1e30;
+            for (int e = 0; e < 4; ++e) {
+                const glm::dvec2 u = corner[e], w = corner[(e + 1) % 4];
+                if ((u.y - y) * (w.y - y) > 0 || u.y == w.y) continue;
+                const double x = u.x + (w.x - u.x) * (y - u.y) / (w.y - u.y);
+                x0 = std::min(x0, x);
+                x1 = std::max(x1, x);
+            }
+            const int i0 = std::max(0, static_cast<int>(std::ceil((x0 - origin.x) / h - 0.5)));
+            const int i1 = std::min(nx - 1, static_cast<int>(std::floor((x1 - origin.x) / h - 0.5)));
+            float* row = transmittance.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(nx);
+            for (int i = i0; i <= i1; ++i) row[i] *= keep;
+        }
+    }
+    double covered = 0;
+    for (const float t : transmittance) covered += 1.0 - t;
+    return covered / (static_cast<double>(spp) * spp);
+}
+
+} // namespace
+
+StripOverlapSums stripOverlapSums(const forest::NeedleParams& np, int coneCount, double spacingWorld,
+                                  double widthPixels, double alphaScale, int views, int rolls, int spp) {
+    const double pixel = 2.0 * np.needleRadiusWorld / widthPixels;
+    StripOverlapSums sums;
+    std::vector<float> buffer;
+    for (const StripView& v : stripViews(np, coneCount, spacingWorld, views, rolls)) {
+        sums.unionPixels += v.unionWorld / (pixel * pixel);
+        sums.compositePixels +=
+            stripComposite(v, np.needleRadiusWorld, np.needleLengthWorld, widthPixels, alphaScale, spp, buffer);
+    }
+    return sums;
+}
+
+StripOverlapTable stripOverlapTable(const forest::NeedleParams& np, int coneCount, double spacingWorld, int views,
+                                    int rolls, int spp) {
+    const std::vector<StripView> all = stripViews(np, coneCount, spacingWorld, views, rolls);
+    double unionWorld = 0;
+    for (const StripView& v : all) unionWorld += v.unionWorld;
+    StripOverlapTable t{};
+    std::vector<float> buffer;
+    for (int i = 0; i < kStripOverlapWidths; ++i) {
+        const double w = kStripOverlapWidth0 * std::exp2(0.5 * i), pixel = 2.0 * np.needleRadiusWorld / w;
+        const double target = unionWorld / (pixel * pixel);
+        // From a quarter-pixel needle on, the strips barely overlap more than the needles
+        // (the scale is within 1 % of 1) and their images are large: half the sampling
+        // density there halves the table's start-up cost (1.5 -> 0.8 s for the simple pine's
+        // twig, loaded machine; then cached on disk, render/table_cache.hpp).
+        const int samples = w > 0.2 ? std::max(2, spp / 2) : spp;
+        auto composite = [&](double scale) {
+            double sum = 0;
+            for (const StripView& v : all)
+                sum += stripComposite(v, np.needleRadiusWorld, np.needleLengthWorld, w, scale, samples, buffer);
+            return sum;
+        };
+        // The composite grows with the scale; above 1 (strips covering less than the union)
+        // up to 2.
+        double lo = 0.0, hi = 2.0;
+        for (int it = 0; it < 12; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (composite(mid) < target ? lo : hi) = mid;
+        }
+        t[static_cast<std::size_t>(i)] = static_cast<float>(0.5 * (lo + hi));
+    }
+    return t;
+}
+
+double stripOverlapScale(const StripOverlapTable& t, double widthPixels) {
+    const double x = std::clamp(2.0 * std::log2(std::max(widthPixels, 1e-30) / kStripOverlapWidth0), 0.0,
+                                kStripOverlapWidths - 1.0);
+    const int i = std::min(static_cast<int>(x), kStripOverlapWidths - 2);
+    return (1 - (x - i)) * t[static_cast<std::size_t>(i)] + (x - i) * t[static_cast<std::size_t>(i) + 1];
+}
+
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir) {
     std::vector<std::uint32_t> order(points.size());
     std::iota(order.begin(), order.end(), 0u);

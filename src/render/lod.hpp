@@ -162,6 +162,36 @@ std::vector<double> twigUnionCurve(const forest::NeedleParams& needles, int cone
 double twigUnionFraction(const TwigOverlapTable& table, const forest::NeedleParams& needles, int coneCount,
                          double spacingWorld, double cosPhiV);
 
+// Level 1 draws each needle as a strip a pixel wide with alpha = its projected area over the
+// strip's (glsl/lod/strip.vert), and a twig's strips are blended as independent layers: a
+// sample under k strips gets 1 - prod(1 - alpha_i). The needles of one cone share their apex
+// and those of neighbouring cones cross near the twig axis, below the pixel, so their true
+// union covers less than that (measured +10 … +16 % on whole trees, docs/lod-accuracy.md).
+// The strip overlap table holds, per needle width w = 2r / pixel (entry i at
+// w = kStripOverlapWidth0 * 2^(i / 2)), the scale of every strip's alpha for which the
+// strips' composite over the image equals the exact union of the explicit needles (exact
+// scanlines, needlesUnionArea), both summed over views uniform on the sphere (cos(phi_V) to
+// the twig axis) and rolls, for a twig of the prototype's cone count (at most
+// kStripOverlapMaxCones) and spacing. The composite is point-sampled as the rasteriser does:
+// a grid of samplesPerPixel^2 per pixel, each the product over the strips covering it.
+constexpr int kStripOverlapWidths = 15;
+constexpr double kStripOverlapWidth0 = 1.0 / 128.0; // needle width in pixels of entry 0; entry 14 is 1 px
+constexpr int kStripOverlapMaxCones = 16;
+using StripOverlapTable = std::array<float, kStripOverlapWidths>;
+struct StripOverlapSums {
+    double unionPixels = 0;     // the explicit needles' union, pixels
+    double compositePixels = 0; // the strips' composite at the given alpha scale, pixels
+};
+// The sums over views and rolls for one needle width (tests, docs).
+StripOverlapSums stripOverlapSums(const forest::NeedleParams& needles, int coneCount, double spacingWorld,
+                                  double widthPixels, double alphaScale, int views = 8, int rolls = 2,
+                                  int samplesPerPixel = 4);
+// The alpha scale per width (bisection on stripOverlapSums' composite, which grows with the scale).
+StripOverlapTable stripOverlapTable(const forest::NeedleParams& needles, int coneCount, double spacingWorld,
+                                    int views = 8, int rolls = 2, int samplesPerPixel = 4);
+// The table read as glsl/lod/lod_overlap.glsl reads it (linear in log2 w, clamped).
+double stripOverlapScale(const StripOverlapTable& table, double widthPixels);
+
 // Back-to-front order of points seen along view direction `dir` (from the eye into the
 // scene): indices sorted by decreasing dot(point, dir); ties by index (deterministic).
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir);

@@ -117,6 +117,17 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         const NeedleTables& tables = tableCache.get(np);
         p.coneUnion = tables.coneUnion;
         p.twigOverlap = tables.twigOverlap;
+        {
+            // Level 1's strip overlap, for a twig of this prototype's mean cone count and spacing.
+            double cones = 0, dh = 0;
+            for (const forest::TwigPlacement& t : m.twigs) {
+                cones += t.coneCount;
+                dh += forest::twigConeSpacingWorld(m.cone, t);
+            }
+            const double n = std::max<double>(1.0, static_cast<double>(m.twigs.size()));
+            p.stripOverlap = m.twigs.empty() ? StripOverlapTable{} : tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
+            if (m.twigs.empty()) p.stripOverlap.fill(1.0f);
+        }
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
@@ -210,6 +221,7 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
+    stripOverlap = glGetUniformLocation(id, "uStripOverlap");
 }
 
 void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
@@ -227,6 +239,7 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+    if (lp.stripOverlap >= 0) glProgramUniform1fv(id, lp.stripOverlap, kStripOverlapWidths, p.stripOverlap.data());
 }
 
 void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,

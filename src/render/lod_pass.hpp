@@ -129,7 +129,8 @@ private:
     struct LodProgram {
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1,
+              stripOverlap = -1;
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
@@ -141,6 +142,7 @@ private:
         float twigRadius = 0;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
+        StripOverlapTable stripOverlap{};                 // render::stripOverlapTable (level 1)
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
         gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;

@@ -1,5 +1,6 @@
 #include "render/table_cache.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,30 @@ namespace {
 // The resolutions LodPass asks for (lod.hpp's defaults: 512 rows x 4 rolls for the cone union,
 // 128 rows x 2 rolls for the twig overlap).
 constexpr int kConeRows = 512, kConeRolls = 4, kTwigRows = 128, kTwigRolls = 2;
+// render::stripOverlapTable's defaults; a change to its code must bump kStripOverlapVersion.
+constexpr int kStripViews = 8, kStripRolls = 2, kStripSpp = 4, kStripOverlapVersion = 1;
+
+// Writes `key`, a newline and `bytes` to `file` through a temporary name (see the header).
+void writeFile(const std::filesystem::path& dir, const std::filesystem::path& file, const std::string& key,
+               const void* data, std::size_t bytes) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return;
+    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        if (!out) return;
+        out << key << '\n';
+        out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+        if (!out) {
+            out.close();
+            std::filesystem::remove(tmp, ec);
+            return;
+        }
+    }
+    std::filesystem::rename(tmp, file, ec);
+    if (ec) std::filesystem::remove(tmp, ec);
+}
 
 bool readTables(const std::filesystem::path& file, const std::string& key, NeedleTables& out) {
     std::ifstream in(file, std::ios::binary);
@@ -100,6 +125,51 @@ const NeedleTables& NeedleTableCache::get(const forest::NeedleParams& needles) {
         if (!file.empty()) writeTables(dir_, file, key, t);
     }
     return done(memory_.emplace(key, t).first->second);
+}
+
+const StripOverlapTable& NeedleTableCache::stripOverlap(const forest::NeedleParams& np, int coneCount,
+                                                        double spacingWorld) {
+    const auto start = std::chrono::steady_clock::now();
+    const int cones = std::clamp(coneCount, 1, kStripOverlapMaxCones);
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "conifer strip overlap v%d; N %d r %.17g l %.17g phi %.17g; cones %d dh %.17g; %d widths from %.17g, "
+                  "%d views %d rolls %d spp; float %zu",
+                  kStripOverlapVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld,
+                  np.needleAngleRad, cones, spacingWorld, kStripOverlapWidths, kStripOverlapWidth0, kStripViews,
+                  kStripRolls, kStripSpp, sizeof(float));
+    const std::string key = buf;
+    auto done = [&](const StripOverlapTable& t) -> const StripOverlapTable& {
+        ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        return t;
+    };
+    if (auto it = strips_.find(key); it != strips_.end()) {
+        ++memoryHits_;
+        return done(it->second);
+    }
+    StripOverlapTable t{};
+    const std::filesystem::path file =
+        dir_.empty() ? std::filesystem::path() : dir_ / ("needle-strips-" + scene::fnv1aHex(key) + ".bin");
+    bool read = false;
+    if (!file.empty()) {
+        std::ifstream in(file, std::ios::binary);
+        std::string stored;
+        if (in && std::getline(in, stored) && stored == key) {
+            in.read(reinterpret_cast<char*>(t.data()), sizeof t);
+            if (in) {
+                in.peek();
+                read = in.eof();
+            }
+        }
+    }
+    if (read) {
+        ++diskHits_;
+    } else {
+        t = stripOverlapTable(np, cones, spacingWorld, kStripViews, kStripRolls, kStripSpp);
+        ++computed_;
+        if (!file.empty()) writeFile(dir_, file, key, t.data(), sizeof t);
+    }
+    return done(strips_.emplace(key, t).first->second);
 }
 
 } // namespace conifer::render

@@ -46,6 +46,11 @@ public:
     // A folder that cannot be written is not an error: the tables are computed every run.
     const NeedleTables& get(const forest::NeedleParams& needles);
 
+    // Level 1's strip overlap table (render::stripOverlapTable) of a twig of `coneCount` cones
+    // (at most kStripOverlapMaxCones count) at spacing `spacingWorld`: cached the same way, in
+    // a file of its own (needle-strips-<hash>.bin).
+    const StripOverlapTable& stripOverlap(const forest::NeedleParams& needles, int coneCount, double spacingWorld);
+
     int memoryHits() const { return memoryHits_; }
     int diskHits() const { return diskHits_; }
     int computed() const { return computed_; }
@@ -55,6 +60,7 @@ public:
 private:
     std::filesystem::path dir_;
     std::map<std::string, NeedleTables> memory_;
+    std::map<std::string, StripOverlapTable> strips_;
     int memoryHits_ = 0, diskHits_ = 0, computed_ = 0;
     double ms_ = 0;
 };

@@ -307,3 +307,55 @@ TEST(LodTreeErrorCpu, TwigOverlapTableOnTheRealTwigs) {
     // far cone count.
     EXPECT_LT(worst, 0.20);
 }
+
+// Level 1's strip overlap table (render::stripOverlapTable): the strips' point-sampled
+// composite against the exact union of the explicit needles. One needle alone: the strip's
+// composite is its alpha times its area, i.e. the needle's projected area (seed Eq 5 with
+// caps), which checks the sampler and the strip geometry against the union code. The
+// prototypes' twigs: where a pixel holds many needle strips (needles of a few hundredths of a
+// pixel, where test_lod measures level 1) independent layers over-cover by 10-15 %, as the
+// whole trees did on the GL context; at level 1's switch width (0.4 px, render/lod.hpp) they
+// are within 2 %; the table's scale brings the composite to the union, also between its
+// widths.
+TEST(LodTreeErrorCpu, StripOverlapTableMatchesTheExplicitNeedles) {
+    forest::NeedleParams one;
+    one.needlesPerCone = 1;
+    one.needleLengthWorld = 0.3;
+    one.needleRadiusWorld = 0.003;
+    one.needleAngleRad = glm::radians(45.0);
+    for (double w : {0.1, 0.4, 0.9}) {
+        const render::StripOverlapSums s = render::stripOverlapSums(one, 1, 0.05, w, 1.0, 8, 2, 8);
+        std::printf("[lod-err] one needle, width %.2f px: strip composite %.3f px, union %.3f px (%+.2f %%)\n", w,
+                    s.compositePixels, s.unionPixels, 100 * (s.compositePixels / s.unionPixels - 1));
+        EXPECT_NEAR(s.compositePixels / s.unionPixels, 1.0, 0.015) << "width " << w;
+    }
+    struct Twig { const char* name; double l, r, angleDeg; int n; double dh; };
+    const Twig twigs[] = {{"simple_pine", 0.35, 0.0035, 45, 40, 0.063},
+                          {"complex_pine", 0.3, 0.003, 45, 24, 0.049},
+                          {"scots_pine", 0.055, 0.0009, 40, 20, 0.011},
+                          {"norway_spruce", 0.025, 0.0006, 60, 48, 0.01}};
+    for (const Twig& t : twigs) {
+        forest::NeedleParams np;
+        np.needlesPerCone = 16;
+        np.needleLengthWorld = t.l;
+        np.needleRadiusWorld = t.r;
+        np.needleAngleRad = glm::radians(t.angleDeg);
+        const render::StripOverlapTable table = render::stripOverlapTable(np, t.n, t.dh);
+        for (double w : {0.02, 0.0324, 0.1, 0.4}) {
+            const render::StripOverlapSums raw = render::stripOverlapSums(np, t.n, t.dh, w, 1.0);
+            const double scale = render::stripOverlapScale(table, w);
+            const render::StripOverlapSums fixed = render::stripOverlapSums(np, t.n, t.dh, w, scale);
+            const double before = raw.compositePixels / raw.unionPixels - 1;
+            std::printf("[lod-err] %s twig, needle %.3f px: independent strips %+.1f %% of the union, alpha scale "
+                        "%.3f: %+.2f %%\n", t.name, w, 100 * before, scale,
+                        100 * (fixed.compositePixels / fixed.unionPixels - 1));
+            if (w < 0.04) {
+                EXPECT_GT(before, 0.08) << t.name << " width " << w;
+            }
+            if (w > 0.3) {
+                EXPECT_LT(std::abs(before), 0.02) << t.name << " width " << w;
+            }
+            EXPECT_NEAR(fixed.compositePixels / fixed.unionPixels, 1.0, 0.01) << t.name << " width " << w;
+        }
+    }
+}
