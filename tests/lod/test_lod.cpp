@@ -339,15 +339,17 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     const scene::Scene empty = scene::parseScene(pineScene(""), "lod_empty.json", CONIFER_TEST_SCENES "/../grammars");
     struct Case { int level; int size; double maxRelSignal; double minPsnr; double minSsim; };
     // Thresholds: just above the measured figures (docs/lod.md, docs/lod-accuracy.md): tree
-    // signal +15.5 %, -1.2 %, +8.6 %; PSNR 29.8, 27.3, 31.1 dB; SSIM 0.985, 0.951, 0.983.
+    // signal +4.3 %, -1.8 %, +7.3 %; PSNR 31.2, 27.3, 31.1 dB; SSIM 0.985, 0.950, 0.983.
     // Before (+15.9 %, +31.4 %, +41.5 %) levels 2 and 3 were mostly the background's 4 spp
     // against the reference's 64 spp at the horizon (fixed below) and level 3's self-shadowed
     // twig medium, 15-30 % darker per covered area than the unshadowed needles (fixed in
     // lod/twig_strip.frag); then the twig overlap table's far cone count (+2.7 % -> -1.2 %,
-    // +13.5 % -> +8.6 %). What is left is coverage: level 1's needle strips of a twig blend as
-    // independent layers (one twig +12-25 %), levels 2-3 blend twigs that sit together in a
-    // whorl as independent layers (tests/lod/test_lod_tree_error).
-    const Case cases[] = {{1, 64, 0.17, 29.5, 0.983}, {2, 24, 0.03, 27.0, 0.948}, {3, 8, 0.10, 30.8, 0.980}};
+    // +13.5 % -> +8.6 %). Level 1's needle strips of a twig blended as independent layers
+    // over-covered (+14.5 %, PSNR 29.8 dB) until the strip overlap table
+    // (render::stripOverlapTable): +4.3 %, 31.2 dB. What is left is coverage at levels 2-3,
+    // which blend twigs that sit together in a whorl as independent layers
+    // (tests/lod/test_lod_tree_error).
+    const Case cases[] = {{1, 64, 0.05, 30.9, 0.983}, {2, 24, 0.03, 27.0, 0.948}, {3, 8, 0.10, 30.8, 0.980}};
     for (const Case& c : cases) {
         const float d = 60;
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * kTreeHeight / d));

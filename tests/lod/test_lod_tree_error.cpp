@@ -6,7 +6,8 @@
 // Each level is seen at the pixel footprint where tests/lod/test_lod uses it (0.216, 0.575,
 // 1.725 m: the tree 1.15 x its height over 64, 24, 8 pixels at 60 m). The figures are printed
 // ("[lod-err] ...") and tabulated in docs/lod-accuracy.md. The suite runs the whole tree only;
-// CONIFER_LOD_DECOMPOSE=1 ./build/tests/lod/test_lod_tree_error runs every subject (~3 min).
+// CONIFER_LOD_DECOMPOSE=1 ./build/tests/lod/test_lod_tree_error runs every subject (~3 min),
+// CONIFER_LOD_LEVEL=k only level k.
 #include "core/error.hpp"
 #include "forest/twig.hpp"
 #include "gl/shader_library.hpp"
@@ -49,26 +50,30 @@ struct LodPrototype {
     // the simple pine's (0.35 sin 45 deg), so that each level sees cones of the same size in
     // pixels as on the seed's pines, i.e. where auto would use it (render/lod.hpp).
     double pixelScale;
-    double maxTreeCoverage[4]; // regression guards per level (docs/lod-accuracy.md)
+    // Per level: the goal of issue #16 (5 %) where it is met, else a regression guard at the
+    // measured worst (docs/lod-accuracy.md). Level 1 with the strip overlap table: simple
+    // +2.9 %, complex +8.1 % (front; its whorls' order-2 twigs in one plane), Scots +1.5 %,
+    // spruce +2.3 % (before: +14 %, +16 %, ...).
+    double maxTreeCoverage[4];
     double maxTreeRadiance;    // of the tree's mean radiance, every level (docs/species.md)
 };
 const LodPrototype kLodPrototypes[] = {
     {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
           "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     4, 1.0, {0, 0.19, 0.21, 0.55}, 0.08},
+     4, 1.0, {0, 0.05, 0.21, 0.55}, 0.08},
     {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     12, 1.0, {0, 0.19, 0.21, 0.55}, 0.08},
+     12, 1.0, {0, 0.10, 0.21, 0.55}, 0.08},
     {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
           "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
           "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
-     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}, 0.08},
+     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08},
     {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
           "needles": { "per_cone": 16, "length": 0.025, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
-     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}, 0.12}, // level 1 measured -8.6 %
+     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08}, // level 1 radiance measured -6.8 %
 };
 
 void PrintTo(const LodPrototype& p, std::ostream* os) { *os << p.name; }
@@ -168,6 +173,8 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
             const forest::TreeModel part = sub.part(tree);
             for (int v = 0; v < 3; ++v) {
                 for (int level = 1; level <= 3; ++level) {
+                    // CONIFER_LOD_LEVEL=k: only level k (a decomposition of one level).
+                    if (const char* only = std::getenv("CONIFER_LOD_LEVEL"); only && std::atoi(only) != level) continue;
                     const int size = std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level])));
                     const int refScale = static_cast<int>(std::ceil(pixel[level] / (0.03f * k)));
                     // A cone or a twig alone gets few level-0 samples (a cone ~120 at 4 spp): 16 spp there.
@@ -192,9 +199,9 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     if (name == "wood") {
                         EXPECT_LT(std::abs(rad), 0.03) << name << " level " << level;
                     }
-                    // Coverage of the whole tree: what is left (level 1: strips as independent
-                    // layers, measured <= 15.9 %; levels 2, 3: twigs of one whorl as independent
-                    // layers, <= 17.5 %, <= 47.9 % on the complex pine seen horizontally).
+                    // Coverage of the whole tree (levels 2, 3: twigs of one whorl, and twigs and
+                    // wood, as independent layers: <= 17.5 %, <= 47.9 % on the complex pine seen
+                    // horizontally; level 1 as above).
                     if (name == "tree") {
                         EXPECT_LT(std::abs(cov), proto.maxTreeCoverage[level]) << "level " << level;
                     }

@@ -96,3 +96,38 @@ TEST(TableCacheCpu, DiskRoundTripSharingAndBadFiles) {
     EXPECT_EQ(none.computed(), 1);
     std::filesystem::remove_all(dir);
 }
+
+// Level 1's strip overlap table (render::stripOverlapTable) in the same cache: computed once,
+// read back bit for bit, another file per twig (cone count, spacing), a truncated file
+// recomputed.
+TEST(TableCacheCpu, StripOverlapRoundTrip) {
+    const auto dir = freshDir();
+    const forest::NeedleParams np = someNeedles();
+    render::StripOverlapTable computed{};
+    {
+        render::NeedleTableCache cache(dir);
+        computed = cache.stripOverlap(np, 4, 0.01);
+        cache.stripOverlap(np, 4, 0.01);
+        EXPECT_EQ(cache.computed(), 1);
+        EXPECT_EQ(cache.memoryHits(), 1);
+        cache.stripOverlap(np, 4, 0.02); // another spacing: another table
+        EXPECT_EQ(cache.computed(), 2);
+    }
+    EXPECT_EQ(computed, render::stripOverlapTable(np, 4, 0.01));
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path());
+    ASSERT_EQ(files.size(), 2u);
+    {
+        render::NeedleTableCache cache(dir);
+        EXPECT_EQ(cache.stripOverlap(np, 4, 0.01), computed);
+        EXPECT_EQ(cache.diskHits(), 1);
+        EXPECT_EQ(cache.computed(), 0);
+    }
+    for (const auto& f : files) std::filesystem::resize_file(f, std::filesystem::file_size(f) - 4);
+    {
+        render::NeedleTableCache cache(dir);
+        EXPECT_EQ(cache.stripOverlap(np, 4, 0.01), computed);
+        EXPECT_EQ(cache.computed(), 1);
+    }
+    std::filesystem::remove_all(dir);
+}
