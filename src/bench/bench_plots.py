@@ -132,6 +132,7 @@ class Plotter:
         colors = self.plt.rcParams["axes.prop_cycle"].by_key()["color"]
         markers = "osD^v<>ph*X"
         series = []
+        labelled = []  # (log10 x, log10 y, text) of the signs written so far
         for i, r in enumerate(rs):
             x, y1, y2 = r["frame_ms_median"], r["tree_rmse"], abs(100 * r["tree_signal_error"])
             style = dict(color=colors[i % len(colors)], marker=markers[i % len(markers)], markersize=9,
@@ -140,9 +141,14 @@ class Plotter:
                 left.plot([x], [y1], **style)
             if finite(x) and finite(y2):
                 right.plot([x], [max(y2, 1e-3)], **style)
-                # The axis is log of the magnitude: the sign is written beside the marker.
-                right.annotate(f"{100 * r['tree_signal_error']:+.1f} %", (x, max(y2, 1e-3)), fontsize=8,
-                               xytext=(6, 4), textcoords="offset points")
+                # The axis is log of the magnitude: the sign is written beside the marker, once
+                # for policies that land on the same spot with the same figure (auto and its
+                # variants often do: their labels were printed over each other).
+                text = f"{100 * r['tree_signal_error']:+.1f} %"
+                lx, ly = math.log10(max(x, 1e-9)), math.log10(max(y2, 1e-3))
+                if not any(t == text and abs(lx - ax_) < 0.06 and abs(ly - ay) < 0.06 for ax_, ay, t in labelled):
+                    labelled.append((lx, ly, text))
+                    right.annotate(text, (x, max(y2, 1e-3)), fontsize=8, xytext=(6, 4), textcoords="offset points")
             series.append({"name": r["policy"], "x": x, "tree_rmse": y1, "tree_signal_error_percent": y2})
         pts = [(r["frame_ms_median"], r["tree_rmse"]) for r in rs
                if finite(r["frame_ms_median"]) and finite(r["tree_rmse"])]
