@@ -184,8 +184,9 @@ TEST_F(LodIsolatedGl, OneTwigLevels1To3MatchExplicit) {
     for (int level = 1; level <= 3; ++level)
         std::printf("[lod-iso] twig level %d: worst coverage %.1f %%, radiance %.1f %%\n", level, 100 * wc[level],
                     100 * wr[level]);
-    // Level 1 measured worst 12.8 % (side): its 1-pixel strips blend as independent layers.
-    EXPECT_LT(wc[1], 0.16);
+    // Level 1 measured worst 12.8 % (side): its 1-pixel strips blend as independent layers;
+    // with the strip overlap table (render::stripOverlapTable) 6.2 % (side), -5.5 % (oblique).
+    EXPECT_LT(wc[1], 0.08);
     // With the twig overlap table (render::twigOverlapTable) level 2 measured 13.0 % and
     // level 3 14.2 % (both near-axis/away, where the table's marginal over A(M) .. A(M + 4)
     // over-estimated the union); with its far cone count F (A(F), marginal at F) 5.4 % and

@@ -48,11 +48,15 @@ struct SpeciesNeedles {
 // vertical +2.0 / −4.7 / +14.9 / +10.0 / +3.5 % (the medium's +8.4 / −8.5 / +10.1 / +6.4 /
 // +7.4 %): better in three views, worse near the axis of this 8-cone twig (the table is
 // ray cast on a long twig), so its guard 0.13 → 0.19; Norway spruce +1.7 / −1.0 / +5.1 / +6.9 /
-// +5.0 % (worst 16.0 → 6.9 %; its guard kept).
+// +5.0 % (worst 16.0 → 6.9 %; its guard kept). Level 1's twig coverage since the strip
+// overlap table (render::stripOverlapTable): Scots pine 9.5 → 2.5 % (guard 0.13 → 0.05),
+// Norway spruce 26.4 → 19.6 % (side; vertical +15.7 %: exact side views of its cones, where
+// needles theta and pi - theta coincide, which a table averaged over views cannot see;
+// guard 0.33 → 0.26); radiance 10.6 / 16.7 %.
 const SpeciesNeedles kSpecies[] = {
-    {"scots_pine", 0.055, 0.0009, 40, 0.011, 16, 0.09, 0.09, 0.80, 0.05, 0.09, {0, 0.13, 0.15, 0.10},
+    {"scots_pine", 0.055, 0.0009, 40, 0.011, 16, 0.09, 0.09, 0.80, 0.05, 0.09, {0, 0.05, 0.15, 0.10},
      {0, 0.12, 0.18, 0.19}},
-    {"norway_spruce", 0.025, 0.0006, 60, 0.01, 16, 0.09, 0.09, 0.95, 0.05, 0.08, {0, 0.33, 0.12, 0.09},
+    {"norway_spruce", 0.025, 0.0006, 60, 0.01, 16, 0.09, 0.09, 0.95, 0.05, 0.08, {0, 0.26, 0.12, 0.09},
      {0, 0.20, 0.11, 0.20}},
 };
 
