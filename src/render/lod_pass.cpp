@@ -117,16 +117,17 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         const NeedleTables& tables = tableCache.get(np);
         p.coneUnion = tables.coneUnion;
         p.twigOverlap = tables.twigOverlap;
-        {
-            // Level 1's strip overlap, for a twig of this prototype's mean cone count and spacing.
+        // Level 1's strip overlap (render::stripOverlapTable) for a twig of this prototype's
+        // mean cone count and spacing; a tree without twigs has no needle strips to scale.
+        p.stripOverlap.fill(1.0f);
+        if (!m.twigs.empty()) {
             double cones = 0, dh = 0;
             for (const forest::TwigPlacement& t : m.twigs) {
                 cones += t.coneCount;
                 dh += forest::twigConeSpacingWorld(m.cone, t);
             }
-            const double n = std::max<double>(1.0, static_cast<double>(m.twigs.size()));
-            p.stripOverlap = m.twigs.empty() ? StripOverlapTable{} : tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
-            if (m.twigs.empty()) p.stripOverlap.fill(1.0f);
+            const double n = static_cast<double>(m.twigs.size());
+            p.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
         }
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();

@@ -28,6 +28,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <ostream>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <glm/geometric.hpp>
@@ -365,4 +366,20 @@ TEST(LodTreeErrorCpu, StripOverlapTableMatchesTheExplicitNeedles) {
             EXPECT_NEAR(fixed.compositePixels / fixed.unionPixels, 1.0, 0.01) << t.name << " width " << w;
         }
     }
+}
+
+// glsl/lod/lod_overlap.glsl reads the strip overlap table with the sizes render/lod.hpp
+// computes it with (its #defines against the C++ constants).
+TEST(LodTreeErrorCpu, StripOverlapTableSizesAgreeWithTheShader) {
+    std::ifstream in(CONIFER_TEST_SCENES "/../../glsl/lod/lod_overlap.glsl");
+    ASSERT_TRUE(in) << "glsl/lod/lod_overlap.glsl";
+    std::string line;
+    int widths = -1;
+    double width0 = -1;
+    while (std::getline(in, line)) {
+        std::sscanf(line.c_str(), "#define STRIP_OVERLAP_WIDTHS %d", &widths);
+        std::sscanf(line.c_str(), "#define STRIP_OVERLAP_WIDTH0 %lf", &width0);
+    }
+    EXPECT_EQ(widths, render::kStripOverlapWidths);
+    EXPECT_DOUBLE_EQ(width0, render::kStripOverlapWidth0);
 }
