@@ -3,9 +3,16 @@
 // treeVolumeMarch), in tree space; premultiplied light = the twigs' and the wood's shares of
 // the covered fraction times their light per covered area (lod/tree_volume.vert). Trees of
 // a few pixels blend in their integrated coverage (vOpacity), uniform over the square. The
-// fragment's depth is the sphere's front (the square's), which the atmosphere reads.
+// fragment's depth is the sphere's front (the square's), which the atmosphere reads. In the
+// sun's view (SHADOW_CASTER) the optical depth's moments along the light instead.
 #include "lod/tree_volume.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
+#if SKY_OCCLUSION
+#include "lod/tree_volume_sky.glsl"
+flat in vec3 vTwigSky;
+flat in vec3 vWoodSky;
+#endif
 
 flat in vec3 vTwigLight;
 flat in vec3 vWoodLight;
@@ -17,9 +24,62 @@ layout(location = 0) out vec4 outColor;
 
 uniform float uFade;
 
+#if SHADOW_CASTER
+// The sun's view (render/shadow_pass, issue #15): level 4 as a shadow caster. The parallel ray
+// through this texel, from its points on the near and far planes (reversed Z: 1 near; as
+// lod/cone_resolved.frag, the sun's nominal eye 100 km away would cost the march its
+// precision), marched through the same medium as the eye's (lib/tree.glsl: σ = ρ · G(L), G
+// for the direction towards the sun); it writes the moments (Σ Δτ, Σ Δτ z, Σ Δτ z²) of the
+// optical depth at the depths z along the light where the medium lies, which is what the
+// other levels' layers sum to (lib/fragment_out.glsl), so a receiver inside the crown gets the
+// part of the crown in front of it (lib/shadow.glsl). A cross-fade weight w turns the
+// coverage 1 − e^(−τ) into w (1 − e^(−τ)), as finishFragment does for the other levels.
+vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
+    vec2 ndc = gl_FragCoord.xy / frame.viewport.xy * 2.0 - 1.0;
+    vec4 pNear = frame.inverseViewProjection * vec4(ndc, 1.0, 1.0);
+    vec4 pFar = frame.inverseViewProjection * vec4(ndc, 0.0, 1.0);
+    float scale = t.positionScale.w;
+    vec3 a = worldDirToTree(t, pNear.xyz / pNear.w - t.positionScale.xyz) / scale;
+    vec3 b = worldDirToTree(t, pFar.xyz / pFar.w - t.positionScale.xyz) / scale;
+    float len = length(b - a);
+    vec3 dir = (b - a) / len;
+    TreeVolume v = treeVolume();
+    vec2 span = treeBoxInterval(v.gridMin, v.gridMax, a, dir);
+    if (!(span.y > span.x)) return vec3(0.0);
+    int steps = clamp(int(ceil((span.y - span.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (span.y - span.x) / float(steps);
+    float range = env.sunShadowParams[0].z; // the map's depth range (m): z = (0.5 - window depth) range
+    vec3 m = vec3(0.0);
+    for (int k = 0; k < steps; ++k) {
+        float s = span.x + (float(k) + 0.5) * ds;
+        float dTau = dot(treeDensity(uDensity, v, a + s * dir), vGain) * ds;
+        float z = (s / len - 0.5) * range; // window depth 1 - s / len (orthographic: linear)
+        m += dTau * vec3(1.0, z, z * z);
+    }
+    if (!(m.x > 0.0)) return vec3(0.0);
+    float alpha = min(uFade * (1.0 - exp(-m.x)), 0.9999);
+    return m * (-log(1.0 - alpha) / m.x);
+}
+#endif
+
 void main() {
+#if SHADOW_CASTER
+    // Trees of a few texels: their integrated coverage at the square's depth; larger: marched.
+    vec4 integratedMoments = finishFragment(uFade * vec4(0.0, 0.0, 0.0, vOpacity.x));
+    vec4 moments = integratedMoments;
+    if (vResolved > 0.0) moments = mix(integratedMoments, vec4(treeVolumeCasterMoments(trees[vTree]), 0.0), vResolved);
+    if (!(moments.x > 0.0)) discard;
+    outColor = moments;
+    return;
+#endif
     vec4 integrated = vOpacity.x * vec4(vOpacity.y * vTwigLight + (1.0 - vOpacity.y) * vWoodLight, 1.0);
     vec4 marched = vec4(0.0);
+#if SKY_OCCLUSION
+    // The sky's light occluded: by the prototype's mean S for the integrated square, by S
+    // along the ray for the march (lod/tree_volume_sky.glsl).
+    vec2 skyMean = skyVisibilityMean();
+    integrated.rgb += vOpacity.x * (vOpacity.y * skyMean.x * vTwigSky + (1.0 - vOpacity.y) * skyMean.y * vWoodSky);
+#endif
     if (vResolved > 0.0) {
         TreeInstanceGpu t = trees[vTree];
         // This pixel's eye ray (the frame's jitter is in the matrices).
@@ -28,8 +88,15 @@ void main() {
         vec3 dir = normalize(p.xyz / p.w - frame.eyeWorld.xyz);
         float scale = t.positionScale.w;
         vec3 origin = worldDirToTree(t, frame.eyeWorld.xyz - t.positionScale.xyz) / scale;
+#if SKY_OCCLUSION
+        TreeMarchSky ms = treeVolumeMarchSky(uDensity, treeVolume(), origin, worldDirToTree(t, dir), vGain);
+        TreeMarch m = ms.march;
+        marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight + ms.sky.x * vTwigSky + ms.sky.y * vWoodSky,
+                       1.0 - m.transmittance);
+#else
         TreeMarch m = treeVolumeMarch(uDensity, treeVolume(), origin, worldDirToTree(t, dir), vGain);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
+#endif
     }
     vec4 c = mix(integrated, marched, vResolved);
     if (!(c.a > 0.0)) discard;
