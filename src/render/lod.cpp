@@ -4,6 +4,7 @@
 #include "forest/twig.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numbers>
@@ -378,12 +379,37 @@ double twigUnionFraction(const TwigOverlapTable& t, const forest::NeedleParams& 
     return ((1 - fy) * unionOfRow(j) + fy * unionOfRow(j + 1)) / cones;
 }
 
+void backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir, std::uint32_t* order) {
+    // One counting sort of the depths quantised to kBackToFrontBins over the items' depth range:
+    // linear time, one pass over the items and one scatter. The 26 orders of a mature spruce's
+    // 10^6 needles took ~2/3 of the start-up with std::stable_sort (docs/species.md, Start-up);
+    // the strips blend in this order, and two items closer in depth than a bin (0.5 mm over a
+    // 30 m tree) are seldom both under one pixel at different depths that matter.
+    const std::size_t n = points.size();
+    if (n == 0) return;
+    std::vector<float> depth(n);
+    float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+    for (std::size_t i = 0; i < n; ++i) {
+        depth[i] = glm::dot(points[i], dir);
+        lo = std::min(lo, depth[i]);
+        hi = std::max(hi, depth[i]);
+    }
+    // Bin 0 holds the farthest (largest depth); bins ascend towards the eye.
+    const double scale = hi > lo ? (kBackToFrontBins - 1) / (static_cast<double>(hi) - lo) : 0.0;
+    std::vector<std::uint16_t> bin(n);
+    std::vector<std::uint32_t> start(kBackToFrontBins + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double q = (static_cast<double>(hi) - depth[i]) * scale;
+        bin[i] = static_cast<std::uint16_t>(q >= 0 ? std::min(q + 0.5, kBackToFrontBins - 1.0) : 0.0);
+        ++start[bin[i] + 1];
+    }
+    for (int k = 0; k < kBackToFrontBins; ++k) start[k + 1] += start[k];
+    for (std::size_t i = 0; i < n; ++i) order[start[bin[i]]++] = static_cast<std::uint32_t>(i);
+}
+
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir) {
     std::vector<std::uint32_t> order(points.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::vector<float> key(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) key[i] = glm::dot(points[i], dir);
-    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] > key[b]; });
+    backToFrontOrder(points, dir, order.data());
     return order;
 }
 

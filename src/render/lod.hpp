@@ -163,7 +163,11 @@ double twigUnionFraction(const TwigOverlapTable& table, const forest::NeedlePara
                          double spacingWorld, double cosPhiV);
 
 // Back-to-front order of points seen along view direction `dir` (from the eye into the
-// scene): indices sorted by decreasing dot(point, dir); ties by index (deterministic).
+// scene): indices sorted by decreasing dot(point, dir) quantised to kBackToFrontBins bins over
+// the points' depth range (rounded to the nearest bin), ties by index (deterministic). Points
+// more than one bin width, (max - min depth) / (kBackToFrontBins - 1), apart are in exact order.
+constexpr int kBackToFrontBins = 1 << 16;
+void backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir, std::uint32_t* order);
 std::vector<std::uint32_t> backToFrontOrder(const std::vector<glm::vec3>& points, glm::vec3 dir);
 
 } // namespace conifer::render

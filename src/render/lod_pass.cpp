@@ -48,16 +48,15 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, co
     kind.clusters = gl::staticBuffer(clusters, bytes);
     kind.perCluster.assign(clusterCount, 0);
     for (std::uint32_t c : clusters) ++kind.perCluster[c];
-    // The 26 sorts are independent: one per hardware thread at a time (a mature spruce's
-    // 10^6 needles make this the largest part of the start-up; docs/species.md). Each thread
-    // writes its own bucket's slice, so the result is the sequential one.
+    // The 26 sorts (linear-time counting sorts, render/lod.hpp) are independent: one per
+    // hardware thread at a time. Each thread writes its own bucket's slice, so the result is
+    // the sequential one.
     std::vector<std::uint32_t> orders(items.size() * kOrderBuckets);
     std::atomic<int> next{0};
     const auto work = [&] {
-        for (int b = next++; b < kOrderBuckets; b = next++) {
-            const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, orderBucketDirections()[static_cast<std::size_t>(b)]);
-            std::copy(o.begin(), o.end(), orders.begin() + static_cast<std::ptrdiff_t>(o.size() * static_cast<std::size_t>(b)));
-        }
+        for (int b = next++; b < kOrderBuckets; b = next++)
+            backToFrontOrder(keyPoints, orderBucketDirections()[static_cast<std::size_t>(b)],
+                             orders.data() + items.size() * static_cast<std::size_t>(b));
     };
     const unsigned threads = items.size() < 4096 ? 1u : std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
     std::vector<std::thread> pool;

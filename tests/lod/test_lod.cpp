@@ -18,7 +18,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <numeric>
+#include <random>
 
 #include <cmath>
 #include <utility>
@@ -117,6 +120,62 @@ TEST(LodCpu, BucketOrderIsBackToFront) {
     // Each bucket is its own nearest bucket.
     const auto& dirs = render::orderBucketDirections();
     for (int i = 0; i < render::kOrderBuckets; ++i) EXPECT_EQ(render::orderBucket(dirs[i]), i);
+}
+
+// The counting sort against its definition (render/lod.hpp): a permutation in which no item
+// comes before one more than a bin width deeper, equal depths in index order, and, where the
+// depths are further apart than a bin, the stable sort by decreasing depth itself. Random
+// points with repeated coordinates (ties), -0.0f and wide exponents, in every bucket direction
+// and an oblique one.
+TEST(LodCpu, BackToFrontOrderIsTheDepthSortToABin) {
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<float> u(-40.0f, 40.0f);
+    std::uniform_int_distribution<int> pick(0, 9);
+    std::vector<glm::vec3> pts;
+    for (int i = 0; i < 20000; ++i) {
+        const int k = pick(rng);
+        if (k == 0) pts.push_back({0.0f, -0.0f, 0.0f});
+        else if (k < 3) pts.push_back(glm::vec3(static_cast<float>(pick(rng) - 5))); // many equal depths
+        else pts.push_back({u(rng), u(rng) * 1e-3f, u(rng) * 10.0f});
+    }
+    std::vector<glm::vec3> dirs(render::orderBucketDirections().begin(), render::orderBucketDirections().end());
+    dirs.push_back(glm::normalize(glm::vec3(0.3f, -0.7f, 0.2f)));
+    for (const glm::vec3& d : dirs) {
+        const std::vector<std::uint32_t> order = render::backToFrontOrder(pts, d);
+        ASSERT_EQ(order.size(), pts.size());
+        std::vector<float> depth(pts.size());
+        float lo = 1e30f, hi = -1e30f;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            depth[i] = glm::dot(pts[i], d);
+            lo = std::min(lo, depth[i]);
+            hi = std::max(hi, depth[i]);
+        }
+        const double bin = (static_cast<double>(hi) - lo) / (render::kBackToFrontBins - 1);
+        std::vector<char> seen(pts.size(), 0);
+        float nearestSoFar = 1e30f; // no later item deeper than an earlier one by more than a bin
+        for (std::size_t k = 0; k < order.size(); ++k) {
+            ASSERT_LT(order[k], pts.size());
+            ASSERT_FALSE(seen[order[k]]) << "index " << order[k] << " twice";
+            seen[order[k]] = 1;
+            const float z = depth[order[k]];
+            if (k > 0) {
+                const float prev = depth[order[k - 1]];
+                ASSERT_LE(z, prev + bin * 1.001) << "position " << k;
+                if (z == prev) {
+                    ASSERT_LT(order[k - 1], order[k]) << "equal depths out of index order at " << k;
+                }
+            }
+            ASSERT_LE(z, nearestSoFar + bin * 1.001) << "position " << k;
+            nearestSoFar = std::min(nearestSoFar, z);
+        }
+    }
+    // Depths on a coarse grid (further apart than a bin): exactly the stable sort.
+    std::vector<glm::vec3> grid;
+    for (int i = 0; i < 5000; ++i) grid.push_back({static_cast<float>(pick(rng) * 100 + i % 37), 0.0f, 0.0f});
+    std::vector<std::uint32_t> expected(grid.size());
+    std::iota(expected.begin(), expected.end(), 0u);
+    std::stable_sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) { return grid[a].x > grid[b].x; });
+    EXPECT_EQ(render::backToFrontOrder(grid, {1, 0, 0}), expected);
 }
 
 // The cone-union table against brute force: N = 1 is one needle's own area (Eq 5 with caps);
