@@ -12,6 +12,11 @@
 #include "lib/lod_shading.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/bark.glsl"
+
+#ifndef ITEM_KIND
+#define ITEM_KIND 0
+#endif
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -31,11 +36,20 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform float uFade;
 uniform int uWoodPass;
+#if ITEM_KIND == 1
+in float vHeightTree;
+uniform vec3 uBarkUpperDiffuse; // kd above uBarkBand.y (tree space, m); uDiffuse below .x
+uniform vec2 uBarkBand;
+#endif
 
 void main() {
     vec3 axis = normalize(vAxisWorld);
     vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
+#if ITEM_KIND == 1
+    vec3 kd = barkDiffuseAt(uDiffuse, uBarkUpperDiffuse, uBarkBand, vHeightTree) * vTint;
+#else
     vec3 kd = uDiffuse * vTint;
+#endif
     bool resolved = vResolved > 0.5;
     if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
     vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));

@@ -52,6 +52,9 @@ flat out float vResolved;     // 1: at least a pixel wide, drawn at its true wid
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
 flat out float vConeSpacingWorld;
+#if ITEM_KIND == 1
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
+#endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
@@ -120,6 +123,9 @@ void main() {
     vTint = tree.tintRotation.rgb;
     vScale = s;
     vPositionWorld = p;
+#if ITEM_KIND == 1
+    vHeightTree = top ? baseTree.y + lenTree * axisTree.y : baseTree.y;
+#endif
 #if ITEM_KIND == 2
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;

@@ -20,6 +20,7 @@ layout(location = 1) in vec3 inNormal;
 out vec3 vPositionWorld;
 out vec3 vNormalWorld;
 flat out vec3 vTint;
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
 
 void main() {
     TreeInstanceGpu tree = trees[uFirstTree + gl_InstanceID / uItemsPerTree];
@@ -34,6 +35,7 @@ void main() {
     // The side of a frustum leans outwards by the taper: normal ∝ radial + axis (r0 - r1)/len.
     vec3 normalTree = (inNormal.y != 0.0) ? inNormal.y * axis
                                           : normalize(radial + axis * ((r0 - r1) / max(len, 1e-9)));
+    vHeightTree = p.y;
     vPositionWorld = treeToWorld(tree, p);
     vNormalWorld = treeDirToWorld(tree, normalTree);
     vTint = tree.tintRotation.rgb;

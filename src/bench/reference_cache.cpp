@@ -34,7 +34,7 @@ std::string level0Fingerprint() {
     const std::filesystem::path glsl = gl::defaultGlslRoot();
     std::string sources;
     for (const char* f : {"tree/needle_explicit.vert", "tree/branch.vert", "tree/phong_surface.frag",
-                          "tree/tree_instances.glsl", "lib/phong.glsl", "lib/shading_common.glsl", "lib/frame.glsl",
+                          "tree/tree_instances.glsl", "lib/phong.glsl", "lib/shading_common.glsl", "lib/frame.glsl", "lib/bark.glsl",
                           "sky.frag", "terrain.vert", "terrain.frag"})
         sources += fileBytes(glsl / f);
     std::ostringstream k;

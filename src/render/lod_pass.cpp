@@ -126,6 +126,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         glDispatchCompute((kConeTableCells + 63) / 64, 1, 1);
         geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
         p.bark = src.bark;
+        p.barkUpperDiffuse = src.barkUpperDiffuse;
+        p.barkBandTree = src.barkBandTree;
         // Level 3's light: which needles of this prototype's twigs the eye sees, ray cast once
         // from its explicit needles over the cone spacings its twigs use (docs/twig.md).
         {
@@ -171,9 +173,14 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).
     if (wholeTrees) {
         std::vector<TreeVolumeInputs> volumeInputs;
-        for (std::size_t i = 0; i < world.prototypes.size(); ++i)
-            volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, world.prototypes[i].bark,
+        for (std::size_t i = 0; i < world.prototypes.size(); ++i) {
+            // Level 4 has one bark colour a prototype: the wood's area-weighted mean of its
+            // colour by height (the wood is one density in its grid, not split by height).
+            scene::Material bark = world.prototypes[i].bark;
+            bark.diffuse = world::meanBarkDiffuse(world.prototypes[i]);
+            volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, bark,
                                     prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+        }
         treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs, variant);
         geometryBytes_ += treeVolumes_->bytes();
     }
@@ -209,6 +216,8 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
+    barkUpperDiffuse = glGetUniformLocation(id, "uBarkUpperDiffuse");
+    barkBand = glGetUniformLocation(id, "uBarkBand");
 }
 
 void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
@@ -226,6 +235,10 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+    if (lp.barkUpperDiffuse >= 0) { // the wood program: the bark by height (lib/bark.glsl)
+        glProgramUniform3fv(id, lp.barkUpperDiffuse, 1, &p.barkUpperDiffuse.x);
+        glProgramUniform2fv(id, lp.barkBand, 1, &p.barkBandTree.x);
+    }
 }
 
 void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,

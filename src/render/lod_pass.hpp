@@ -129,7 +129,8 @@ private:
     struct LodProgram {
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1,
+              barkUpperDiffuse = -1, barkBand = -1;
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
@@ -137,6 +138,8 @@ private:
     struct PrototypeGpu {
         Kind needles, wood, cones, twigs;
         scene::Material needle, bark;
+        glm::vec3 barkUpperDiffuse{0.0f}; // the bark's colour by height (world::Prototype)
+        glm::vec2 barkBandTree{0.0f};
         glm::vec4 needleParams; // N, r, l, phi
         float twigRadius = 0;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable

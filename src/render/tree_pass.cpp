@@ -92,7 +92,7 @@ TreePass::Mesh TreePass::uploadMesh(const CylinderMesh& mesh, std::int64_t& byte
 
 TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, const PassVariant& variant)
     : needleProgram_(shaders.program({"tree/needle_explicit.vert", "tree/phong_surface.frag"}, variant.defines())),
-      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"}, variant.defines())) {
+      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"}, variant.defines({{"TREE_BARK", "1"}}))) {
     needleMesh_ = uploadMesh(unitCylinder(kNeedleSides), stats_.geometryBytes);
     woodMesh_ = uploadMesh(unitCylinder(kWoodSides), stats_.geometryBytes);
 
@@ -116,6 +116,8 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, 
         proto.needleCount = static_cast<GLint>(needles.size());
         proto.needle = src.needle;
         proto.bark = src.bark;
+        proto.barkUpperDiffuse = src.barkUpperDiffuse;
+        proto.barkBandTree = src.barkBandTree;
 
         const std::int64_t trees = proto.treeCount;
         if (trees > 0) {
@@ -138,6 +140,11 @@ void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl:
     glProgramUniform3fv(id, glGetUniformLocation(id, "uDiffuse"), 1, &m.diffuse.x);
     glProgramUniform3fv(id, glGetUniformLocation(id, "uSpecular"), 1, &m.specular.x);
     glProgramUniform1f(id, glGetUniformLocation(id, "uShininess"), m.shininess);
+    // The wood program's bark by height (a location of -1, the needles', is not sent).
+    if (const GLint up = glGetUniformLocation(id, "uBarkUpperDiffuse"); up >= 0) {
+        glProgramUniform3fv(id, up, 1, &p.barkUpperDiffuse.x);
+        glProgramUniform2fv(id, glGetUniformLocation(id, "uBarkBand"), 1, &p.barkBandTree.x);
+    }
     glProgramUniform1i(id, glGetUniformLocation(id, "uItemsPerTree"), itemCount);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, items.id());
     glBindVertexArray(mesh.vao.id());

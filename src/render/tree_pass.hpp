@@ -88,6 +88,8 @@ private:
         GLint segmentCount = 0, needleCount = 0;
         GLint firstTree = 0, treeCount = 0;
         scene::Material needle, bark;
+        glm::vec3 barkUpperDiffuse{0.0f}; // the bark's colour by height (world::Prototype)
+        glm::vec2 barkBandTree{0.0f};
     };
     static Mesh uploadMesh(const CylinderMesh& mesh, std::int64_t& bytes);
     void drawItems(const gl::Program& program, const Mesh& mesh, const gl::Buffer& items,

@@ -89,6 +89,16 @@ TreePrototype readPrototype(const JsonReader& r, const fs::path& baseDir) {
     p.heightWorld = r.number("height", p.heightWorld, 0.0, 500.0);
     p.needle = readMaterial(r.object("needle_material"), p.needle);
     p.bark = readMaterial(r.object("bark_material"), p.bark);
+    if (r.has("bark_upper")) {
+        const JsonReader u = r.object("bark_upper");
+        TreePrototype::BarkUpper b;
+        b.diffuse = u.vec3("diffuse", p.bark.diffuse, 0.0, 1.0);
+        b.from = u.number("from", b.from, 0.0, 1.0);
+        b.to = u.number("to", b.from, 0.0, 1.0);
+        if (b.to < b.from) u.fail("to", "must not be less than from (" + std::to_string(b.from) + ")");
+        u.done();
+        p.barkUpper = b;
+    }
     r.done();
     return p;
 }

@@ -9,6 +9,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,14 @@ struct TreePrototype {
     double heightWorld = 0.0;               // 0: as the grammar grows it
     Material needle{};
     Material bark{{0.22f, 0.15f, 0.10f}, {0.02f, 0.02f, 0.02f}, 8.0f};
+    // The bark's colour by height ("bark_upper": a Scots pine's orange upper stem and crown
+    // branches over its grey-brown lower bole): bark.diffuse below `from` of the tree's height,
+    // upperDiffuse above `to`, linear between. Absent: one colour, bark.diffuse.
+    struct BarkUpper {
+        glm::vec3 diffuse{0.22f, 0.15f, 0.10f};
+        double from = 0.5, to = 0.5; // fractions of the tree's height (its highest wood point)
+    };
+    std::optional<BarkUpper> barkUpper;
 };
 
 struct ExplicitTree {

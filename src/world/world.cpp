@@ -135,6 +135,10 @@ Prototype buildPrototype(const scene::Scene& scene, std::size_t index, const Wor
     out.bytes = forest::prototypeBytes(out.model);
     out.needle = p.needle;
     out.bark = p.bark;
+    out.barkUpperDiffuse = p.barkUpper ? p.barkUpper->diffuse : p.bark.diffuse;
+    if (p.barkUpper)
+        out.barkBandTree = glm::vec2(static_cast<float>(p.barkUpper->from * out.woodHeightWorld),
+                                     static_cast<float>(p.barkUpper->to * out.woodHeightWorld));
     return out;
 }
 
@@ -191,6 +195,29 @@ World buildWorld(const scene::Scene& scene, const WorldLimits& limits) {
     w.instances = forest::placeForest(spec, query, scene.seed, &w.placement, limits.forest);
     w.landscapeCounts = forest::countLandscape(counts, w.instances, limits.forest, scene.file + ": forest");
     return w;
+}
+
+glm::vec3 barkDiffuseAt(const Prototype& p, double yTree) {
+    const double lo = p.barkBandTree.x, hi = p.barkBandTree.y;
+    const double t = hi > lo ? std::clamp((yTree - lo) / (hi - lo), 0.0, 1.0) : (yTree >= lo ? 1.0 : 0.0);
+    return glm::vec3(glm::dvec3(p.bark.diffuse) * (1.0 - t) + glm::dvec3(p.barkUpperDiffuse) * t);
+}
+
+glm::vec3 meanBarkDiffuse(const Prototype& p) {
+    // Midpoint rule, 8 pieces a segment: a segment is a year's shoot at most, the band metres.
+    constexpr int kPieces = 8;
+    glm::dvec3 sum(0.0);
+    double area = 0;
+    for (const forest::BranchSegment& s : p.model.segments) {
+        for (int k = 0; k < kPieces; ++k) {
+            const double t = (k + 0.5) / kPieces;
+            const double r = s.radiusBaseWorld + t * (s.radiusTopWorld - s.radiusBaseWorld);
+            const double a = r * s.lengthWorld / kPieces;
+            sum += a * glm::dvec3(barkDiffuseAt(p, s.base.y + t * s.lengthWorld * s.axis.y));
+            area += a;
+        }
+    }
+    return area > 0 ? glm::vec3(sum / area) : p.bark.diffuse;
 }
 
 } // namespace conifer::world

@@ -10,6 +10,8 @@
 // A prototype with `height` > 0 has its wood and twig positions scaled so that its highest
 // wood point is at that height; needle sizes stay as the scene gives them (they are physical).
 #include <cstdint>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 #include <string>
 #include <vector>
 
@@ -30,7 +32,18 @@ struct Prototype {
     forest::PrototypeBytes bytes;
     double woodHeightWorld = 0; // highest wood point after the optional rescale
     scene::Material needle, bark;
+    // The bark's colour by height (scene key "bark_upper"): bark.diffuse below tree-space
+    // height barkBandTree.x, barkUpperDiffuse above barkBandTree.y, linear between; both
+    // colours equal when the scene gives one. The shaders' barkDiffuseAt (glsl/lib/bark.glsl).
+    glm::vec3 barkUpperDiffuse{0.0f};
+    glm::vec2 barkBandTree{0.0f};
 };
+
+// The bark's diffuse colour at tree-space height yTree (the shaders' barkDiffuseAt), and its
+// mean over the prototype's wood weighted by lateral area (2 pi r l per segment, integrated
+// along each segment): level 4's one bark colour per prototype.
+glm::vec3 barkDiffuseAt(const Prototype& p, double yTree);
+glm::vec3 meanBarkDiffuse(const Prototype& p);
 
 struct World {
     terrain::FractalTerrain terrain;

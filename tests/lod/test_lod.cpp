@@ -12,6 +12,7 @@
 #include "render/offscreen.hpp"
 #include "forest/twig.hpp"
 #include "scene/scene.hpp"
+#include "world/world.hpp"
 
 #include "lod_test_scene.hpp"
 #include "support/gl_suite.hpp"
@@ -490,6 +491,53 @@ TEST_F(LodGl, BucketOrderIsCloseToExactOrder) {
         std::printf("[lod] order level %s: bucket vs exact RMSE %.5f, max %.4f, PSNR %.1f dB\n", c.level, diff.rmse,
                     diff.maxAbs, diff.psnrDb);
         EXPECT_LT(diff.rmse, 0.01) << c.level;
+    }
+}
+
+// The bark's colour by height (scene key "bark_upper", lib/bark.glsl) at every level that
+// draws wood: a step from red to blue bark at half the tree's height, seen horizontally from
+// that height, so that the step is the image's middle row at every depth. Against the same
+// tree with one red bark: no pixel of the lower half changes, the upper half's wood turns
+// bluer (and less red) at levels 0-3; level 4 takes the wood's mean colour everywhere.
+TEST_F(LodGl, BarkColourChangesAtItsHeightAtEveryLevel) {
+    scene::Scene red = scene();
+    red.prototypes[0].bark.diffuse = {0.5f, 0.02f, 0.02f};
+    red.prototypes[0].needle.diffuse = {0.0f, 0.05f, 0.0f};
+    const double woodHeight = world::buildWorld(red).prototypes[0].woodHeightWorld;
+    scene::Scene twoColour = red;
+    twoColour.prototypes[0].barkUpper = scene::TreePrototype::BarkUpper{{0.02f, 0.02f, 0.5f}, 0.5, 0.5};
+    const float d = 30, h = static_cast<float>(0.5 * woodHeight);
+    const render::CameraView cam{{0, h, d}, {0, h, 0}, 2.0f * glm::degrees(std::atan(0.55f * 2 * h / d)), 0.5f, 20000};
+    const int w = 96, rows = 96, mid = rows / 2, margin = 2;
+    for (const char* level : {"0", "1", "2", "3", "4"}) {
+        const image::LinearImage a = renderLevel(red, level, cam, w, rows, 1);
+        const image::LinearImage b = renderLevel(twoColour, level, cam, w, rows, 1);
+        double lowerMax = 0, upperBlue = 0, upperRed = 0;
+        int upperChanged = 0, lowerChanged = 0;
+        for (int y = 0; y < rows; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float *pa = a.pixel(x, y), *pb = b.pixel(x, y);
+                const double dr = pb[0] - pa[0], db = pb[2] - pa[2];
+                const bool changed = std::max(std::abs(dr), std::abs(db)) > 1e-4;
+                if (y > mid + margin) { // below the step
+                    lowerMax = std::max({lowerMax, std::abs(dr), std::abs(db)});
+                    lowerChanged += changed;
+                } else if (y < mid - margin && changed) {
+                    ++upperChanged;
+                    upperBlue += db;
+                    upperRed += dr;
+                }
+            }
+        std::printf("[lod] bark by height, level %s: upper half %d pixels changed (sum dB %+.3f, dR %+.3f), lower "
+                    "half %d (max %.5f)\n", level, upperChanged, upperBlue, upperRed, lowerChanged, lowerMax);
+        EXPECT_GT(upperChanged, 20) << "level " << level;
+        EXPECT_GT(upperBlue, 0.0) << "level " << level;
+        EXPECT_LT(upperRed, 0.0) << "level " << level;
+        if (std::string(level) == "4") {
+            EXPECT_GT(lowerChanged, 0) << "level 4's one mean colour"; // both halves
+        } else {
+            EXPECT_LT(lowerMax, 1e-4) << "level " << level;
+        }
     }
 }
 

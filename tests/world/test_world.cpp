@@ -261,3 +261,44 @@ TEST(WorldCpu, SpeciesScenesAndTheStand) {
     EXPECT_EQ(walk.forest.count, s.forest.count);
     EXPECT_NEAR(walk.camera.eye.y - w.terrain.height(walk.camera.eye.x, walk.camera.eye.z), 1.7, 0.01);
 }
+
+// The bark's colour by height (scene key "bark_upper"): its band in tree space, the colour at
+// heights below, inside and above it, and level 4's mean against brute-force integration over
+// the wood's lateral area (2 pi r per unit length, 400 pieces a segment). The shipped pine has
+// the two colours; a prototype without the key has one.
+TEST(WorldCpu, BarkByHeightAndItsMeanOverTheWood) {
+    const scene::Scene s = sceneFile("scots_pine_young.json");
+    ASSERT_TRUE(s.prototypes.at(0).barkUpper.has_value());
+    const world::World w = world::buildWorld(s);
+    const world::Prototype& p = w.prototypes.at(0);
+    const scene::TreePrototype::BarkUpper& u = *s.prototypes[0].barkUpper;
+    EXPECT_NEAR(p.barkBandTree.x, u.from * p.woodHeightWorld, 1e-4);
+    EXPECT_NEAR(p.barkBandTree.y, u.to * p.woodHeightWorld, 1e-4);
+    ASSERT_LT(p.barkBandTree.x, p.barkBandTree.y);
+    const auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-6f; };
+    EXPECT_TRUE(near(world::barkDiffuseAt(p, 0.0), p.bark.diffuse));
+    EXPECT_TRUE(near(world::barkDiffuseAt(p, p.woodHeightWorld), u.diffuse));
+    EXPECT_TRUE(near(world::barkDiffuseAt(p, 0.5 * (p.barkBandTree.x + p.barkBandTree.y)),
+                     0.5f * (p.bark.diffuse + u.diffuse)));
+    glm::dvec3 sum(0.0);
+    double area = 0;
+    for (const forest::BranchSegment& g : p.model.segments)
+        for (int k = 0; k < 400; ++k) {
+            const double t = (k + 0.5) / 400, r = g.radiusBaseWorld + t * (g.radiusTopWorld - g.radiusBaseWorld);
+            const double a = 2 * M_PI * r * g.lengthWorld / 400;
+            sum += a * glm::dvec3(world::barkDiffuseAt(p, g.base.y + t * g.lengthWorld * g.axis.y));
+            area += a;
+        }
+    const glm::dvec3 brute = sum / area, mean(world::meanBarkDiffuse(p));
+    std::printf("[bark] young Scots pine: band %.2f-%.2f m of %.2f m, mean bark (%.4f %.4f %.4f), brute force "
+                "(%.4f %.4f %.4f)\n", p.barkBandTree.x, p.barkBandTree.y, p.woodHeightWorld, mean.x, mean.y, mean.z,
+                brute.x, brute.y, brute.z);
+    EXPECT_LT(glm::length(mean - brute), 1e-3);
+    // Strictly between the two colours: both barks show.
+    EXPECT_GT(glm::length(mean - glm::dvec3(p.bark.diffuse)), 0.01);
+    EXPECT_GT(glm::length(mean - glm::dvec3(u.diffuse)), 0.01);
+    // One colour without the key.
+    const world::World one = world::buildWorld(sceneFile("norway_spruce_young.json"));
+    EXPECT_TRUE(near(one.prototypes[0].barkUpperDiffuse, one.prototypes[0].bark.diffuse));
+    EXPECT_TRUE(near(world::meanBarkDiffuse(one.prototypes[0]), one.prototypes[0].bark.diffuse));
+}
