@@ -104,8 +104,10 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     for (const auto& p : p52)
         s.scenarios.push_back(sceneScenario(assets, "5.2 " + std::to_string(p.trees) + " trees", "5.2",
                                             "paper_5_2_" + std::to_string(p.trees) + "_trees.json", p.seconds));
-    // The scene `conifer view` and `render` open first (assets/scenes/default.json): every policy.
-    s.scenarios.push_back(sceneScenario(assets, "default scene", "default", "default.json", {}));
+    // The scene `conifer view` and `render` opened first until the forest stand became the
+    // default (issue 13/17; its level 0 takes hours, the species group has it at auto):
+    // 204 complex pines, every policy.
+    s.scenarios.push_back(sceneScenario(assets, "small forest (old default)", "default", "small_forest_default.json", {}));
     const std::vector<std::string> fewPolicies = {"level0", "auto"};
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,

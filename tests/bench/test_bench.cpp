@@ -144,10 +144,10 @@ TEST(BenchCpu, SuitesNameExistingScenesAndThePapersTimes) {
     const auto fly = std::find_if(f.scenarios.begin(), f.scenarios.end(), [](auto& s) { return s.group == "flythrough"; });
     ASSERT_NE(fly, f.scenarios.end());
     EXPECT_EQ(fly->views.size(), 5u);
-    // The scene a new user opens first, under every level and auto (issue 17).
+    // The scene a new user opened first before the forest (issue 17), under every level and auto.
     const auto def = std::find_if(f.scenarios.begin(), f.scenarios.end(), [](auto& s) { return s.group == "default"; });
     ASSERT_NE(def, f.scenarios.end());
-    EXPECT_EQ(def->sceneFile.filename(), "default.json");
+    EXPECT_EQ(def->sceneFile.filename(), "small_forest_default.json");
     for (const char* p : {"level0", "level1", "level2", "level3", "auto"})
         EXPECT_NE(std::find(def->policies.begin(), def->policies.end(), p), def->policies.end()) << p;
 }
