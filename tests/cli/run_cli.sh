@@ -15,12 +15,14 @@ check "--help" 0 "$conifer" --help
 for sub in info render diff view lsystem; do check "$sub --help" 0 "$conifer" $sub --help; done
 check "no subcommand is usage" 2 "$conifer"
 check "render default scene" 0 "$conifer" render -o "$tmp/a.png" --size 64x36
-check "render exr" 0 "$conifer" render -o "$tmp/a.exr" --size 64x36
+# The default forest's start-up takes seconds; the other renders use the old, small default.
+small=$src/assets/scenes/small_forest_default.json
+check "render exr" 0 "$conifer" render "$small" -o "$tmp/a.exr" --size 64x36
 check "identical images" 0 "$conifer" diff "$tmp/a.png" "$tmp/a.png"
-check "render other camera" 0 "$conifer" render -o "$tmp/b.png" --size 64x36 --eye 100,80,100
+check "render other camera" 0 "$conifer" render "$small" -o "$tmp/b.png" --size 64x36 --eye 100,80,100
 check "different images fail" 1 "$conifer" diff "$tmp/a.png" "$tmp/b.png" -o "$tmp/heat.png"
 [[ -s "$tmp/heat.png" ]] || { echo "FAIL: no heat map"; fail=1; }
-"$conifer" render -o "$tmp/c.png" --size 32x18 >/dev/null 2>&1
+"$conifer" render "$small" -o "$tmp/c.png" --size 32x18 >/dev/null 2>&1
 check "size mismatch" 2 "$conifer" diff "$tmp/a.png" "$tmp/c.png"
 # Metadata: the scene hash, camera, backend and renderer (read by `conifer info IMAGE`).
 meta=$("$conifer" info "$tmp/a.png" 2>&1) || { echo "FAIL: info a.png: $meta"; fail=1; }
