@@ -58,6 +58,9 @@ out float vSkyVisible; // the sky's visibility through the crown at this end
 #else
 float vSkyVisible;     // 1: no varying without occlusion
 #endif
+#if ITEM_KIND == 1
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
+#endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
@@ -126,6 +129,9 @@ void main() {
     vTint = tree.tintRotation.rgb;
     vScale = s;
     vPositionWorld = p;
+#if ITEM_KIND == 1
+    vHeightTree = top ? baseTree.y + lenTree * axisTree.y : baseTree.y;
+#endif
 #if ITEM_KIND == 2
     // Over the needles of a cone at this end (lib/sky_occlusion.glsl), as levels 0-2 take it.
     vSkyVisible = skyVisibilityNeedles(top ? baseTree + axisTree * lenTree : baseTree, axisTree, uNeedles.z, uNeedles.w);

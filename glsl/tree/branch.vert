@@ -24,6 +24,7 @@ flat out vec3 vTint;
 #if SKY_OCCLUSION
 out float vSkyVisible; // the sky's visibility through the crown at this vertex
 #endif
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
 
 void main() {
     TreeInstanceGpu tree = trees[uFirstTree + gl_InstanceID / uItemsPerTree];
@@ -38,6 +39,7 @@ void main() {
     // The side of a frustum leans outwards by the taper: normal ∝ radial + axis (r0 - r1)/len.
     vec3 normalTree = (inNormal.y != 0.0) ? inNormal.y * axis
                                           : normalize(radial + axis * ((r0 - r1) / max(len, 1e-9)));
+    vHeightTree = p.y;
     vPositionWorld = treeToWorld(tree, p);
     vNormalWorld = treeDirToWorld(tree, normalTree);
     vTint = tree.tintRotation.rgb;
