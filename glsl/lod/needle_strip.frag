@@ -13,6 +13,12 @@
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
 #include "lib/sky_occlusion.glsl"
+#include "lod/lod_overlap.glsl"
+#include "lib/bark.glsl"
+
+#ifndef ITEM_KIND
+#define ITEM_KIND 0
+#endif
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -37,11 +43,20 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform float uFade;
 uniform int uWoodPass;
+#if ITEM_KIND == 1
+in float vHeightTree;
+uniform vec3 uBarkUpperDiffuse; // kd above uBarkBand.y (tree space, m); uDiffuse below .x
+uniform vec2 uBarkBand;
+#endif
 
 void main() {
     vec3 axis = normalize(vAxisWorld);
     vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
+#if ITEM_KIND == 1
+    vec3 kd = barkDiffuseAt(uDiffuse, uBarkUpperDiffuse, uBarkBand, vHeightTree) * vTint;
+#else
     vec3 kd = uDiffuse * vTint;
+#endif
     bool resolved = vResolved > 0.5;
     if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
     vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));
@@ -77,5 +92,13 @@ void main() {
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
+#if ITEM_KIND == 0
+    // The needles of one twig overlap below the pixel (at their cones' apexes, across the
+    // twig axis), which blending the strips as independent layers does not see: each strip's
+    // alpha is scaled so that a twig's strips cover its explicit needles' union
+    // (render::stripOverlapTable; measured on whole trees in tests/lod/test_lod_tree_error).
+    float widthPixels = 2.0 * vRadiusWorld / (frame.viewport.z * length(frame.eyeWorld.xyz - vPositionWorld));
+    alpha = clamp(alpha * stripOverlapScale(widthPixels), 0.0, 1.0);
+#endif
     outColor = finishFragment(uFade * vec4(radiance * alpha, alpha));
 }
