@@ -12,6 +12,13 @@
 #include "lib/lod_shading.glsl"
 #include "lib/shadow.glsl"
 #include "lib/fragment_out.glsl"
+#include "lib/sky_occlusion.glsl"
+#include "lod/lod_overlap.glsl"
+#include "lib/bark.glsl"
+
+#ifndef ITEM_KIND
+#define ITEM_KIND 0
+#endif
 
 in vec3 vPositionWorld;
 in float vAcross;
@@ -24,6 +31,11 @@ flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;
 flat in float vConeSpacingWorld;
+#if SKY_OCCLUSION
+in float vSkyVisible; // lib/sky_occlusion.glsl, from the strip's ends
+#else
+const float vSkyVisible = 1.0;
+#endif
 layout(location = 0) out vec4 outColor;
 
 uniform vec3 uDiffuse;
@@ -31,11 +43,20 @@ uniform vec3 uSpecular;
 uniform float uShininess;
 uniform float uFade;
 uniform int uWoodPass;
+#if ITEM_KIND == 1
+in float vHeightTree;
+uniform vec3 uBarkUpperDiffuse; // kd above uBarkBand.y (tree space, m); uDiffuse below .x
+uniform vec2 uBarkBand;
+#endif
 
 void main() {
     vec3 axis = normalize(vAxisWorld);
     vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
+#if ITEM_KIND == 1
+    vec3 kd = barkDiffuseAt(uDiffuse, uBarkUpperDiffuse, uBarkBand, vHeightTree) * vTint;
+#else
     vec3 kd = uDiffuse * vTint;
+#endif
     bool resolved = vResolved > 0.5;
     if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
     vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));
@@ -53,10 +74,10 @@ void main() {
         } else {
             N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
         }
-        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible), 1.0));
+        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible), 1.0));
         return;
     }
-    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible);
+    vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
     // The end caps (seed Eq 5 neglects them; needleProjectedArea has them): the cap facing
     // the eye is a disc of normal +-axis and projected area pi r^2 |c_v|, shaded with level
     // 0's Phong. Per unit projected area the pixel's radiance is the area-weighted mean of
@@ -67,9 +88,17 @@ void main() {
     float lateralArea = 2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V));
     float capArea = PI * vRadiusWorld * vRadiusWorld * abs(cv);
     if (capArea > 0.0) {
-        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible);
+        vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
+#if ITEM_KIND == 0
+    // The needles of one twig overlap below the pixel (at their cones' apexes, across the
+    // twig axis), which blending the strips as independent layers does not see: each strip's
+    // alpha is scaled so that a twig's strips cover its explicit needles' union
+    // (render::stripOverlapTable; measured on whole trees in tests/lod/test_lod_tree_error).
+    float widthPixels = 2.0 * vRadiusWorld / (frame.viewport.z * length(frame.eyeWorld.xyz - vPositionWorld));
+    alpha = clamp(alpha * stripOverlapScale(widthPixels), 0.0, 1.0);
+#endif
     outColor = finishFragment(uFade * vec4(radiance * alpha, alpha));
 }

@@ -10,6 +10,7 @@
 #include "lib/needle.glsl"
 #define LOD_VERTICES_PER_ITEM 4
 #include "lod/lod_items.glsl"
+#include "lib/sky_occlusion.glsl"
 
 #ifndef ITEM_KIND
 #define ITEM_KIND 0
@@ -52,6 +53,14 @@ flat out float vResolved;     // 1: at least a pixel wide, drawn at its true wid
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
 flat out float vConeSpacingWorld;
+#if SKY_OCCLUSION
+out float vSkyVisible; // the sky's visibility through the crown at this end
+#else
+float vSkyVisible;     // 1: no varying without occlusion
+#endif
+#if ITEM_KIND == 1
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
+#endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
@@ -120,6 +129,15 @@ void main() {
     vTint = tree.tintRotation.rgb;
     vScale = s;
     vPositionWorld = p;
+#if ITEM_KIND == 1
+    vHeightTree = top ? baseTree.y + lenTree * axisTree.y : baseTree.y;
+#endif
+#if ITEM_KIND == 2
+    // Over the needles of a cone at this end (lib/sky_occlusion.glsl), as levels 0-2 take it.
+    vSkyVisible = skyVisibilityNeedles(top ? baseTree + axisTree * lenTree : baseTree, axisTree, uNeedles.z, uNeedles.w);
+#else
+    vSkyVisible = skyVisibility(top ? baseTree + axisTree * lenTree : baseTree);
+#endif
 #if ITEM_KIND == 2
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;
@@ -127,7 +145,7 @@ void main() {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
         vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
-                                  sunVisibility(pe, vec3(0.0)));
+                                  sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
     }
 #endif

@@ -11,7 +11,7 @@ layout(binding = 0) uniform sampler3D uDensity;    // (ρ_twig, ρ_wood), area p
 layout(binding = 1) uniform sampler2D uDirections; // (G_twig, sky_twig, G_wood, sky_wood)(V)
 layout(binding = 2) uniform sampler2D uOpacity;    // (A(V) tree units^2, twig share of it)
 layout(binding = 3) uniform sampler3D uLight;      // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
-layout(binding = 4) uniform sampler3D uOccupancy;  // 1 where a block of the density grid holds density
+layout(binding = 5) uniform sampler3D uOccupancy;  // non-zero where a block of the density grid holds density (unit 4: sky occlusion)
 
 uniform vec3 uGridMin;
 uniform vec3 uGridMax;

@@ -48,16 +48,15 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, co
     kind.clusters = gl::staticBuffer(clusters, bytes);
     kind.perCluster.assign(clusterCount, 0);
     for (std::uint32_t c : clusters) ++kind.perCluster[c];
-    // The 26 sorts are independent: one per hardware thread at a time (a mature spruce's
-    // 10^6 needles make this the largest part of the start-up; docs/species.md). Each thread
-    // writes its own bucket's slice, so the result is the sequential one.
+    // The 26 sorts (linear-time counting sorts, render/lod.hpp) are independent: one per
+    // hardware thread at a time. Each thread writes its own bucket's slice, so the result is
+    // the sequential one.
     std::vector<std::uint32_t> orders(items.size() * kOrderBuckets);
     std::atomic<int> next{0};
     const auto work = [&] {
-        for (int b = next++; b < kOrderBuckets; b = next++) {
-            const std::vector<std::uint32_t> o = backToFrontOrder(keyPoints, orderBucketDirections()[static_cast<std::size_t>(b)]);
-            std::copy(o.begin(), o.end(), orders.begin() + static_cast<std::ptrdiff_t>(o.size() * static_cast<std::size_t>(b)));
-        }
+        for (int b = next++; b < kOrderBuckets; b = next++)
+            backToFrontOrder(keyPoints, orderBucketDirections()[static_cast<std::size_t>(b)],
+                             orders.data() + items.size() * static_cast<std::size_t>(b));
     };
     const unsigned threads = items.size() < 4096 ? 1u : std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
     std::vector<std::thread> pool;
@@ -117,6 +116,18 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         const NeedleTables& tables = tableCache.get(np);
         p.coneUnion = tables.coneUnion;
         p.twigOverlap = tables.twigOverlap;
+        // Level 1's strip overlap (render::stripOverlapTable) for a twig of this prototype's
+        // mean cone count and spacing; a tree without twigs has no needle strips to scale.
+        p.stripOverlap.fill(1.0f);
+        if (!m.twigs.empty()) {
+            double cones = 0, dh = 0;
+            for (const forest::TwigPlacement& t : m.twigs) {
+                cones += t.coneCount;
+                dh += forest::twigConeSpacingWorld(m.cone, t);
+            }
+            const double n = static_cast<double>(m.twigs.size());
+            p.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
+        }
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
@@ -127,6 +138,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         glDispatchCompute((kConeTableCells + 63) / 64, 1, 1);
         geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
         p.bark = src.bark;
+        p.barkUpperDiffuse = src.barkUpperDiffuse;
+        p.barkBandTree = src.barkBandTree;
         // Level 3's light: which needles of this prototype's twigs the eye sees, ray cast once
         // from its explicit needles over the cone spacings its twigs use (docs/twig.md).
         {
@@ -172,9 +185,14 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).
     if (wholeTrees) {
         std::vector<TreeVolumeInputs> volumeInputs;
-        for (std::size_t i = 0; i < world.prototypes.size(); ++i)
-            volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, world.prototypes[i].bark,
+        for (std::size_t i = 0; i < world.prototypes.size(); ++i) {
+            // Level 4 has one bark colour a prototype: the wood's area-weighted mean of its
+            // colour by height (the wood is one density in its grid, not split by height).
+            scene::Material bark = world.prototypes[i].bark;
+            bark.diffuse = world::meanBarkDiffuse(world.prototypes[i]);
+            volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, bark,
                                     prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+        }
         treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs, variant);
         geometryBytes_ += treeVolumes_->bytes();
     }
@@ -210,6 +228,10 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
+    stripOverlap = glGetUniformLocation(id, "uStripOverlap");
+    skyPrototype = glGetUniformLocation(id, "uSkyPrototype");
+    barkUpperDiffuse = glGetUniformLocation(id, "uBarkUpperDiffuse");
+    barkBand = glGetUniformLocation(id, "uBarkBand");
 }
 
 void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
@@ -224,9 +246,15 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     // Only the programs that declare them (a location of -1 is not sent).
     if (lp.needles >= 0) glProgramUniform4fv(id, lp.needles, 1, &p.needleParams.x);
     if (lp.twigRadius >= 0) glProgramUniform1f(id, lp.twigRadius, p.twigRadius);
+    if (lp.skyPrototype >= 0) glProgramUniform1i(id, lp.skyPrototype, static_cast<GLint>(index));
     if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+    if (lp.stripOverlap >= 0) glProgramUniform1fv(id, lp.stripOverlap, kStripOverlapWidths, p.stripOverlap.data());
+    if (lp.barkUpperDiffuse >= 0) { // the wood program: the bark by height (lib/bark.glsl)
+        glProgramUniform3fv(id, lp.barkUpperDiffuse, 1, &p.barkUpperDiffuse.x);
+        glProgramUniform2fv(id, lp.barkBand, 1, &p.barkBandTree.x);
+    }
 }
 
 void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,

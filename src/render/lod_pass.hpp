@@ -95,7 +95,8 @@ public:
     // proxy is blended additively (its optical depth's moments) and nothing writes depth.
     // wholeTrees: build level 4's tables (render/lod_tree.hpp; a frame that draws level 4
     // needs them), a start-up cost the forced levels 1-3 need not pay. Without them a level-4
-    // draw is drawn at level 3 (the sun's view: level 4 has no shadow-caster variant yet).
+    // draw is drawn at level 3. The sun's view builds its own (its caster variant of level 4,
+    // glsl/lod/tree_volume.frag; render/shadow_pass.cpp).
     LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
             NeedleTableCache& tables, const PassVariant& variant = {}, bool wholeTrees = false);
     const PassVariant& variant() const { return variant_; }
@@ -129,7 +130,9 @@ private:
     struct LodProgram {
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1,
+              stripOverlap = -1, barkUpperDiffuse = -1, barkBand = -1,
+              skyPrototype = -1; // lib/sky_occlusion.glsl (a GPU-driven draw would carry it per draw)
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
@@ -137,10 +140,13 @@ private:
     struct PrototypeGpu {
         Kind needles, wood, cones, twigs;
         scene::Material needle, bark;
+        glm::vec3 barkUpperDiffuse{0.0f}; // the bark's colour by height (world::Prototype)
+        glm::vec2 barkBandTree{0.0f};
         glm::vec4 needleParams; // N, r, l, phi
         float twigRadius = 0;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
+        StripOverlapTable stripOverlap{};                 // render::stripOverlapTable (level 1)
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
         gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;

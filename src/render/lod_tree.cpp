@@ -400,12 +400,15 @@ void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fad
         glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);
         glProgramUniform3fv(id, barkSpecular_, 1, &p.bark.specular.x);
         glProgramUniform1i(id, occupancyBlock_, p.occupancyBlock);
+        // Sky occlusion's prototype (lib/sky_occlusion.glsl; -1 without it: not sent).
+        if (const GLint sky = glGetUniformLocation(id, "uSkyPrototype"); sky >= 0)
+            glProgramUniform1i(id, sky, static_cast<GLint>(index));
     }
     glBindTextureUnit(0, p.density.id());
     glBindTextureUnit(1, p.directions.id());
     glBindTextureUnit(2, p.opacity.id());
     glBindTextureUnit(3, p.light.id());
-    glBindTextureUnit(4, p.occupancy.id());
+    glBindTextureUnit(5, p.occupancy.id()); // glsl/lod/tree_volume.glsl (unit 4 is sky occlusion's)
     glDrawElements(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr);
 }
 
