@@ -92,7 +92,7 @@ TreePass::Mesh TreePass::uploadMesh(const CylinderMesh& mesh, std::int64_t& byte
 
 TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, const PassVariant& variant)
     : needleProgram_(shaders.program({"tree/needle_explicit.vert", "tree/phong_surface.frag"}, variant.defines())),
-      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"}, variant.defines())) {
+      branchProgram_(shaders.program({"tree/branch.vert", "tree/phong_surface.frag"}, variant.defines({{"TREE_BARK", "1"}}))) {
     needleMesh_ = uploadMesh(unitCylinder(kNeedleSides), stats_.geometryBytes);
     woodMesh_ = uploadMesh(unitCylinder(kWoodSides), stats_.geometryBytes);
 
@@ -116,6 +116,8 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, 
         proto.needleCount = static_cast<GLint>(needles.size());
         proto.needle = src.needle;
         proto.bark = src.bark;
+        proto.barkUpperDiffuse = src.barkUpperDiffuse;
+        proto.barkBandTree = src.barkBandTree;
 
         const std::int64_t trees = proto.treeCount;
         if (trees > 0) {
@@ -131,14 +133,21 @@ TreePass::TreePass(const gl::ShaderLibrary& shaders, const world::World& world, 
 }
 
 void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl::Buffer& items,
-                         GLint itemCount, const PrototypeGpu& p, const scene::Material& m) const {
+                         GLint itemCount, const PrototypeGpu& p, const scene::Material& m, std::size_t index) const {
     if (itemCount <= 0 || p.treeCount <= 0) return;
     const GLuint id = program.id();
     glUseProgram(id);
     glProgramUniform3fv(id, glGetUniformLocation(id, "uDiffuse"), 1, &m.diffuse.x);
     glProgramUniform3fv(id, glGetUniformLocation(id, "uSpecular"), 1, &m.specular.x);
     glProgramUniform1f(id, glGetUniformLocation(id, "uShininess"), m.shininess);
+    // The wood program's bark by height (a location of -1, the needles', is not sent).
+    if (const GLint up = glGetUniformLocation(id, "uBarkUpperDiffuse"); up >= 0) {
+        glProgramUniform3fv(id, up, 1, &p.barkUpperDiffuse.x);
+        glProgramUniform2fv(id, glGetUniformLocation(id, "uBarkBand"), 1, &p.barkBandTree.x);
+    }
     glProgramUniform1i(id, glGetUniformLocation(id, "uItemsPerTree"), itemCount);
+    // The prototype's sky visibility grid (lib/sky_occlusion.glsl; absent without it: -1).
+    glProgramUniform1i(id, glGetUniformLocation(id, "uSkyPrototype"), static_cast<GLint>(index));
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, items.id());
     glBindVertexArray(mesh.vao.id());
     // gl_InstanceID is a signed int: split the trees so that trees x items stays below 2^30.
@@ -153,9 +162,10 @@ void TreePass::drawItems(const gl::Program& program, const Mesh& mesh, const gl:
 
 void TreePass::draw() const {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
-    for (const PrototypeGpu& p : prototypes_) {
-        drawItems(branchProgram_, woodMesh_, p.segments, p.segmentCount, p, p.bark);
-        drawItems(needleProgram_, needleMesh_, p.needles, p.needleCount, p, p.needle);
+    for (std::size_t i = 0; i < prototypes_.size(); ++i) {
+        const PrototypeGpu& p = prototypes_[i];
+        drawItems(branchProgram_, woodMesh_, p.segments, p.segmentCount, p, p.bark, i);
+        drawItems(needleProgram_, needleMesh_, p.needles, p.needleCount, p, p.needle, i);
     }
 }
 
