@@ -116,6 +116,18 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         const NeedleTables& tables = tableCache.get(np);
         p.coneUnion = tables.coneUnion;
         p.twigOverlap = tables.twigOverlap;
+        // Level 1's strip overlap (render::stripOverlapTable) for a twig of this prototype's
+        // mean cone count and spacing; a tree without twigs has no needle strips to scale.
+        p.stripOverlap.fill(1.0f);
+        if (!m.twigs.empty()) {
+            double cones = 0, dh = 0;
+            for (const forest::TwigPlacement& t : m.twigs) {
+                cones += t.coneCount;
+                dh += forest::twigConeSpacingWorld(m.cone, t);
+            }
+            const double n = static_cast<double>(m.twigs.size());
+            p.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
+        }
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
@@ -216,6 +228,8 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
+    stripOverlap = glGetUniformLocation(id, "uStripOverlap");
+    skyPrototype = glGetUniformLocation(id, "uSkyPrototype");
     barkUpperDiffuse = glGetUniformLocation(id, "uBarkUpperDiffuse");
     barkBand = glGetUniformLocation(id, "uBarkBand");
 }
@@ -232,9 +246,11 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     // Only the programs that declare them (a location of -1 is not sent).
     if (lp.needles >= 0) glProgramUniform4fv(id, lp.needles, 1, &p.needleParams.x);
     if (lp.twigRadius >= 0) glProgramUniform1f(id, lp.twigRadius, p.twigRadius);
+    if (lp.skyPrototype >= 0) glProgramUniform1i(id, lp.skyPrototype, static_cast<GLint>(index));
     if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
+    if (lp.stripOverlap >= 0) glProgramUniform1fv(id, lp.stripOverlap, kStripOverlapWidths, p.stripOverlap.data());
     if (lp.barkUpperDiffuse >= 0) { // the wood program: the bark by height (lib/bark.glsl)
         glProgramUniform3fv(id, lp.barkUpperDiffuse, 1, &p.barkUpperDiffuse.x);
         glProgramUniform2fv(id, lp.barkBand, 1, &p.barkBandTree.x);

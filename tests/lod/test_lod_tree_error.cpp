@@ -6,7 +6,8 @@
 // Each level is seen at the pixel footprint where tests/lod/test_lod uses it (0.216, 0.575,
 // 1.725 m: the tree 1.15 x its height over 64, 24, 8 pixels at 60 m). The figures are printed
 // ("[lod-err] ...") and tabulated in docs/lod-accuracy.md. The suite runs the whole tree only;
-// CONIFER_LOD_DECOMPOSE=1 ./build/tests/lod/test_lod_tree_error runs every subject (~3 min).
+// CONIFER_LOD_DECOMPOSE=1 ./build/tests/lod/test_lod_tree_error runs every subject (~3 min),
+// CONIFER_LOD_LEVEL=k only level k.
 #include "core/error.hpp"
 #include "forest/twig.hpp"
 #include "gl/shader_library.hpp"
@@ -27,6 +28,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <ostream>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <glm/geometric.hpp>
@@ -49,26 +51,30 @@ struct LodPrototype {
     // the simple pine's (0.35 sin 45 deg), so that each level sees cones of the same size in
     // pixels as on the seed's pines, i.e. where auto would use it (render/lod.hpp).
     double pixelScale;
-    double maxTreeCoverage[4]; // regression guards per level (docs/lod-accuracy.md)
+    // Per level: the goal of issue #16 (5 %) where it is met, else a regression guard at the
+    // measured worst (docs/lod-accuracy.md). Level 1 with the strip overlap table: simple
+    // +2.9 %, complex +8.1 % (front; its whorls' order-2 twigs in one plane), Scots +1.5 %,
+    // spruce +2.3 % (before: +14 %, +16 %, ...).
+    double maxTreeCoverage[4];
     double maxTreeRadiance;    // of the tree's mean radiance, every level (docs/species.md)
 };
 const LodPrototype kLodPrototypes[] = {
     {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
           "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     4, 1.0, {0, 0.19, 0.21, 0.55}, 0.08},
+     4, 1.0, {0, 0.05, 0.21, 0.55}, 0.08},
     {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     12, 1.0, {0, 0.19, 0.21, 0.55}, 0.08},
+     12, 1.0, {0, 0.10, 0.21, 0.55}, 0.08},
     {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
           "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
           "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
-     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}, 0.08},
+     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08},
     {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
           "needles": { "per_cone": 16, "length": 0.025, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
-     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.19, 0.21, 0.55}, 0.12}, // level 1 measured -8.6 %
+     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08}, // level 1 radiance measured -6.8 %
 };
 
 void PrintTo(const LodPrototype& p, std::ostream* os) { *os << p.name; }
@@ -168,6 +174,8 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
             const forest::TreeModel part = sub.part(tree);
             for (int v = 0; v < 3; ++v) {
                 for (int level = 1; level <= 3; ++level) {
+                    // CONIFER_LOD_LEVEL=k: only level k (a decomposition of one level).
+                    if (const char* only = std::getenv("CONIFER_LOD_LEVEL"); only && std::atoi(only) != level) continue;
                     const int size = std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level])));
                     const int refScale = static_cast<int>(std::ceil(pixel[level] / (0.03f * k)));
                     // A cone or a twig alone gets few level-0 samples (a cone ~120 at 4 spp): 16 spp there.
@@ -192,9 +200,9 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     if (name == "wood") {
                         EXPECT_LT(std::abs(rad), 0.03) << name << " level " << level;
                     }
-                    // Coverage of the whole tree: what is left (level 1: strips as independent
-                    // layers, measured <= 15.9 %; levels 2, 3: twigs of one whorl as independent
-                    // layers, <= 17.5 %, <= 47.9 % on the complex pine seen horizontally).
+                    // Coverage of the whole tree (levels 2, 3: twigs of one whorl, and twigs and
+                    // wood, as independent layers: <= 17.5 %, <= 47.9 % on the complex pine seen
+                    // horizontally; level 1 as above).
                     if (name == "tree") {
                         EXPECT_LT(std::abs(cov), proto.maxTreeCoverage[level]) << "level " << level;
                     }
@@ -306,4 +314,72 @@ TEST(LodTreeErrorCpu, TwigOverlapTableOnTheRealTwigs) {
     // axis, where the cones' images coincide); 61.8 % before the rows below dh/l = 0.05 and the
     // far cone count.
     EXPECT_LT(worst, 0.20);
+}
+
+// Level 1's strip overlap table (render::stripOverlapTable): the strips' point-sampled
+// composite against the exact union of the explicit needles. One needle alone: the strip's
+// composite is its alpha times its area, i.e. the needle's projected area (seed Eq 5 with
+// caps), which checks the sampler and the strip geometry against the union code. The
+// prototypes' twigs: where a pixel holds many needle strips (needles of a few hundredths of a
+// pixel, where test_lod measures level 1) independent layers over-cover by 10-15 %, as the
+// whole trees did on the GL context; at level 1's switch width (0.4 px, render/lod.hpp) they
+// are within 2 %; the table's scale brings the composite to the union, also between its
+// widths.
+TEST(LodTreeErrorCpu, StripOverlapTableMatchesTheExplicitNeedles) {
+    forest::NeedleParams one;
+    one.needlesPerCone = 1;
+    one.needleLengthWorld = 0.3;
+    one.needleRadiusWorld = 0.003;
+    one.needleAngleRad = glm::radians(45.0);
+    for (double w : {0.1, 0.4, 0.9}) {
+        const render::StripOverlapSums s = render::stripOverlapSums(one, 1, 0.05, w, 1.0, 8, 2, 8);
+        std::printf("[lod-err] one needle, width %.2f px: strip composite %.3f px, union %.3f px (%+.2f %%)\n", w,
+                    s.compositePixels, s.unionPixels, 100 * (s.compositePixels / s.unionPixels - 1));
+        EXPECT_NEAR(s.compositePixels / s.unionPixels, 1.0, 0.015) << "width " << w;
+    }
+    struct Twig { const char* name; double l, r, angleDeg; int n; double dh; };
+    const Twig twigs[] = {{"simple_pine", 0.35, 0.0035, 45, 40, 0.063},
+                          {"complex_pine", 0.3, 0.003, 45, 24, 0.049},
+                          {"scots_pine", 0.055, 0.0009, 40, 20, 0.011},
+                          {"norway_spruce", 0.025, 0.0006, 60, 48, 0.01}};
+    for (const Twig& t : twigs) {
+        forest::NeedleParams np;
+        np.needlesPerCone = 16;
+        np.needleLengthWorld = t.l;
+        np.needleRadiusWorld = t.r;
+        np.needleAngleRad = glm::radians(t.angleDeg);
+        const render::StripOverlapTable table = render::stripOverlapTable(np, t.n, t.dh);
+        for (double w : {0.02, 0.0324, 0.1, 0.4}) {
+            const render::StripOverlapSums raw = render::stripOverlapSums(np, t.n, t.dh, w, 1.0);
+            const double scale = render::stripOverlapScale(table, w);
+            const render::StripOverlapSums fixed = render::stripOverlapSums(np, t.n, t.dh, w, scale);
+            const double before = raw.compositePixels / raw.unionPixels - 1;
+            std::printf("[lod-err] %s twig, needle %.3f px: independent strips %+.1f %% of the union, alpha scale "
+                        "%.3f: %+.2f %%\n", t.name, w, 100 * before, scale,
+                        100 * (fixed.compositePixels / fixed.unionPixels - 1));
+            if (w < 0.04) {
+                EXPECT_GT(before, 0.08) << t.name << " width " << w;
+            }
+            if (w > 0.3) {
+                EXPECT_LT(std::abs(before), 0.02) << t.name << " width " << w;
+            }
+            EXPECT_NEAR(fixed.compositePixels / fixed.unionPixels, 1.0, 0.01) << t.name << " width " << w;
+        }
+    }
+}
+
+// glsl/lod/lod_overlap.glsl reads the strip overlap table with the sizes render/lod.hpp
+// computes it with (its #defines against the C++ constants).
+TEST(LodTreeErrorCpu, StripOverlapTableSizesAgreeWithTheShader) {
+    std::ifstream in(CONIFER_TEST_SCENES "/../../glsl/lod/lod_overlap.glsl");
+    ASSERT_TRUE(in) << "glsl/lod/lod_overlap.glsl";
+    std::string line;
+    int widths = -1;
+    double width0 = -1;
+    while (std::getline(in, line)) {
+        std::sscanf(line.c_str(), "#define STRIP_OVERLAP_WIDTHS %d", &widths);
+        std::sscanf(line.c_str(), "#define STRIP_OVERLAP_WIDTH0 %lf", &width0);
+    }
+    EXPECT_EQ(widths, render::kStripOverlapWidths);
+    EXPECT_DOUBLE_EQ(width0, render::kStripOverlapWidth0);
 }
