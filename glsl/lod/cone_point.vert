@@ -1,4 +1,7 @@
 #version 450 core
+#if LOD_DRAW_PARAMETERS
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Level 2: a needle cone (seed §4.2.2) drawn as one point sprite over its projected
 // footprint (a square of whole pixels around the cone's bounding sphere, at least one
 // pixel): the level is used where a cone is slightly below a pixel. The cone is shaded once
@@ -59,7 +62,6 @@ float coneHalfOpacity(vec3 V, vec3 axis, float phi, bool front) {
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
-uniform float uFade;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 
 // Front over back with the cone's true union (replaces needleConeComposite, which treats
@@ -154,7 +156,7 @@ void main() {
     float target = min(U * k * opacity, 0.999);
     float alphaEach = 1.0 - pow(1.0 - target, 1.0 / k);
     float g = opacity > 0.0 ? alphaEach / opacity : 0.0;
-    vColor = uFade * g * vec4(radiance, opacity);
+    vColor = lodDraw().fade * g * vec4(radiance, opacity);
 #if ATMOSPHERE && !SHADOW_CASTER
     vColor = aerialPerspective(vColor, centre); // one cone, one fog value (lod/cone_point.frag)
 #endif

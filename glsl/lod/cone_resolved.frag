@@ -8,7 +8,7 @@
 //   alpha = min(1, f |T x V| / |n.V|),
 // which integrated over the cone's image is N 2 r l <|T x V|>, the needles' own projected
 // area (seed Eq 5, 10). The light there is the needle shader of that needle (seed Eq 1, 3),
-// as at level 1; front over back. Premultiplied, times uFade; depth of the nearer hit.
+// as at level 1; front over back. Premultiplied, times vFade; depth of the nearer hit.
 #include "lib/frame.glsl"
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
@@ -25,7 +25,7 @@ layout(location = 0) out vec4 outColor;
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
-uniform float uFade;
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 
 // One hit: its distance along the ray, coverage and (unpremultiplied) radiance.
@@ -106,5 +106,5 @@ void main() {
     if (nearest < 0.0 || colour.a <= 0.0) discard;
     vec4 clip = frame.viewProjection * vec4(eye + nearest * D, 1.0);
     gl_FragDepth = clip.z / clip.w;
-    outColor = finishFragment(uFade * colour);
+    outColor = finishFragment(vFade * colour);
 }

@@ -1,4 +1,7 @@
 #version 450 core
+#if LOD_DRAW_PARAMETERS
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Level 2, a needle cone larger than a few pixels (seed §4.2.2; the sprite of
 // lod/cone_point.* stands for cones below a pixel, where the level is meant to be used): a
 // quad facing the eye over the cone's bounding sphere, whose fragments intersect the eye ray
@@ -20,8 +23,10 @@ flat out vec3 vApexWorld;
 flat out vec3 vAxisWorld;
 flat out float vScale;
 flat out vec3 vTint;
+flat out float vFade; // the record's cross-fade weight (lod/lod_items.glsl)
 
 void main() {
+    vFade = lodDraw().fade;
     uint id = lodItem();
     if (lodItemCulled(id)) {
         lodCullVertex();

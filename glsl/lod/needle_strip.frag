@@ -5,7 +5,7 @@
 //   alpha = projected area / strip area (seed Eq 5 with caps), the caps shaded as discs,
 // which is level 0's pixel average over the same cylinder (docs/lod.md measures it).
 // At least a pixel wide: level 0's per-pixel Phong on the cylinder's cross-section normal.
-// Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times uFade for cross-fades.
+// Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times vFade for cross-fades.
 // uWoodPass: 0 draw everything; 1 only the resolved (opaque) part; 2 only the thin part.
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
@@ -29,7 +29,7 @@ layout(location = 0) out vec4 outColor;
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
-uniform float uFade;
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 uniform int uWoodPass;
 
 void main() {
@@ -53,7 +53,7 @@ void main() {
         } else {
             N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
         }
-        outColor = finishFragment(uFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible), 1.0));
+        outColor = finishFragment(vFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible), 1.0));
         return;
     }
     vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible);
@@ -71,5 +71,5 @@ void main() {
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
-    outColor = finishFragment(uFade * vec4(radiance * alpha, alpha));
+    outColor = finishFragment(vFade * vec4(radiance * alpha, alpha));
 }

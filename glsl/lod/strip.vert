@@ -1,4 +1,7 @@
 #version 450 core
+#if LOD_DRAW_PARAMETERS
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Levels 1-3: a cylinder (a needle, a wood segment or a twig's volume) drawn as a strip
 // facing the eye, over the cylinder's projected silhouette and never narrower than one
 // pixel. ITEM_KIND: 0 needle (NeedleGpu), 1 wood segment (SegmentGpu), 2 twig (TwigGpu).
@@ -52,9 +55,19 @@ flat out float vResolved;     // 1: at least a pixel wide, drawn at its true wid
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
 flat out float vConeSpacingWorld;
+flat out float vFade;         // the record's cross-fade weight (lod/lod_items.glsl)
+
+#if ITEM_KIND == 1
+uniform int uWoodPass; // lod/needle_strip.frag: 1, the opaque wood, is drawn at full weight
+#endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
+#if ITEM_KIND == 1
+    vFade = uWoodPass == 1 ? 1.0 : lodDraw().woodFade;
+#else
+    vFade = lodDraw().fade;
+#endif
     uint id = lodItem();
     if (lodItemCulled(id)) {
         lodCullVertex();

@@ -15,7 +15,7 @@ flat in float vResolved;
 flat in int vTree;
 layout(location = 0) out vec4 outColor;
 
-uniform float uFade;
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
 void main() {
     vec4 integrated = vOpacity.x * vec4(vOpacity.y * vTwigLight + (1.0 - vOpacity.y) * vWoodLight, 1.0);
@@ -34,5 +34,5 @@ void main() {
     vec4 c = mix(integrated, marched, vResolved);
     if (!(c.a > 0.0)) discard;
     // Aerial perspective, or the sun's view's optical depth (lib/fragment_out.glsl).
-    outColor = finishFragment(uFade * c);
+    outColor = finishFragment(vFade * c);
 }

@@ -1,4 +1,7 @@
 #version 450 core
+#if LOD_DRAW_PARAMETERS
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Level 4: one proxy per tree, a square of whole pixels about the tree's bounding sphere
 // (4 vertices, indexed (0, 1, 2), (2, 1, 3) as the strips), at the depth of the sphere's
 // front. The tree is shaded here once (V from the eye to the sphere's centre, as level 3's
@@ -8,6 +11,7 @@
 #include "lod/tree_volume.glsl"
 #include "lib/phong.glsl"
 #include "lib/shadow.glsl"
+#include "lod/lod_items.glsl"
 
 uniform vec3 uNeedleDiffuse;
 uniform vec3 uNeedleSpecular;
@@ -20,9 +24,13 @@ flat out vec2 vGain;       // (G_twig(V), G_wood(V))
 flat out vec2 vOpacity;    // (integrated coverage over the square's area, twig share)
 flat out float vResolved;  // weight of the marched coverage
 flat out int vTree;
+flat out float vFade;
 
 void main() {
-    vTree = uFirstTree + gl_VertexID / 4;
+    // Consecutive trees of one draw: records base instance + 0, 1, ... (4 vertices each).
+    LodDrawRecord d = lodDraws[lodDrawIndex() + gl_VertexID / 4];
+    vTree = int(d.instance);
+    vFade = d.fade;
     TreeInstanceGpu t = trees[vTree];
     int corner = gl_VertexID % 4;
     float scale = t.positionScale.w;

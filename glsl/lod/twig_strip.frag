@@ -24,13 +24,13 @@ flat in float vScale;
 flat in float vConeSpacingWorld;
 layout(location = 0) out vec4 outColor;
 
-uniform float uFade;
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
 void main() {
     if (vResolved > 0.5) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
-        outColor = finishFragment(uFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale,
+        outColor = finishFragment(vFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale,
                                                        vConeSpacingWorld, uDiffuse * vTint,
                                                        sunVisibility(vPositionWorld, vec3(0.0))));
         return;
@@ -39,5 +39,5 @@ void main() {
     if (!(opacity > 0.0)) discard;
     // A pixel cannot be more than covered: the light saturates alike.
     float share = min(clamp(vCoverage, 0.0, 1.0) * vTwigGain * opacity, 1.0) / opacity;
-    outColor = finishFragment(uFade * share * vTwigLight);
+    outColor = finishFragment(vFade * share * vTwigLight);
 }

@@ -40,6 +40,7 @@ struct RenderOptions {
     std::string level;
     double lim1 = -1, lim2 = -1, lim3 = -1;
     double maxLevel0Seconds = 1800;
+    bool cpuLod = false;
 };
 
 // Seed §5.1 counts as JSON.
@@ -129,6 +130,8 @@ int runRender(const RenderOptions& o) {
     const auto rendererStart = std::chrono::steady_clock::now();
     render::FrameRenderer renderer(shaders, scene, std::move(world));
     renderer.setLod(scene.lod);
+    renderer.setCpuLod(o.cpuLod);
+    renderer.setWaitForLodCounts(true); // one frame: its own counts, not the ring's
     glFinish();
     const double rendererMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - rendererStart).count();
     render::Supersampler supersampler(shaders);
@@ -171,7 +174,10 @@ int runRender(const RenderOptions& o) {
                      {"cone_points", s.conePoints}, {"cones_resolved", s.conesResolved},
                      {"twig_strips", s.twigStrips}, {"wood_strips", s.woodStrips},
                      {"trees_crossing_frustum", s.treesCrossing}, {"clusters_tested", s.clustersTested},
-                     {"clusters_culled", s.clustersCulled}, {"proxies_culled", s.proxiesCulled}}},
+                     {"clusters_culled", s.clustersCulled}, {"proxies_culled", s.proxiesCulled},
+                     {"gpu_driven", s.gpuLod}, {"submit_ms", s.submitMs},
+                     {"instance_bytes", s.lodInstanceBytes}, {"gpu_frame_bytes", s.lodFrameBytes},
+                     {"prototype_bytes", s.lodPrototypeBytes}}},
             {"trees_requested", renderer.world().treesRequested},
             {"trees_placed", renderer.world().instances.size()},
             {"trees_random_requested", renderer.world().placement.requested},
@@ -238,6 +244,8 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--lim2", o->lim2, "Eye distance (m) from which level 3 replaces level 2; 0 = derived");
     cmd->add_option("--lim3", o->lim3, "Eye distance (m) from which level 4 (the whole tree) replaces level 3; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
+    // Hidden: the CPU level path, kept to check the GPU-driven one (tests, docs/lod.md).
+    cmd->add_flag("--cpu-lod", o->cpuLod, "Choose and draw the levels on the CPU (tests)")->group("");
     cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
                     "Refuse level 0 when its estimated time (needles x spp at the measured rate) is longer")
         ->capture_default_str();

@@ -142,6 +142,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     stats_.level = level_;
     if (level_ == 0) {
         treePass_->draw();
+        stats_.gpuLod = false;
         for (auto& n : stats_.treesPerLevel) n = 0;
         stats_.treesCulled = stats_.treesFading = stats_.proxiesDrawn = 0;
         stats_.treesCrossing = stats_.clustersTested = stats_.clustersCulled = stats_.proxiesCulled = 0;
@@ -151,6 +152,8 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
         drawTreesLod(camera, m.viewProjection, m.pixelAngle);
     }
     stats_.drawCalls += stats_.treeDrawCalls;
+    stats_.submitMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (level_ != 0 && stats_.gpuLod) collectGpuStats();
 
     if (countFragments) glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
     glQueryCounter(timerEnd_.id(), GL_TIMESTAMP);
@@ -192,6 +195,67 @@ void FrameRenderer::ensureLodPass() {
     lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
+    if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
+    stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
+    stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;
+    if (lodPass_->hasGpuLod()) {
+        const GpuLod& g = lodPass_->gpuLod();
+        stats_.lodInstanceBytes += static_cast<std::size_t>(g.residentBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
+        stats_.lodFrameBytes = static_cast<std::size_t>(g.frameBytes());
+        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes());
+    }
+}
+
+void FrameRenderer::setWaitForLodCounts(bool wait) {
+    waitForLodCounts_ = wait;
+    if (lodPass_ && lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(wait);
+}
+
+void FrameRenderer::setLimitStats(float pixelAngle) {
+    if (!world_.prototypes.empty()) {
+        const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
+        stats_.lim1World = lim.lim1World * lodScale_;
+        stats_.lim2World = lim.lim2World * lodScale_;
+        stats_.lim3World = lim.lim3World * lodScale_;
+    }
+    stats_.lodScale = lodScale_;
+}
+
+void FrameRenderer::drawTreesGpu(const glm::mat4& viewProjection, float pixelAngle) {
+    GpuLodFrame f;
+    f.frustum = frustumOf(viewProjection);
+    f.forcedLevel = level_ > 0 ? level_ : 0;
+    f.lod = &lod_;
+    f.lodScale = lodScale_;
+    f.pixelAngle = pixelAngle;
+    f.clusterCulling = clusterCulling_;
+    lodPass_->drawGpu(f);
+    setLimitStats(pixelAngle);
+    stats_.gpuLod = true;
+    stats_.treeDrawCalls = static_cast<std::size_t>(lodPass_->frameStats().drawCalls);
+}
+
+void FrameRenderer::collectGpuStats() {
+    lodPass_->collectGpuStats();
+    const GpuLodCounts& c = lodPass_->gpuLod().counts();
+    stats_.lodCountsLag = c.valid && !waitForLodCounts_ ? GpuLod::kCounterFrames - 1 : 0;
+    for (int l = 0; l < 5; ++l) stats_.treesPerLevel[l] = c.treesPerLevel[static_cast<std::size_t>(l)];
+    stats_.treesFading = c.fading;
+    stats_.treesCulled = c.culled;
+    stats_.treesCrossing = c.crossing;
+    stats_.clustersTested = stats_.clustersCulled = stats_.proxiesCulled = 0;
+    const LodPassFrameStats& s = lodPass_->frameStats();
+    stats_.needleStrips = static_cast<std::size_t>(s.needleStrips);
+    stats_.conePoints = static_cast<std::size_t>(s.conePoints);
+    stats_.conesResolved = static_cast<std::size_t>(s.conesResolved);
+    stats_.twigStrips = static_cast<std::size_t>(s.twigStrips);
+    stats_.woodStrips = static_cast<std::size_t>(s.woodStrips);
+    stats_.treeVolumes = static_cast<std::size_t>(s.treeVolumes);
+    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
+    stats_.trees = c.valid ? world_.instances.size() - c.culled : 0;
+    stats_.needlesDrawn = 0;
+    stats_.segmentsDrawn = 0;
+    stats_.treeTriangles = 2 * (stats_.needleStrips + stats_.twigStrips + stats_.woodStrips);
 }
 
 void FrameRenderer::setClusterCulling(bool on) {
@@ -211,6 +275,12 @@ void FrameRenderer::setExactOrder(bool exact) {
 
 void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
     ensureLodPass();
+    if (!cpuLod_ && !exactOrder_ && lodPass_->hasGpuLod()) {
+        drawTreesGpu(viewProjection, pixelAngle);
+        return;
+    }
+    stats_.gpuLod = false;
+    stats_.lodCountsLag = 0;
     const Frustum frustum = frustumOf(viewProjection);
     for (auto& n : stats_.treesPerLevel) n = 0;
     stats_.treesCulled = stats_.treesFading = stats_.treesCrossing = 0;
@@ -263,13 +333,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
             draws_.push_back({k.instance, choice.nearLevel, 1.0f, true, k.crossesFrustum});
         }
     }
-    if (!world_.prototypes.empty()) {
-        const LodLimits lim = resolveLodLimits(lod_, world_.prototypes[0].model, pixelAngle);
-        stats_.lim1World = lim.lim1World * lodScale_;
-        stats_.lim2World = lim.lim2World * lodScale_;
-        stats_.lim3World = lim.lim3World * lodScale_;
-    }
-    stats_.lodScale = lodScale_;
+    setLimitStats(pixelAngle);
     lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
     const LodPassFrameStats& f = lodPass_->frameStats();
     stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);

@@ -56,6 +56,18 @@ struct FrameStats {
     std::size_t shadowMapsRendered = 0;
     double lim3World = 0;                // level 4, as lim1 and lim2
     std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
+    // GPU-driven frames (render/gpu_lod.hpp): whether this frame's levels were chosen and drawn
+    // that way, and how many frames late the per-level counts above are (0: this frame's;
+    // on the GPU path the cluster counts and proxiesCulled stay 0: the vertex stage culls).
+    bool gpuLod = false;
+    int lodCountsLag = 0;
+    // CPU time of render() until its last draw call is issued (no wait for the GPU): the
+    // submission cost, which on the GPU path does not grow with the number of trees.
+    double submitMs = 0;
+    // GPU memory of the level frames: resident per instance (TreeInstanceGpu, the GPU path's
+    // spheres and prototypes), the GPU path's per-frame working buffers (keys, records,
+    // commands), per prototype (its constants and level-4 command).
+    std::size_t lodInstanceBytes = 0, lodFrameBytes = 0, lodPrototypeBytes = 0;
 };
 
 class FrameRenderer {
@@ -89,6 +101,17 @@ public:
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
     void setClusterCulling(bool on);
+    // Tests and `--cpu-lod`: choose and draw the levels on the CPU (a draw per tree and kind)
+    // instead of the GPU-driven frames (the default where the driver allows, gpuLodSupported).
+    // setExactOrder(true) implies the CPU path.
+    void setCpuLod(bool cpu) { cpuLod_ = cpu; }
+    bool cpuLod() const { return cpuLod_; }
+    // The GPU path's per-level counts: this frame's (waits for the GPU: a single `conifer
+    // render` frame, tests) or, by default, read back kCounterFrames - 1 frames late.
+    void setWaitForLodCounts(bool wait);
+    // Tests: the CPU path's draws of the last frame (back to front), and the level pass.
+    const std::vector<LodTreeDraw>& cpuLodDraws() const { return draws_; }
+    const LodPass* lodPass() const { return lodPass_.get(); }
 
 private:
     void ensureLodPass();
@@ -98,6 +121,9 @@ private:
     void buildPasses();
     bool wholeTreesNeeded() const { return level_ == kLodLevelAuto || level_ == 4; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
+    void drawTreesGpu(const glm::mat4& viewProjection, float pixelAngle);
+    void collectGpuStats(); // after the frame's draws were issued (render/gpu_lod.hpp)
+    void setLimitStats(float pixelAngle);
 
     const scene::Scene& scene_;
     world::World world_;
@@ -118,6 +144,8 @@ private:
     double lodScale_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
+    bool cpuLod_ = false;
+    bool waitForLodCounts_ = false;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;

@@ -86,18 +86,24 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     // Shader variants: a scene without specular materials skips the R_s evaluations.
     const std::string spec = specular ? "1" : "0";
     const std::string selfShadowing = twigSelfShadowing ? "1" : "0";
+    // How the vertex stages find their draw record (lod/lod_items.glsl).
+    const std::map<std::string, std::string> items = lodItemDefines();
+    auto withItems = [&](std::map<std::string, std::string> d) {
+        d.insert(items.begin(), items.end());
+        return variant.defines(d);
+    };
     needleProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/needle_strip.frag"},
-                                                variant.defines({{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}})));
+                                                withItems({{"ITEM_KIND", "0"}, {"LOD_SPECULAR", spec}})));
     woodProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/needle_strip.frag"},
-                                              variant.defines({{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}})));
+                                              withItems({{"ITEM_KIND", "1"}, {"LOD_SPECULAR", spec}})));
     twigProgram_ = LodProgram(shaders.program(
         {"lod/strip.vert", "lod/twig_strip.frag"},
-        variant.defines({{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", selfShadowing}})));
+        withItems({{"ITEM_KIND", "2"}, {"LOD_SPECULAR", spec}, {"TWIG_SELF_SHADOWING", selfShadowing}})));
     // Cone halves with 4-point rules per piece: half the cost of 8 on llvmpipe (docs/lod.md).
     coneProgram_ = LodProgram(shaders.program({"lod/cone_point.vert", "lod/cone_point.frag"},
-                                              variant.defines({{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}})));
+                                              withItems({{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}})));
     coneResolvedProgram_ = LodProgram(shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"},
-                                                      variant.defines({{"LOD_SPECULAR", spec}})));
+                                                      withItems({{"LOD_SPECULAR", spec}})));
     // The needle strips draw every needle; the wood program's pass is set per pass in draw().
     glProgramUniform1i(needleProgram_.program.id(), needleProgram_.woodPass, 0);
     emptyVao_ = gl::VertexArray::create();
@@ -145,6 +151,11 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         }
 
         p.clusters = treeClusters(m);
+        {
+            std::vector<glm::vec4> spheres;
+            for (const ClusterSphere& c : p.clusters.spheres) spheres.emplace_back(c.centreTree, c.radiusTree);
+            p.clusterSpheres = gl::staticBuffer(spheres, geometryBytes_);
+        }
         const std::vector<NeedleGpu> needles = explicitNeedles(m);
         std::vector<glm::vec3> keys;
         for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
@@ -189,11 +200,25 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         for (std::uint32_t c : {0u, 1u, 2u, 2u, 1u, 3u}) indices.push_back(4 * i + c);
     stripIndices_ = gl::staticBuffer(indices, geometryBytes_);
     glVertexArrayElementBuffer(emptyVao_.id(), stripIndices_.id());
-    // Two slots per tree: a tree in a fade band is drawn at two levels.
+    // Every instance, resident; the draw records pick them.
+    std::vector<TreeInstanceGpu> instances;
+    instances.reserve(world.instances.size());
+    for (const forest::TreeInstance& t : world.instances)
+        instances.push_back({glm::vec4(t.position, t.scale), glm::vec4(t.tint, t.rotationY)});
+    instances_ = gl::staticBuffer(instances, instanceBytes_);
+    // The CPU path: two records per tree, a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
-    slotData_.reserve(slots);
-    slots_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(slots * sizeof(TreeInstanceGpu)));
+    recordData_.reserve(slots);
+    records_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(slots * sizeof(LodDrawRecord)));
     exactOrder_Buffer_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(maxItems * sizeof(std::uint32_t)));
+    // The GPU-driven frames (not the sun's view, which stays on the CPU path).
+    if (!variant.shadowCaster && gpuLodSupported()) {
+        std::vector<LodPrototypeItems> counts;
+        for (const PrototypeGpu& p : prototypes_)
+            counts.push_back({static_cast<std::uint32_t>(p.needles.count), static_cast<std::uint32_t>(p.wood.count),
+                              static_cast<std::uint32_t>(p.cones.count), static_cast<std::uint32_t>(p.twigs.count)});
+        gpu_ = std::make_unique<GpuLod>(shaders, world, counts, treeVolumes_ != nullptr);
+    }
 }
 
 LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
@@ -202,9 +227,8 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     specular = glGetUniformLocation(id, "uSpecular");
     shininess = glGetUniformLocation(id, "uShininess");
     fade = glGetUniformLocation(id, "uFade");
-    firstTree = glGetUniformLocation(id, "uFirstTree");
-    clusterMaskOffset = glGetUniformLocation(id, "uClusterMaskOffset");
-    orderOffset = glGetUniformLocation(id, "uOrderOffset");
+    lodDraw = glGetUniformLocation(id, "uLodDraw");
+    frustum = glGetUniformLocation(id, "uFrustum");
     woodPass = glGetUniformLocation(id, "uWoodPass");
     needles = glGetUniformLocation(id, "uNeedles");
     twigRadius = glGetUniformLocation(id, "uTwigRadius");
@@ -229,15 +253,22 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
 }
 
+void LodPass::bindKind(const Kind& kind, const PrototypeGpu& p) const {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kItemClusterBinding, kind.clusters.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kClusterSphereBinding, p.clusterSpheres.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
+}
+
 void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,
-                       const forest::TreeInstance& tree, glm::vec3 eye, int maskOffset) {
+                       const forest::TreeInstance& tree, glm::vec3 eye) {
     if (kind.count <= 0) return;
     const GLuint id = lp.program.id();
     glUseProgram(id);
-    glProgramUniform1i(id, lp.firstTree, slot);
-    glProgramUniform1i(id, lp.clusterMaskOffset, maskOffset);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kItemClusterBinding, kind.clusters.id());
+    // The record through the base instance (or the uniform without draw parameters).
+    if (lp.lodDraw >= 0) glProgramUniform1i(id, lp.lodDraw, slot);
+    bindKind(kind, prototypes_[tree.prototype]);
+    GLint first = bucket * kind.count; // the bucket's order, through the first vertex
     if (exactOrder_) {
         // Exact: the items' own distances to the eye, farthest first.
         std::vector<glm::vec3> world(kind.keyPoints.size());
@@ -249,16 +280,21 @@ void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int buc
         std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return d2[a] > d2[b]; });
         glNamedBufferSubData(exactOrder_Buffer_.id(), 0, static_cast<GLsizeiptr>(order.size() * sizeof(std::uint32_t)), order.data());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, exactOrder_Buffer_.id());
-        glProgramUniform1i(id, lp.orderOffset, 0);
-    } else {
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
-        glProgramUniform1i(id, lp.orderOffset, bucket * kind.count);
+        first = 0;
     }
-    // One vertex run over all the items (lod_items.glsl): no instancing. Strips indexed, 4
-    // vertices each, so that each corner is shaded once.
-    if (mode == GL_POINTS) glDrawArrays(GL_POINTS, 0, kind.count);
-    else glDrawElements(GL_TRIANGLES, 6 * kind.count, GL_UNSIGNED_INT, nullptr);
+    // One vertex run over all the items (lod_items.glsl): one instance, whose base instance is
+    // the draw's record. Strips indexed, 4 vertices each, so that each corner is shaded once;
+    // their base vertex (4 per item) selects the order.
+    if (mode == GL_POINTS) glDrawArraysInstancedBaseInstance(GL_POINTS, first, kind.count, 1, static_cast<GLuint>(slot));
+    else
+        glDrawElementsInstancedBaseVertexBaseInstance(GL_TRIANGLES, 6 * kind.count, GL_UNSIGNED_INT, nullptr, 1, 4 * first,
+                                                      static_cast<GLuint>(slot));
     ++frame_.drawCalls;
+}
+
+void LodPass::setFrustum(const Frustum& f) {
+    for (const LodProgram* lp : {&needleProgram_, &woodProgram_, &coneProgram_, &coneResolvedProgram_, &twigProgram_})
+        if (lp->frustum >= 0) glProgramUniform4fv(lp->program.id(), lp->frustum, 6, &f.planes[0].x);
 }
 
 bool LodPass::coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const {
@@ -282,12 +318,11 @@ std::int64_t LodPass::culledItems(const Kind& kind, int maskOffset) const {
 void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const Frustum& frustum, float pixelAngle) {
     frame_ = {};
     if (draws.empty()) return;
-    slotData_.clear();
+    recordData_.clear();
     maskData_.clear();
     maskOffsets_.clear();
     for (const LodTreeDraw& d : draws) {
         const forest::TreeInstance& t = world_.instances[d.instance];
-        slotData_.push_back({glm::vec4(t.position, t.scale), glm::vec4(t.tint, t.rotationY)});
         int offset = -1;
         if (d.crossesFrustum && clusterCulling_) {
             const TreeClusters& clusters = prototypes_[t.prototype].clusters;
@@ -296,9 +331,12 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             frame_.clustersTested += clusters.count();
         }
         maskOffsets_.push_back(offset);
+        recordData_.push_back({d.instance, d.weight, d.woodWeight, offset});
     }
-    glNamedBufferSubData(slots_.id(), 0, static_cast<GLsizeiptr>(slotData_.size() * sizeof(TreeInstanceGpu)), slotData_.data());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, slots_.id());
+    glNamedBufferSubData(records_.id(), 0, static_cast<GLsizeiptr>(recordData_.size() * sizeof(LodDrawRecord)), recordData_.data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, records_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
+    setFrustum(frustum);
     if (!maskData_.empty()) {
         // Grown (doubling) only when a frame has more crossing trees than any before.
         if (maskData_.size() > maskCapacityWords_) {
@@ -338,7 +376,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         const forest::TreeInstance& tree = world_.instances[draws[i].instance];
         const PrototypeGpu& p = prototypes_[tree.prototype];
         usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, tree, eye, maskOffsets_[i]);
+        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, tree, eye);
     }
 
     // Everything else blended back to front (premultiplied), without depth writes.
@@ -375,34 +413,163 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         }
         if (d.drawWood) {
             usePrototype(woodProgram_, tree.prototype, p.bark, d.woodWeight);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye, mask);
+            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.wood, frame_.woodStrips);
         }
         if (d.level == 1) {
             usePrototype(needleProgram_, tree.prototype, p.needle, d.weight);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, tree, eye, mask);
+            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.needles, frame_.needleStrips);
         } else if (d.level == 2 && coneResolved(d, pixelAngle, eye)) {
             usePrototype(coneResolvedProgram_, tree.prototype, p.needle, d.weight);
-            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, tree, eye, mask);
+            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, tree, eye);
             const std::int64_t before = frame_.conePoints;
             countDrawn(p.cones, frame_.conePoints);
             frame_.conesResolved += frame_.conePoints - before;
         } else if (d.level == 2) {
             usePrototype(coneProgram_, tree.prototype, p.needle, d.weight);
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
-            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, tree, eye, mask);
+            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, tree, eye);
             countDrawn(p.cones, frame_.conePoints);
         } else {
             usePrototype(twigProgram_, tree.prototype, p.needle, d.weight);
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, p.twigLightTable.id());
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye, mask);
+            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.twigs, frame_.twigStrips);
         }
     }
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
     glDisable(GL_PROGRAM_POINT_SIZE);
+}
+
+} // namespace conifer::render
+
+namespace conifer::render {
+
+void LodPass::multiDraw(const LodProgram& lp, GLenum mode, GLintptr commands, LodProgramKind group, std::size_t prototype) {
+    const GLsizei capacity = gpu_->capacity(prototype);
+    if (capacity <= 0) return;
+    glUseProgram(lp.program.id());
+    const void* indirect = reinterpret_cast<const void*>(commands);
+    // The group's draws, back to front, as many as the compute pass counted (or its whole
+    // section, the unused commands empty, without GL_ARB_indirect_parameters).
+    if (gpu_->indirectCount()) {
+        const GLintptr count = gpu_->countOffset(group, prototype);
+        if (mode == GL_POINTS) glMultiDrawArraysIndirectCountARB(GL_POINTS, indirect, count, capacity, 0);
+        else glMultiDrawElementsIndirectCountARB(GL_TRIANGLES, GL_UNSIGNED_INT, indirect, count, capacity, 0);
+    } else {
+        if (mode == GL_POINTS) glMultiDrawArraysIndirect(GL_POINTS, indirect, capacity, 0);
+        else glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, indirect, capacity, 0);
+    }
+    ++frame_.drawCalls;
+}
+
+void LodPass::drawGpu(const GpuLodFrame& f) {
+    frame_ = {};
+    GpuLodFrame in = f;
+    in.instances = instances_.id();
+    gpu_->run(in);
+
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, gpu_->records());
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
+    if (gpu_->indirectCount()) glBindBuffer(GL_PARAMETER_BUFFER_ARB, gpu_->counters());
+    setFrustum(f.frustum);
+    glBindVertexArray(emptyVao_.id());
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    const std::size_t protos = prototypes_.size();
+    // The wood of programs 1-4 (sections 0-3) and the items of each program.
+    constexpr LodProgramKind itemPrograms[] = {LodProgramKind::Twigs, LodProgramKind::Sprites, LodProgramKind::Resolved,
+                                               LodProgramKind::Needles};
+
+    // Wood at least a pixel wide first, opaque with depth writes (LodPass::draw).
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+    glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
+    for (std::size_t p = 0; p < protos; ++p) {
+        usePrototype(woodProgram_, p, prototypes_[p].bark, 1.0f);
+        bindKind(prototypes_[p].wood, prototypes_[p]);
+        for (int s = 0; s < 4; ++s) multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s, p), itemPrograms[s], p);
+    }
+
+    // Then the blended levels far to near (4, 3, 2, 1), each prototype's draws back to front:
+    // per group its thin wood, then its items (docs/lod.md, "GPU-driven frames", on how this
+    // differs from the CPU path's per-tree interleaving).
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
+    if (treeVolumes_) {
+        glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
+        for (std::size_t p = 0; p < protos; ++p) {
+            treeVolumes_->drawIndirect(p, gpu_->volumeOffset(p));
+            ++frame_.drawCalls;
+        }
+        glBindVertexArray(emptyVao_.id());
+        glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
+    }
+    for (int s = 0; s < 4; ++s) {
+        const LodProgramKind group = itemPrograms[s];
+        for (std::size_t p = 0; p < protos; ++p) {
+            const PrototypeGpu& pg = prototypes_[p];
+            usePrototype(woodProgram_, p, pg.bark, 1.0f);
+            bindKind(pg.wood, pg);
+            multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s, p), group, p);
+            switch (group) {
+            case LodProgramKind::Twigs:
+                usePrototype(twigProgram_, p, pg.needle, 1.0f);
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, pg.twigLightTable.id());
+                bindKind(pg.twigs, pg);
+                multiDraw(twigProgram_, GL_TRIANGLES, gpu_->elementOffset(4, p), group, p);
+                break;
+            case LodProgramKind::Sprites:
+                usePrototype(coneProgram_, p, pg.needle, 1.0f);
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, pg.coneTable.id());
+                bindKind(pg.cones, pg);
+                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->arrayCommands());
+                multiDraw(coneProgram_, GL_POINTS, gpu_->arrayOffset(p), group, p);
+                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
+                break;
+            case LodProgramKind::Resolved:
+                usePrototype(coneResolvedProgram_, p, pg.needle, 1.0f);
+                bindKind(pg.cones, pg);
+                multiDraw(coneResolvedProgram_, GL_TRIANGLES, gpu_->elementOffset(5, p), group, p);
+                break;
+            default:
+                usePrototype(needleProgram_, p, pg.needle, 1.0f);
+                bindKind(pg.needles, pg);
+                multiDraw(needleProgram_, GL_TRIANGLES, gpu_->elementOffset(6, p), group, p);
+                break;
+            }
+        }
+    }
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    if (gpu_->indirectCount()) glBindBuffer(GL_PARAMETER_BUFFER_ARB, 0);
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_PROGRAM_POINT_SIZE);
+}
+
+void LodPass::collectGpuStats() {
+    gpu_->collectCounts();
+    // What was drawn, from the counters (of this frame, or of the ring's oldest).
+    const GpuLodCounts& c = gpu_->counts();
+    frame_.woodStrips = frame_.twigStrips = frame_.conePoints = frame_.conesResolved = frame_.needleStrips = 0;
+    frame_.treeVolumes = 0;
+    if (!c.valid) return;
+    const std::size_t protos = prototypes_.size();
+    for (std::size_t p = 0; p < protos; ++p) {
+        const PrototypeGpu& pg = prototypes_[p];
+        auto draws = [&](LodProgramKind k) { return static_cast<std::int64_t>(c.groupDraws[static_cast<std::size_t>(k) * protos + p]); };
+        frame_.woodStrips += static_cast<std::int64_t>(c.woodDraws[p]) * pg.wood.count;
+        frame_.twigStrips += draws(LodProgramKind::Twigs) * pg.twigs.count;
+        frame_.conePoints += (draws(LodProgramKind::Sprites) + draws(LodProgramKind::Resolved)) * pg.cones.count;
+        frame_.conesResolved += draws(LodProgramKind::Resolved) * pg.cones.count;
+        frame_.needleStrips += draws(LodProgramKind::Needles) * pg.needles.count;
+        frame_.treeVolumes += draws(LodProgramKind::Volume);
+    }
 }
 
 } // namespace conifer::render

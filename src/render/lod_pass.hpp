@@ -8,10 +8,19 @@
 //   drawn first with depth writes, the thinner ones blended with their tree.
 // Built once per World: per prototype the needles, wood segments, cones and twigs (SSBOs),
 // and for each of kOrderBuckets view directions a back-to-front order of each kind (a uint
-// per item). Per frame only the per-draw tree slots (32 bytes per tree and level) change;
-// the CPU vectors are reserved at construction, so a steady frame allocates nothing.
+// per item); every instance's TreeInstanceGpu, resident. A draw of a tree at a level reads
+// its draw record (render::LodDrawRecord: instance, fade weights, cluster culling) through
+// its base instance, and its bucket's order through its first vertex (glsl/lod/lod_items.glsl).
+// Two ways to fill them per frame:
+//   drawGpu (the default, render/gpu_lod.hpp): compute passes choose, sort and write the
+//     records and indirect commands; the CPU issues one multi-draw per level program,
+//     prototype and kind, whatever the number of trees;
+//   draw (the CPU path, kept to check the GPU one and for the sun's view): the records of
+//     the given draws (16 bytes per tree and level) and a draw call per tree and kind; the CPU
+//     vectors are reserved at construction, so a steady frame allocates nothing.
 // A tree that crosses the frustum is culled twig cluster by twig cluster (render/lod_clusters):
-// a mask of its visible clusters goes with its draws, and the vertex stage drops the rest.
+// on the CPU path a mask of its visible clusters goes with its draws, on the GPU path the
+// vertex stage tests each item's cluster sphere; either way the vertex stage drops the rest.
 #include <array>
 #include <cstdint>
 #include <cstddef>
@@ -20,6 +29,7 @@
 
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/gpu_lod.hpp"
 #include "render/lod.hpp"
 #include "render/table_cache.hpp"
 #include "render/lod_clusters.hpp"
@@ -104,6 +114,18 @@ public:
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
     // frustum and the pixel angle (rad) cull the twig clusters of trees crossing it.
     void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld, const Frustum& frustum, float pixelAngle);
+    // The GPU-driven frame (render/gpu_lod.hpp): the same state before and after as draw().
+    // Needs hasGpuLod(). frameStats() then holds the draw calls of this frame and the
+    // proxies of the counters' frame (gpuLod().counts(), late by up to two frames).
+    void drawGpu(const GpuLodFrame& frame);
+    // After drawGpu and the frame's other draws: its counters (GpuLod::collectCounts) and the
+    // proxies drawn in frameStats().
+    void collectGpuStats();
+    bool hasGpuLod() const { return gpu_ != nullptr; }
+    GpuLod& gpuLod() { return *gpu_; }
+    const GpuLod& gpuLod() const { return *gpu_; }
+    // Resident per instance: the vertex stages' TreeInstanceGpu (bytes).
+    std::int64_t instanceBytes() const { return instanceBytes_; }
     // Tests: draw every cluster of every tree (the frame must not change, only its cost).
     void setClusterCulling(bool on) { clusterCulling_ = on; }
     // Tests: sort each tree's items by their exact distance to the eye every frame instead of
@@ -129,7 +151,8 @@ private:
     struct LodProgram {
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              orderOffset = -1, woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1;
+              woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1, lodDraw = -1,
+              frustum = -1;
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
@@ -144,11 +167,18 @@ private:
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
         gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;
+        gl::Buffer clusterSpheres; // glsl/lod/lod_items.glsl: (centre, radius) per cluster, tree space
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
     // mode GL_POINTS: one vertex per item; GL_TRIANGLES: strips, through stripIndices_.
     void drawKind(const LodProgram& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                  const forest::TreeInstance& tree, glm::vec3 eye, int maskOffset);
+                  const forest::TreeInstance& tree, glm::vec3 eye);
+    // Binds the item, cluster and order buffers of `kind` of prototype `p` (both paths).
+    void bindKind(const Kind& kind, const PrototypeGpu& p) const;
+    // GPU path: the multi-draw of one group's commands (render/gpu_lod.hpp).
+    void multiDraw(const LodProgram& program, GLenum mode, GLintptr commands, LodProgramKind group, std::size_t prototype);
+    // Every program's frustum planes (the GPU path's cluster test, lod_items.glsl).
+    void setFrustum(const Frustum& frustum);
     // Makes `program` hold prototype `index` (material `m`, needle parameters, tables) and the
     // cross-fade weight.
     void usePrototype(LodProgram& program, std::size_t index, const scene::Material& m, float weight) const;
@@ -160,11 +190,14 @@ private:
     const world::World& world_;
     LodProgram needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
-    gl::Buffer slots_, exactOrder_Buffer_;
+    gl::Buffer instances_;              // every World instance's TreeInstanceGpu, resident
+    gl::Buffer records_, exactOrder_Buffer_; // the CPU path's draw records
     gl::Buffer stripIndices_;           // 6 per item of the largest kind: (0, 1, 2), (2, 1, 3) + 4i
     gl::Buffer maskBuffer_;             // the frame's cluster masks (grown when a frame needs more)
     std::size_t maskCapacityWords_ = 0;
-    std::vector<TreeInstanceGpu> slotData_;
+    std::vector<LodDrawRecord> recordData_;
+    std::unique_ptr<GpuLod> gpu_;       // the GPU-driven frames, where the driver has them
+    std::int64_t instanceBytes_ = 0;
     std::vector<std::uint32_t> maskData_;
     std::vector<int> maskOffsets_;      // per draw
     std::vector<PrototypeGpu> prototypes_;

@@ -185,10 +185,11 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
     const gl::Program coverage = shaders.program({"lod/tree_coverage.comp"});
     const gl::Program light = shaders.program({"lod/tree_light.comp"});
     const gl::Program opacity = shaders.program({"lod/tree_opacity.comp"});
-    program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines());
+    program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines(lodItemDefines()));
     const GLuint id = program_.id();
     firstTree_ = glGetUniformLocation(id, "uFirstTree");
     fade_ = glGetUniformLocation(id, "uFade");
+    lodDraw_ = glGetUniformLocation(id, "uLodDraw");
     gridMin_ = glGetUniformLocation(id, "uGridMin");
     gridMax_ = glGetUniformLocation(id, "uGridMax");
     gridCell_ = glGetUniformLocation(id, "uGridCell");
@@ -346,11 +347,21 @@ std::int64_t TreeVolumePass::bytes() const {
 
 void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fade) {
     if (count <= 0) return;
+    (void)fade; // in the records (lod/lod_items.glsl)
+    usePrototype(index);
+    if (lodDraw_ >= 0) glProgramUniform1i(program_.id(), lodDraw_, firstSlot);
+    glDrawElementsInstancedBaseInstance(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr, 1, static_cast<GLuint>(firstSlot));
+}
+
+void TreeVolumePass::drawIndirect(std::size_t index, GLintptr commandOffset) {
+    usePrototype(index);
+    glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, reinterpret_cast<const void*>(commandOffset));
+}
+
+void TreeVolumePass::usePrototype(std::size_t index) {
     const GLuint id = program_.id();
     const TreeVolumePrototype& p = prototypes_[index];
     glUseProgram(id);
-    glProgramUniform1i(id, firstTree_, firstSlot);
-    glProgramUniform1f(id, fade_, fade);
     if (current_ != index) {
         current_ = index;
         glProgramUniform3fv(id, gridMin_, 1, &p.grid.min.x);
@@ -366,7 +377,6 @@ void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fad
     glBindTextureUnit(1, p.directions.id());
     glBindTextureUnit(2, p.opacity.id());
     glBindTextureUnit(3, p.light.id());
-    glDrawElements(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr);
 }
 
 } // namespace conifer::render

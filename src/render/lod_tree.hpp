@@ -112,7 +112,11 @@ public:
     // Draws trees [firstSlot, firstSlot + count) of the bound tree slots (kTreeInstanceBinding),
     // all of prototype `prototype`, at cross-fade weight `fade`: blending, depth state and the
     // strip index buffer's VAO set by the caller (render/lod_pass.cpp).
+    // The trees' draw records (glsl/lod/lod_items.glsl) from firstSlot on; `fade` is theirs.
     void draw(std::size_t prototype, int firstSlot, int count, float fade);
+    // The GPU-driven frames (render/gpu_lod.hpp): the one command of `prototype` at byte
+    // `commandOffset` of the bound GL_DRAW_INDIRECT_BUFFER (its trees' records consecutive).
+    void drawIndirect(std::size_t prototype, GLintptr commandOffset);
     const TreeVolumePrototype& prototype(std::size_t i) const { return prototypes_[i]; }
     std::int64_t bytes() const;
 
@@ -121,6 +125,8 @@ private:
     GLint firstTree_ = -1, fade_ = -1, gridMin_ = -1, gridMax_ = -1, gridCell_ = -1, sphere_ = -1, needleDiffuse_ = -1,
           needleSpecular_ = -1, barkDiffuse_ = -1, barkSpecular_ = -1;
     std::size_t current_ = SIZE_MAX; // the prototype whose uniforms the program holds
+    GLint lodDraw_ = -1;             // uLodDraw, without GL_ARB_shader_draw_parameters
+    void usePrototype(std::size_t prototype);
     std::vector<TreeVolumePrototype> prototypes_;
 };
 

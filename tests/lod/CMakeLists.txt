@@ -31,3 +31,5 @@ conifer_lod_test(test_lod_limits 300)
 # Level 4, the whole tree: its tables, the tree at lim3 against levels 3 and 0 for every
 # prototype of the list, the jump at lim3, sub-pixel trees keeping their coverage.
 conifer_lod_test(test_lod_tree 300)
+# The GPU-driven level frames against the CPU path: the same trees per level, the same image.
+conifer_lod_test(test_gpu_lod 300)

@@ -154,6 +154,7 @@ TEST_F(LodCullGl, CrossingTreeRendersAsWithoutCulling) {
         scene::LodSettings lod = s.lod;
         lod.level = level;
         r.setLod(lod);
+        r.setCpuLod(true); // the CPU path's masks and their counts (the GPU path: test_gpu_lod)
         render::RenderTarget target(320, 180);
         r.setClusterCulling(false);
         r.render(cam, target);
@@ -192,6 +193,7 @@ TEST_F(LodCullGl, FrameTimeWithAndWithoutCulling) {
     scene::LodSettings lod = s.lod;
     lod.level = "1";
     r.setLod(lod);
+    r.setCpuLod(true); // the CPU path counts the culled clusters
     render::RenderTarget target(320, 180);
     const render::CameraView cam = edgeView();
     auto median = [&](bool on) {

@@ -1,0 +1,80 @@
+#version 450 core
+// GPU-driven level frames, step 3 (lod/gpu_lod.glsl): sorted position p becomes draw record p
+// (lod/lod_items.glsl) and the indirect commands of its group, at its place in the group's
+// section of the command buffers: a group's commands are its draws back to front, as one
+// glMultiDraw*IndirectCount draws them (render::GpuLod). Per draw: the wood (every level but
+// level 4; a zero count where the tree's wood is drawn with its other level) and the level's
+// items; level 4: one command per prototype covering all its trees (4 vertices per tree, the
+// records consecutive), the CPU path's batching of consecutive level-4 trees.
+#include "lod/gpu_lod.glsl"
+
+layout(local_size_x = 64) in;
+
+// render::LodDrawRecord (lod/lod_items.glsl)
+struct LodDrawRecord {
+    uint instance;
+    float fade;
+    float woodFade;
+    int clusterMaskOffset;
+};
+layout(std430, binding = 9) writeonly buffer LodDraws { LodDrawRecord lodDraws[]; };
+// DrawElementsIndirectCommand (count, instanceCount, firstIndex, baseVertex, baseInstance):
+// sections of uInstanceCount commands, wood of programs 1-4, then the items of programs 1, 3
+// and 4, each section the prototypes' ranges (LodPrototypeGpu::limitsGiven.w) in turn.
+layout(std430, binding = 16) writeonly buffer ElementCommands { uint elementCommands[]; };
+// DrawArraysIndirectCommand (count, instanceCount, first, baseInstance): level 2's sprites.
+layout(std430, binding = 17) writeonly buffer ArrayCommands { uint arrayCommands[]; };
+// Level 4: one DrawElementsIndirectCommand per prototype.
+layout(std430, binding = 18) writeonly buffer VolumeCommands { uint volumeCommands[]; };
+
+uniform uint uKeyCount;
+uniform int uClusterCulling; // crossing trees test their items' clusters (lod_items.glsl)
+
+void elementCommand(uint index, uint count, uint baseVertex, uint baseInstance) {
+    elementCommands[5u * index] = count;
+    elementCommands[5u * index + 1u] = 1u;
+    elementCommands[5u * index + 2u] = 0u;
+    elementCommands[5u * index + 3u] = baseVertex;
+    elementCommands[5u * index + 4u] = baseInstance;
+}
+
+void main() {
+    uint p = gl_GlobalInvocationID.x;
+    if (p >= uKeyCount) return;
+    uvec4 key = drawKeys[p];
+    if (key.x == LOD_NO_GROUP) return;
+    uint g = key.x, P = uint(uPrototypeCount);
+    uint program = g / P, proto = g % P;
+    uint start = 0u;
+    for (uint h = 0u; h < g; ++h) start += counters[h];
+    uint local = p - start;
+    uvec4 info = drawInfo[key.z];
+    bool crossing = (info.w & LOD_FLAG_CROSSING) != 0u;
+    lodDraws[p] = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
+                                crossing && uClusterCulling != 0 ? -2 : -1);
+    if (program == uint(LOD_PROGRAM_VOLUME)) {
+        if (local == 0u) {
+            volumeCommands[5u * proto] = 6u * counters[g];
+            volumeCommands[5u * proto + 1u] = 1u;
+            volumeCommands[5u * proto + 2u] = 0u;
+            volumeCommands[5u * proto + 3u] = 0u;
+            volumeCommands[5u * proto + 4u] = p;
+        }
+        return;
+    }
+    LodPrototypeGpu pr = prototypes[proto];
+    uint N = uint(uInstanceCount), slot = pr.limitsGiven.w + local, bucket = info.w & 31u;
+    uint wood = pr.items.y;
+    elementCommand((program - 1u) * N + slot, (info.w & LOD_FLAG_WOOD) != 0u ? 6u * wood : 0u, 4u * bucket * wood, p);
+    if (program == uint(LOD_PROGRAM_SPRITES)) {
+        uint cones = pr.items.z;
+        arrayCommands[4u * slot] = cones;
+        arrayCommands[4u * slot + 1u] = 1u;
+        arrayCommands[4u * slot + 2u] = bucket * cones;
+        arrayCommands[4u * slot + 3u] = p;
+        return;
+    }
+    uint items = program == uint(LOD_PROGRAM_TWIGS) ? pr.items.w : program == uint(LOD_PROGRAM_RESOLVED) ? pr.items.z : pr.items.x;
+    uint section = program == uint(LOD_PROGRAM_TWIGS) ? 4u : program == uint(LOD_PROGRAM_RESOLVED) ? 5u : 6u;
+    elementCommand(section * N + slot, 6u * items, 4u * bucket * items, p);
+}

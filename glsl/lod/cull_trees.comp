@@ -1,0 +1,168 @@
+#version 450 core
+// GPU-driven level frames, step 1 (lod/gpu_lod.glsl): per tree the frustum test, the level
+// choice and its cross-fade, the order bucket and level 2's sprites or resolved cones; each
+// a port of the CPU path's (render::FrameRenderer::drawTreesLod, render::chooseLevel,
+// render::LodPass::coneResolved) on the same inputs, the limits in double precision as
+// there, so both choose the same trees at the same levels. The constants come from C++ as
+// uniforms (kProxyReachPixels, kResolvedConePixels, orderBucketDirections): one source.
+// Invocation i < uInstanceCount: tree i, draw ids 2i and 2i + 1; beyond: the padding keys up
+// to the sort's power of two.
+#include "lib/frame.glsl"
+#include "tree/tree_instances.glsl"
+#include "lod/gpu_lod.glsl"
+
+layout(local_size_x = 64) in;
+
+// Per instance, resident: the bounding sphere in world space (centre, radius: computed once
+// by render::treePointToWorld, as the CPU path computes it) and the prototype.
+layout(std430, binding = 11) readonly buffer TreeSpheres { vec4 treeSpheres[]; };
+layout(std430, binding = 19) readonly buffer TreePrototypes { uint treePrototypes[]; };
+
+uniform vec4 uFrustum[6];
+uniform int uForcedLevel;   // 1-4, or 0 for auto
+uniform double uFadeBand;
+uniform int uWholeTrees;    // level 4 has its tables (else drawn at level 3, as LodPass does)
+uniform float uProxyReachPixels;
+uniform float uResolvedConePixels;
+uniform vec3 uBucketDirections[26];
+uniform uint uKeyCount;     // the sort's power of two
+
+// render::chooseLevel.
+struct LodChoice { int nearLevel; int farLevel; float weightFar; };
+
+LodChoice fadeAt(double d, double lim, double band, int nearLevel, int farLevel) {
+    LodChoice c = LodChoice(nearLevel, farLevel, 0.0);
+    double start = lim * (1.0lf - band);
+    if (d >= lim) {
+        c.nearLevel = farLevel;
+        c.weightFar = 0.0;
+    } else if (band > 0.0lf && d > start) {
+        c.weightFar = float((d - start) / (lim - start));
+    } else {
+        c.farLevel = nearLevel;
+    }
+    return c;
+}
+
+LodChoice chooseLevel(double d, dvec3 lim, double fadeBand) {
+    double band = clamp(fadeBand, 0.0lf, 1.0lf);
+    double lim3 = max(lim.z, lim.y);
+    LodChoice c;
+    if (d < lim.x) c = fadeAt(d, lim.x, band, 1, 2);
+    else if (d < lim.y || lim.z <= 0.0lf) c = fadeAt(d, lim.y, band, 2, lim3 > lim.y || lim.z <= 0.0lf ? 3 : 4);
+    else c = fadeAt(d, lim3, band, 3, 4);
+    if (c.weightFar == 0.0) c.farLevel = c.nearLevel;
+    return c;
+}
+
+// render::orderBucket of the tree-space view direction.
+uint orderBucket(vec3 dir) {
+    uint best = 0u;
+    float bestDot = -2.0;
+    for (int i = 0; i < 26; ++i) {
+        float d = dot(uBucketDirections[i], dir);
+        if (d > bestDot) {
+            bestDot = d;
+            best = uint(i);
+        }
+    }
+    return best;
+}
+
+// The inverse of treeDirToWorld (render/lod_pass.cpp worldDirToTree).
+vec3 worldDirToTreeOf(TreeInstanceGpu t, vec3 d) {
+    float c = cos(t.tintRotation.a), s = sin(t.tintRotation.a);
+    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+}
+
+uint programOf(int level, bool resolved) {
+    if (level == 4) return uWholeTrees != 0 ? uint(LOD_PROGRAM_VOLUME) : uint(LOD_PROGRAM_TWIGS);
+    if (level == 3) return uint(LOD_PROGRAM_TWIGS);
+    if (level == 2) return resolved ? uint(LOD_PROGRAM_RESOLVED) : uint(LOD_PROGRAM_SPRITES);
+    return uint(LOD_PROGRAM_NEEDLES);
+}
+
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (2u * i >= uKeyCount) return;
+    const uvec4 none = uvec4(LOD_NO_GROUP, 0xffffffffu, 0xffffffffu, 0u);
+    if (i >= uint(uInstanceCount)) {
+        drawKeys[2u * i] = none;
+        drawKeys[2u * i + 1u] = none;
+        return;
+    }
+    TreeInstanceGpu t = trees[i];
+    uint proto = treePrototypes[i];
+    LodPrototypeGpu p = prototypes[proto];
+    vec3 centre = treeSpheres[i].xyz;
+    float radius = treeSpheres[i].w;
+    float distance = length(centre - frame.eyeWorld.xyz);
+    float pixelAngle = frame.viewport.z;
+    // Grown by the proxies' reach past the geometry (render::proxyPaddingWorld).
+    float reach = radius + uProxyReachPixels * pixelAngle * (distance + radius);
+    bool inside = true;
+    for (int k = 0; k < 6; ++k) {
+        float s = dot(uFrustum[k].xyz, centre) + uFrustum[k].w;
+        if (s < -reach) {
+            atomicAdd(counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_CULLED], 1u);
+            drawKeys[2u * i] = none;
+            drawKeys[2u * i + 1u] = none;
+            return;
+        }
+        if (s < reach) inside = false;
+    }
+    uint stats = uint(uPrototypeCount * LOD_PROGRAMS);
+    if (!inside) atomicAdd(counters[stats + LOD_STAT_CROSSING], 1u);
+
+    // The level(s): forced, or by distance with the limits scaled with the tree.
+    LodChoice c = LodChoice(uForcedLevel, uForcedLevel, 0.0);
+    if (uForcedLevel == 0) {
+        double scale = double(t.positionScale.w);
+        dvec3 lim = p.limits.xyz;
+        if (p.limitsGiven.x == 0u) lim.x *= scale;
+        if (p.limitsGiven.y == 0u) lim.y = max(lim.y * scale, lim.x);
+        if (p.limitsGiven.z == 0u) lim.z = max(lim.z * scale, lim.y);
+        lim *= p.limits.w; // the frame budget's factor (1: full quality)
+        c = chooseLevel(double(distance), lim, uFadeBand);
+    }
+    atomicAdd(counters[stats + LOD_STAT_LEVEL0 + uint(c.nearLevel)], 1u);
+
+    // Order bucket: the view direction in tree space (LodPass::draw's bucketOf).
+    vec3 view = centre - frame.eyeWorld.xyz;
+    float len = length(view);
+    uint bucket = orderBucket(worldDirToTreeOf(t, len > 0.0 ? view / len : vec3(0.0, 0.0, -1.0)));
+    // Level 2 resolved where its nearest cones are kResolvedConePixels or more across.
+    float coneWorld = 2.0 * t.positionScale.w * p.cone.x;
+    float nearest = max(distance - radius, coneWorld);
+    bool resolved = coneWorld / (pixelAngle * nearest) >= uResolvedConePixels;
+
+    uint flags = bucket | (inside ? 0u : LOD_FLAG_CROSSING);
+    uint distanceKey = ~floatBitsToUint(distance); // distance >= 0: farthest first
+    uvec4 keyNear = none, keyFar = none;
+    if (c.weightFar > 0.0 && c.farLevel != c.nearLevel) {
+        atomicAdd(counters[stats + LOD_STAT_FADING], 1u);
+        // The far level with the wood; level 4's volume has its own wood, so a nearer level
+        // fading into it draws its wood at its own weight (FrameRenderer::drawTreesLod).
+        bool nearWood = c.farLevel == 4;
+        uint gFar = programOf(c.farLevel, resolved) * uint(uPrototypeCount) + proto;
+        uint gNear = programOf(c.nearLevel, resolved) * uint(uPrototypeCount) + proto;
+        drawInfo[2u * i] = uvec4(i, floatBitsToUint(c.weightFar), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
+        float wNear = 1.0 - c.weightFar;
+        drawInfo[2u * i + 1u] = uvec4(i, floatBitsToUint(wNear), floatBitsToUint(nearWood ? wNear : 1.0),
+                                      flags | (nearWood ? LOD_FLAG_WOOD : 0u));
+        keyFar = uvec4(gFar, distanceKey, 2u * i, 0u);
+        keyNear = uvec4(gNear, distanceKey, 2u * i + 1u, 0u);
+        atomicAdd(counters[gFar], 1u);
+        atomicAdd(counters[gNear], 1u);
+        if (c.farLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
+        if (nearWood) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
+    } else {
+        uint g = programOf(c.nearLevel, resolved) * uint(uPrototypeCount) + proto;
+        drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
+        keyFar = uvec4(g, distanceKey, 2u * i, 0u);
+        atomicAdd(counters[g], 1u);
+        if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
+    }
+    drawKeys[2u * i] = keyFar;
+    drawKeys[2u * i + 1u] = keyNear;
+}

@@ -1,0 +1,59 @@
+// The GPU-driven level frames (render/gpu_lod.hpp): what lod/cull_trees.comp,
+// lod/sort_draws.comp and lod/build_draws.comp share. Mirrors render::LodPrototypeGpu and the
+// layout of render::GpuLod's buffers (std430).
+//
+// A frame: cull_trees writes, per tree, up to two draws (a tree in a fade band is drawn at two
+// levels) as sort keys (group, ~distance bits, draw id) and counts the draws of each group;
+// sort_draws sorts the keys (bitonic, the keys are unique: deterministic); build_draws turns
+// sorted position p into draw record p and the indirect commands of its group. A group is a
+// level's program and a prototype, g = program * prototypes + prototype, the programs in the
+// order they are drawn (far levels first):
+//   0 level 4 (the whole tree), 1 level 3 (twigs), 2 level 2 sprites, 3 level 2 resolved
+//   cones, 4 level 1 (needle strips);
+// so the sorted keys are the frame's blended draws in drawing order, back to front within
+// each group, as the CPU path orders them within each level and prototype.
+#ifndef CONIFER_GPU_LOD_GLSL
+#define CONIFER_GPU_LOD_GLSL
+
+#define LOD_PROGRAMS 5
+#define LOD_PROGRAM_VOLUME 0
+#define LOD_PROGRAM_TWIGS 1
+#define LOD_PROGRAM_SPRITES 2
+#define LOD_PROGRAM_RESOLVED 3
+#define LOD_PROGRAM_NEEDLES 4
+#define LOD_NO_GROUP 0xffffffffu
+
+// Per prototype, per frame (render::LodPrototypeGpu, 96 bytes).
+struct LodPrototypeGpu {
+    dvec4 limits;      // lim1, lim2, lim3 at instance scale 1 (render::resolveLodLimits), lod scale
+    vec4 sphere;       // xyz centre (tree space), w radius: the tree's bounding sphere
+    vec4 cone;         // x the needle cone's rim radius (tree space)
+    uvec4 limitsGiven; // xyz: the scene gives lim1, lim2, lim3 (not scaled with the tree); w: the
+                       // prototype's first command in each program's section
+    uvec4 items;       // needles, wood segments, cones, twigs
+};
+layout(std430, binding = 12) readonly buffer LodPrototypes { LodPrototypeGpu prototypes[]; };
+
+// The sort keys: (group or LOD_NO_GROUP, ~floatBits(distance): farthest first, draw id
+// 2 instance + k, 0).
+layout(std430, binding = 13) buffer DrawKeys { uvec4 drawKeys[]; };
+// Per draw id: (instance, fade bits, wood fade bits, flags: bucket in bits 0-4, wood drawn
+// bit 5, crossing the frustum bit 6).
+layout(std430, binding = 14) buffer DrawInfo { uvec4 drawInfo[]; };
+#define LOD_FLAG_WOOD 32u
+#define LOD_FLAG_CROSSING 64u
+
+// The frame's counters: [0, G) draws per group (the multi-draws' counts,
+// GL_PARAMETER_BUFFER), then LOD_STATS_COUNT statistics, then per prototype the draws with
+// wood (render::GpuLodCounters reads them back).
+layout(std430, binding = 15) buffer Counters { uint counters[]; };
+#define LOD_STAT_LEVEL0 0   // five: trees per (nearer) level
+#define LOD_STAT_FADING 5
+#define LOD_STAT_CULLED 6
+#define LOD_STAT_CROSSING 7
+#define LOD_STATS_COUNT 8
+
+uniform int uInstanceCount;
+uniform int uPrototypeCount;
+
+#endif

@@ -1,0 +1,258 @@
+#include "render/gpu_lod.hpp"
+
+#include "render/lod_clusters.hpp"
+#include "render/lod_pass.hpp"
+
+#include <algorithm>
+#include <bit>
+
+namespace conifer::render {
+
+namespace {
+// Buffer bindings of glsl/lod/gpu_lod.glsl, cull_trees.comp and build_draws.comp.
+constexpr unsigned kTreeSphereBinding = 11;
+constexpr unsigned kPrototypeBinding = 12;
+constexpr unsigned kDrawKeyBinding = 13;
+constexpr unsigned kDrawInfoBinding = 14;
+constexpr unsigned kCounterBinding = 15;
+constexpr unsigned kElementCommandBinding = 16;
+constexpr unsigned kArrayCommandBinding = 17;
+constexpr unsigned kVolumeCommandBinding = 18;
+constexpr unsigned kTreePrototypeBinding = 19;
+constexpr int kLocalSize = 64;
+constexpr int kStatsCount = 8; // LOD_STATS_COUNT
+constexpr GLsizeiptr kElementCommandBytes = 5 * sizeof(std::uint32_t);
+constexpr GLsizeiptr kArrayCommandBytes = 4 * sizeof(std::uint32_t);
+constexpr int kElementSections = 7;
+
+GLuint groupsFor(std::uint32_t invocations) { return (invocations + kLocalSize - 1) / kLocalSize; }
+} // namespace
+
+std::map<std::string, std::string> lodItemDefines() {
+    return {{"LOD_DRAW_PARAMETERS", GLAD_GL_ARB_shader_draw_parameters ? "1" : "0"},
+            {"LOD_PROXY_REACH_PIXELS", std::to_string(kProxyReachPixels)}};
+}
+
+bool gpuLodSupported(std::string* whyNot) {
+    if (!GLAD_GL_ARB_shader_draw_parameters) {
+        if (whyNot) *whyNot = "the driver lacks GL_ARB_shader_draw_parameters (the draw records' base instance)";
+        return false;
+    }
+    return true;
+}
+
+GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, const std::vector<LodPrototypeItems>& items,
+               bool wholeTrees)
+    : world_(world), wholeTrees_(wholeTrees), indirectCount_(GLAD_GL_ARB_indirect_parameters) {
+    cull_ = shaders.program({"lod/cull_trees.comp"});
+    sort_ = shaders.program({"lod/sort_draws.comp"});
+    build_ = shaders.program({"lod/build_draws.comp"});
+    auto loc = [](const gl::Program& p, const char* name) { return glGetUniformLocation(p.id(), name); };
+    cullFrustum_ = loc(cull_, "uFrustum");
+    cullForced_ = loc(cull_, "uForcedLevel");
+    cullFadeBand_ = loc(cull_, "uFadeBand");
+    cullWholeTrees_ = loc(cull_, "uWholeTrees");
+    cullReach_ = loc(cull_, "uProxyReachPixels");
+    cullResolved_ = loc(cull_, "uResolvedConePixels");
+    cullBuckets_ = loc(cull_, "uBucketDirections");
+    cullKeyCount_ = loc(cull_, "uKeyCount");
+    cullInstances_ = loc(cull_, "uInstanceCount");
+    cullPrototypes_ = loc(cull_, "uPrototypeCount");
+    sortK_ = loc(sort_, "uK");
+    sortJ_ = loc(sort_, "uJ");
+    sortKeyCount_ = loc(sort_, "uKeyCount");
+    buildKeyCount_ = loc(build_, "uKeyCount");
+    buildInstances_ = loc(build_, "uInstanceCount");
+    buildPrototypes_ = loc(build_, "uPrototypeCount");
+    buildCulling_ = loc(build_, "uClusterCulling");
+
+    // Resident: each instance's world bounding sphere, computed as the CPU path computes it
+    // (treePointToWorld), and its prototype.
+    const std::size_t n = world.instances.size(), protos = world.prototypes.size();
+    std::vector<glm::vec4> spheres;
+    std::vector<std::uint32_t> prototypeOf;
+    spheres.reserve(n);
+    prototypeOf.reserve(n);
+    instancesOf_.assign(protos, 0);
+    for (const forest::TreeInstance& t : world.instances) {
+        const forest::TreeModel& m = world.prototypes[t.prototype].model;
+        spheres.emplace_back(treePointToWorld(t, glm::vec3(m.sphereCentre)), t.scale * static_cast<float>(m.sphereRadiusWorld));
+        prototypeOf.push_back(static_cast<std::uint32_t>(t.prototype));
+        ++instancesOf_[t.prototype];
+    }
+    spheres_ = gl::staticBuffer(spheres, residentBytes_);
+    prototypeOf_ = gl::staticBuffer(prototypeOf, residentBytes_);
+
+    // Per prototype: its constants (rewritten each frame with the frame's limits) and where
+    // its commands start in each section.
+    firstOf_.assign(protos, 0);
+    for (std::size_t p = 1; p < protos; ++p) firstOf_[p] = firstOf_[p - 1] + instancesOf_[p - 1];
+    prototypeData_.resize(protos);
+    for (std::size_t p = 0; p < protos; ++p) {
+        const forest::TreeModel& m = world.prototypes[p].model;
+        LodPrototypeGpu& g = prototypeData_[p];
+        g.sphere = glm::vec4(glm::vec3(m.sphereCentre), static_cast<float>(m.sphereRadiusWorld));
+        g.cone = glm::vec4(static_cast<float>(m.cone.rimRadiusWorld), 0, 0, 0);
+        g.limitsGiven.w = firstOf_[p];
+        g.items = {items[p].needles, items[p].wood, items[p].cones, items[p].twigs};
+    }
+    prototypes_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(std::max<std::size_t>(protos, 1) * sizeof(LodPrototypeGpu)));
+    prototypeBytes_ = static_cast<std::int64_t>(sizeof(LodPrototypeGpu) + kElementCommandBytes);
+
+    // Per frame: two draws per tree at most, sorted in a power of two.
+    keyCount_ = std::bit_ceil(static_cast<std::uint32_t>(std::max<std::size_t>(2 * n, 2)));
+    const int log2Keys = std::countr_zero(keyCount_);
+    sortPasses_ = log2Keys * (log2Keys + 1) / 2;
+    counterWords_ = static_cast<std::uint32_t>(kLodPrograms * protos + kStatsCount + protos);
+    auto frameBuffer = [&](GLsizeiptr bytes) {
+        frameBytes_ += bytes;
+        return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
+    };
+    keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 16);
+    drawInfo_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * 16);
+    records_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * static_cast<GLsizeiptr>(sizeof(LodDrawRecord)));
+    counters_ = frameBuffer(counterWords_ * 4);
+    for (gl::Buffer& b : counterRing_) b = frameBuffer(counterWords_ * 4);
+    elementCommands_ = frameBuffer(kElementSections * static_cast<GLsizeiptr>(n) * kElementCommandBytes);
+    arrayCommands_ = frameBuffer(static_cast<GLsizeiptr>(n) * kArrayCommandBytes);
+    volumeCommands_ = frameBuffer(static_cast<GLsizeiptr>(protos) * kElementCommandBytes);
+    counterData_.assign(counterWords_, 0);
+    counts_.groupDraws.assign(kLodPrograms * protos, 0);
+    counts_.woodDraws.assign(protos, 0);
+
+    // The constants, from their C++ definitions (one source).
+    glProgramUniform1f(cull_.id(), cullReach_, kProxyReachPixels);
+    glProgramUniform1f(cull_.id(), cullResolved_, kResolvedConePixels);
+    glProgramUniform3fv(cull_.id(), cullBuckets_, kOrderBuckets, &orderBucketDirections()[0].x);
+    glProgramUniform1i(cull_.id(), cullWholeTrees_, wholeTrees ? 1 : 0);
+    for (GLuint id : {cull_.id(), build_.id()}) {
+        glProgramUniform1i(id, glGetUniformLocation(id, "uInstanceCount"), static_cast<GLint>(n));
+        glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));
+    }
+    for (GLuint id : {cull_.id(), sort_.id(), build_.id()})
+        glProgramUniform1ui(id, glGetUniformLocation(id, "uKeyCount"), keyCount_);
+}
+
+GLintptr GpuLod::elementOffset(int section, std::size_t p) const {
+    return (static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) + firstOf_[p]) * kElementCommandBytes;
+}
+GLintptr GpuLod::arrayOffset(std::size_t p) const { return static_cast<GLintptr>(firstOf_[p]) * kArrayCommandBytes; }
+GLintptr GpuLod::volumeOffset(std::size_t p) const { return static_cast<GLintptr>(p) * kElementCommandBytes; }
+GLintptr GpuLod::countOffset(LodProgramKind program, std::size_t p) const {
+    return static_cast<GLintptr>((static_cast<std::size_t>(program) * world_.prototypes.size() + p) * sizeof(std::uint32_t));
+}
+
+void GpuLod::run(const GpuLodFrame& f) {
+    ++frame_;
+    const std::size_t protos = world_.prototypes.size();
+    // Per prototype: the frame's limits (the pixel angle follows the target and the field of view).
+    for (std::size_t p = 0; p < protos; ++p) {
+        const LodLimits lim = resolveLodLimits(*f.lod, world_.prototypes[p].model, f.pixelAngle);
+        LodPrototypeGpu& g = prototypeData_[p];
+        g.limits = {lim.lim1World, lim.lim2World, lim.lim3World, f.lodScale};
+        g.limitsGiven.x = f.lod->lim1World > 0 ? 1u : 0u;
+        g.limitsGiven.y = f.lod->lim2World > 0 ? 1u : 0u;
+        g.limitsGiven.z = f.lod->lim3World > 0 ? 1u : 0u;
+    }
+    if (protos > 0)
+        glNamedBufferSubData(prototypes_.id(), 0, static_cast<GLsizeiptr>(protos * sizeof(LodPrototypeGpu)), prototypeData_.data());
+    const std::uint32_t zero = 0;
+    glClearNamedBufferData(counters_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glClearNamedBufferData(volumeCommands_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    if (!indirectCount_) {
+        // Without the GPU-written counts each multi-draw runs over its whole section: the
+        // commands past the group's draws must be empty.
+        glClearNamedBufferData(elementCommands_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+        glClearNamedBufferData(arrayCommands_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, f.instances);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSphereBinding, spheres_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, prototypeOf_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kPrototypeBinding, prototypes_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawKeyBinding, keys_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawInfoBinding, drawInfo_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kCounterBinding, counters_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, records_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kElementCommandBinding, elementCommands_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kArrayCommandBinding, arrayCommands_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kVolumeCommandBinding, volumeCommands_.id());
+
+    // 1. Cull, choose, key: one invocation per pair of keys.
+    const GLuint cull = cull_.id();
+    glProgramUniform4fv(cull, cullFrustum_, 6, &f.frustum.planes[0].x);
+    glProgramUniform1i(cull, cullForced_, f.forcedLevel);
+    glProgramUniform1d(cull, cullFadeBand_, f.lod->fadeBand);
+    glUseProgram(cull);
+    glDispatchCompute(groupsFor(keyCount_ / 2), 1, 1);
+
+    // 2. Sort: log2(n) (log2(n) + 1) / 2 passes, whatever the number of trees seen.
+    const GLuint sort = sort_.id();
+    glUseProgram(sort);
+    for (std::uint32_t k = 2; k <= keyCount_; k *= 2)
+        for (std::uint32_t j = k / 2; j > 0; j /= 2) {
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+            glProgramUniform1ui(sort, sortK_, k);
+            glProgramUniform1ui(sort, sortJ_, j);
+            glDispatchCompute(groupsFor(keyCount_ / 2), 1, 1);
+        }
+
+    // 3. Records and commands.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glProgramUniform1i(build_.id(), buildCulling_, f.clusterCulling ? 1 : 0);
+    glUseProgram(build_.id());
+    glDispatchCompute(groupsFor(keyCount_), 1, 1);
+    glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    glUseProgram(0);
+
+    // The counters: copied into the ring, read back kCounterFrames - 1 frames late (a copy that
+    // old is done: render() has waited for each of those frames' timer queries), or now.
+    const int ring = static_cast<int>(frame_ % kCounterFrames);
+    glCopyNamedBufferSubData(counters_.id(), counterRing_[static_cast<std::size_t>(ring)].id(), 0, 0, counterWords_ * 4);
+}
+
+void GpuLod::collectCounts() {
+    const int ring = static_cast<int>(frame_ % kCounterFrames);
+    if (waitForCounts_) {
+        readCounters(ring);
+        counts_.frame = frame_;
+    } else if (frame_ >= kCounterFrames) {
+        readCounters(static_cast<int>((frame_ + 1) % kCounterFrames));
+        counts_.frame = frame_ - (kCounterFrames - 1);
+    }
+}
+
+std::vector<GpuLod::Draw> GpuLod::readDraws() const {
+    std::vector<glm::uvec4> keys(keyCount_), info(2 * world_.instances.size());
+    glGetNamedBufferSubData(keys_.id(), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec4)), keys.data());
+    if (!info.empty())
+        glGetNamedBufferSubData(drawInfo_.id(), 0, static_cast<GLsizeiptr>(info.size() * sizeof(glm::uvec4)), info.data());
+    const std::uint32_t protos = static_cast<std::uint32_t>(world_.prototypes.size());
+    std::vector<Draw> out;
+    for (const glm::uvec4& k : keys) {
+        if (k.x == 0xffffffffu) break;
+        const glm::uvec4 d = info.at(k.z);
+        Draw draw;
+        draw.instance = d.x;
+        draw.prototype = k.x % protos;
+        draw.program = static_cast<LodProgramKind>(k.x / protos);
+        draw.fade = std::bit_cast<float>(d.y);
+        draw.woodFade = std::bit_cast<float>(d.z);
+        draw.wood = (d.w & 32u) != 0;
+        out.push_back(draw);
+    }
+    return out;
+}
+
+void GpuLod::readCounters(int ring) {
+    glGetNamedBufferSubData(counterRing_[static_cast<std::size_t>(ring)].id(), 0, counterWords_ * 4, counterData_.data());
+    const std::size_t groups = counts_.groupDraws.size(), protos = counts_.woodDraws.size();
+    std::copy_n(counterData_.begin(), groups, counts_.groupDraws.begin());
+    for (int l = 0; l < 5; ++l) counts_.treesPerLevel[static_cast<std::size_t>(l)] = counterData_[groups + static_cast<std::size_t>(l)];
+    counts_.fading = counterData_[groups + 5];
+    counts_.culled = counterData_[groups + 6];
+    counts_.crossing = counterData_[groups + 7];
+    std::copy_n(counterData_.begin() + static_cast<std::ptrdiff_t>(groups + kStatsCount), protos, counts_.woodDraws.begin());
+    counts_.valid = true;
+}
+
+} // namespace conifer::render

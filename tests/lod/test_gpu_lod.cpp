@@ -1,0 +1,272 @@
+// The GPU-driven level frames (render/gpu_lod.hpp) against the CPU path they replace
+// (FrameRenderer::setCpuLod): on the seed's scenes, at the scene's camera, inside the forest
+// and where the frustum cuts trees, at auto and forced levels, the GPU path draws the same
+// trees at the same levels with the same weights, in the CPU path's back-to-front order
+// within each level and prototype, counts the same per level, and gives the same image but
+// for the pixels where the GPU path's per-group order (a group's thin wood before its
+// foliage, docs/lod.md "GPU-driven frames") blends overlapping trees in another order.
+// The differences are printed ("[gpu-lod] ...") and copied into docs/lod.md.
+#include "render/frame_renderer.hpp"
+#include "render/gpu_lod.hpp"
+#include "render/lod_pass.hpp"
+#include "render/offscreen.hpp"
+#include "scene/scene.hpp"
+
+#include "support/gl_suite.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+using namespace conifer;
+
+namespace {
+
+class LodGpuGl : public conifer::testing::GlSuite {};
+
+int levelOf(render::LodProgramKind k) {
+    switch (k) {
+    case render::LodProgramKind::Volume: return 4;
+    case render::LodProgramKind::Twigs: return 3;
+    case render::LodProgramKind::Sprites:
+    case render::LodProgramKind::Resolved: return 2;
+    default: return 1;
+    }
+}
+
+// One draw as both paths describe it: instance, weight, thin wood and its weight.
+using DrawKey = std::tuple<std::uint32_t, float, bool, float>;
+// (level, prototype) -> its draws in drawing order.
+using Groups = std::map<std::pair<int, std::uint32_t>, std::vector<DrawKey>>;
+
+Groups cpuGroups(const render::FrameRenderer& r) {
+    Groups g;
+    for (const render::LodTreeDraw& d : r.cpuLodDraws()) {
+        const std::uint32_t proto = static_cast<std::uint32_t>(r.world().instances[d.instance].prototype);
+        // The wood of a level-4 draw is in its volume: neither path draws it as strips.
+        const bool wood = d.drawWood && d.level != 4;
+        g[{d.level, proto}].emplace_back(d.instance, d.weight, wood, wood ? d.woodWeight : 1.0f);
+    }
+    return g;
+}
+
+Groups gpuGroups(const render::FrameRenderer& r) {
+    Groups g;
+    for (const render::GpuLod::Draw& d : r.lodPass()->gpuLod().readDraws()) {
+        const int level = levelOf(d.program);
+        const bool wood = d.wood && level != 4;
+        g[{level, d.prototype}].emplace_back(d.instance, d.fade, wood, wood ? d.woodFade : 1.0f);
+    }
+    return g;
+}
+
+struct Case {
+    std::string sceneFile;
+    std::string level;
+    std::string view; // "scene", "inside", "cut"
+};
+
+render::CameraView viewOf(const scene::Scene& s, const render::FrameRenderer& r, const std::string& view) {
+    render::CameraView cam = render::sceneCamera(s);
+    if (view == "inside") {
+        // Among the trees, 2 m above the ground, looking across the stand.
+        const float y = r.terrain().height(5, 20) + 2.0f;
+        cam.eye = {5, y, 20};
+        cam.target = {-40, y + 4, -30};
+    } else if (view == "cut") {
+        // The scene's view turned so that the image's edges cut through trees.
+        const glm::vec3 d = cam.target - cam.eye;
+        cam.target = cam.eye + glm::vec3(d.x * 0.8f + d.z * 0.35f, d.y, d.z * 0.8f - d.x * 0.35f);
+    }
+    return cam;
+}
+
+} // namespace
+
+TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
+    const std::vector<Case> cases = {
+        {"single_simple_pine.json", "auto", "scene"}, {"single_simple_pine.json", "1", "scene"},
+        {"single_simple_pine.json", "2", "cut"},      {"single_simple_pine.json", "3", "scene"},
+        {"single_simple_pine.json", "4", "scene"},    {"paper_5_2_204_trees.json", "auto", "scene"},
+        {"paper_5_2_204_trees.json", "auto", "inside"}, {"paper_5_2_204_trees.json", "auto", "cut"},
+        {"paper_5_2_204_trees.json", "3", "cut"},
+    };
+    std::map<std::string, scene::Scene> scenes;
+    for (const Case& c : cases) {
+        if (!scenes.count(c.sceneFile)) scenes.emplace(c.sceneFile, scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + c.sceneFile));
+        const scene::Scene& s = scenes.at(c.sceneFile);
+        render::FrameRenderer r(*shaders_, s);
+        scene::LodSettings lod = s.lod;
+        lod.level = c.level;
+        r.setLod(lod);
+        ASSERT_TRUE(r.lodPass() && r.lodPass()->hasGpuLod()) << "the driver lacks what the GPU path needs";
+        r.setWaitForLodCounts(true);
+        const render::CameraView cam = viewOf(s, r, c.view);
+        render::RenderTarget target(240, 135);
+        const std::string what = c.sceneFile + " level " + c.level + " view " + c.view;
+
+        r.setCpuLod(true);
+        r.render(cam, target);
+        const image::LinearImage cpu = target.read();
+        const render::FrameStats cs = r.stats();
+        const Groups cg = cpuGroups(r);
+        r.setCpuLod(false);
+        r.render(cam, target);
+        const image::LinearImage gpu = target.read();
+        const render::FrameStats gs = r.stats();
+        const Groups gg = gpuGroups(r);
+
+        ASSERT_FALSE(cs.gpuLod) << what;
+        ASSERT_TRUE(gs.gpuLod) << what;
+        EXPECT_EQ(gs.lodCountsLag, 0) << what;
+        for (int l = 0; l < 5; ++l) EXPECT_EQ(gs.treesPerLevel[l], cs.treesPerLevel[l]) << what << " level " << l;
+        EXPECT_EQ(gs.treesFading, cs.treesFading) << what;
+        EXPECT_EQ(gs.treesCulled, cs.treesCulled) << what;
+        EXPECT_EQ(gs.treesCrossing, cs.treesCrossing) << what;
+        EXPECT_EQ(gs.trees, cs.trees) << what;
+        // The GPU path culls clusters in the vertex stage: it counts every item of the trees
+        // drawn, the CPU path those its masks keep plus those they cull.
+        EXPECT_EQ(gs.proxiesDrawn, cs.proxiesDrawn + cs.proxiesCulled) << what;
+        EXPECT_EQ(gs.conesResolved, cs.conesResolved) << what;
+        // Same draws, same weights, same order within each level and prototype.
+        EXPECT_EQ(gg.size(), cg.size()) << what;
+        for (const auto& [key, draws] : cg) {
+            ASSERT_TRUE(gg.count(key)) << what << ": no GPU draws at level " << key.first;
+            EXPECT_EQ(gg.at(key), draws) << what << ": level " << key.first << " prototype " << key.second;
+        }
+        // The image.
+        ASSERT_EQ(cpu.rgba.size(), gpu.rgba.size());
+        double maxAbs = 0;
+        std::size_t differ = 0, over = 0;
+        for (std::size_t i = 0; i < cpu.rgba.size(); i += 4) {
+            double m = 0;
+            for (std::size_t k = 0; k < 4; ++k) m = std::max(m, static_cast<double>(std::abs(cpu.rgba[i + k] - gpu.rgba[i + k])));
+            maxAbs = std::max(maxAbs, m);
+            differ += m > 0 ? 1 : 0;
+            over += m > 2.0 / 255 ? 1 : 0;
+        }
+        const std::size_t pixels = cpu.rgba.size() / 4;
+        std::printf("[gpu-lod] %s: %zu trees drawn (%zu fading, %zu crossing), levels 1-4 %zu/%zu/%zu/%zu; image: %zu of "
+                    "%zu pixels differ (%.3f %%), %zu over 2/255, max %.4f; draw calls %zu (CPU path %zu)\n",
+                    what.c_str(), gs.trees, gs.treesFading, gs.treesCrossing, gs.treesPerLevel[1], gs.treesPerLevel[2],
+                    gs.treesPerLevel[3], gs.treesPerLevel[4], differ, pixels, 100.0 * differ / pixels, over, maxAbs,
+                    gs.treeDrawCalls, cs.treeDrawCalls);
+        // One tree, or one level per tree in a view without overlap: exact. Otherwise the
+        // golden tests' tolerance (2/255 on at most 0.1 % of pixels, none over 0.25): the
+        // group order only permutes the blending of overlapping layers.
+        if (c.sceneFile == "single_simple_pine.json") {
+            EXPECT_EQ(differ, 0u) << what;
+        } else {
+            EXPECT_LE(static_cast<double>(over), 0.001 * pixels) << what;
+            EXPECT_LE(maxAbs, 0.25) << what;
+        }
+    }
+}
+
+// The GPU path's cluster culling (each item's cluster sphere tested in the vertex stage)
+// never changes the image: a tree crossing the frustum renders alike with and without it.
+TEST_F(LodGpuGl, ClusterCullingInTheVertexStageKeepsTheImage) {
+    const scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/single_simple_pine.json");
+    for (const char* level : {"1", "2", "3"}) {
+        render::FrameRenderer r(*shaders_, s);
+        scene::LodSettings lod = s.lod;
+        lod.level = level;
+        r.setLod(lod);
+        r.setWaitForLodCounts(true);
+        render::CameraView cam = render::sceneCamera(s);
+        cam.eye = {1.5f, 6.0f, 4.0f}; // close, the tree across the image's left edge
+        cam.target = {4.0f, 6.5f, -2.0f};
+        render::RenderTarget target(160, 90);
+        r.setClusterCulling(false);
+        r.render(cam, target);
+        const image::LinearImage all = target.read();
+        r.setClusterCulling(true);
+        r.render(cam, target);
+        const image::LinearImage culled = target.read();
+        EXPECT_TRUE(r.stats().gpuLod);
+        EXPECT_EQ(r.stats().treesCrossing, 1u) << "level " << level;
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < all.rgba.size(); ++i) differ += all.rgba[i] != culled.rgba[i] ? 1 : 0;
+        EXPECT_EQ(differ, 0u) << "level " << level;
+    }
+}
+
+// Steady frames: the counters come back kCounterFrames - 1 frames late without waiting, and
+// then are those of the frame they belong to (the same view: the same counts).
+TEST_F(LodGpuGl, CountsComeBackTwoFramesLate) {
+    const scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/paper_5_2_204_trees.json");
+    render::FrameRenderer r(*shaders_, s);
+    r.setLod(s.lod);
+    render::RenderTarget target(96, 54);
+    const render::CameraView cam = render::sceneCamera(s);
+    for (int frame = 1; frame <= 4; ++frame) {
+        r.render(cam, target);
+        if (frame < render::GpuLod::kCounterFrames) {
+            EXPECT_FALSE(r.lodPass()->gpuLod().counts().valid) << "frame " << frame;
+        } else {
+            EXPECT_TRUE(r.lodPass()->gpuLod().counts().valid);
+            EXPECT_EQ(r.lodPass()->gpuLod().counts().frame, static_cast<std::uint64_t>(frame - 2));
+            EXPECT_EQ(r.stats().lodCountsLag, 2);
+        }
+    }
+    const render::FrameStats late = r.stats();
+    r.setWaitForLodCounts(true);
+    r.render(cam, target);
+    for (int l = 0; l < 5; ++l) EXPECT_EQ(late.treesPerLevel[l], r.stats().treesPerLevel[l]);
+    EXPECT_EQ(late.treesCulled, r.stats().treesCulled);
+    EXPECT_GT(late.trees, 0u);
+}
+
+// Measure, not a test (run with --gtest_also_run_disabled_tests): the CPU submission time of a
+// frame (render() until its last draw call, without waiting for the GPU) against the tree
+// count, GPU path and CPU path side by side on the same renderer, frames interleaved; with
+// the frame times and the GPU memory. Medians of kFrames frames after two warm-up frames.
+// Printed ("[gpu-lod-scale] ...") and copied into README.md and docs/lod.md.
+TEST_F(LodGpuGl, DISABLED_SubmissionTimeAgainstTreeCount) {
+    constexpr int kFrames = 5;
+    const char* size = std::getenv("CONIFER_SCALE_SIZE"); // WxH, default 320x180
+    int w = 320, h = 180;
+    if (size) std::sscanf(size, "%dx%d", &w, &h);
+    for (const char* file : {"bench_scale_1000_trees.json", "bench_scale_10000_trees.json", "bench_scale_100000_trees.json"}) {
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setLod(s.lod);
+        render::RenderTarget target(w, h);
+        const render::CameraView cam = render::sceneCamera(s);
+        struct Series { std::vector<double> submit, cpu, gpu; } series[2];
+        for (int frame = 0; frame < 2 + kFrames; ++frame)
+            for (int path = 0; path < 2; ++path) {
+                r.setCpuLod(path == 1);
+                r.render(cam, target);
+                if (frame < 2) continue;
+                series[path].submit.push_back(r.stats().submitMs);
+                series[path].cpu.push_back(r.stats().cpuMs);
+                series[path].gpu.push_back(r.stats().gpuMs);
+            }
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        r.setCpuLod(false);
+        r.setWaitForLodCounts(true);
+        r.render(cam, target);
+        const render::FrameStats st = r.stats();
+        std::printf("[gpu-lod-scale] %s (%zu trees, %dx%d): submit GPU path %.2f ms, CPU path %.2f ms; frame (CPU "
+                    "clock, to the GPU's end) %.1f vs %.1f ms, GPU %.1f vs %.1f ms; %zu trees drawn, levels 1-4 "
+                    "%zu/%zu/%zu/%zu, %zu draw calls (CPU path: one per tree and kind); GPU memory: %zu bytes per "
+                    "instance resident, %zu bytes per-frame buffers (%.1f per instance), %zu bytes per prototype\n",
+                    file, r.world().instances.size(), w, h, median(series[0].submit), median(series[1].submit),
+                    median(series[0].cpu), median(series[1].cpu), median(series[0].gpu), median(series[1].gpu), st.trees,
+                    st.treesPerLevel[1], st.treesPerLevel[2], st.treesPerLevel[3], st.treesPerLevel[4], st.treeDrawCalls,
+                    st.lodInstanceBytes, st.lodFrameBytes,
+                    static_cast<double>(st.lodFrameBytes) / static_cast<double>(r.world().instances.size()),
+                    st.lodPrototypeBytes);
+    }
+}
