@@ -27,7 +27,6 @@ layout(std430, binding = 17) writeonly buffer ArrayCommands { uint arrayCommands
 // Level 4: one DrawElementsIndirectCommand per prototype.
 layout(std430, binding = 18) writeonly buffer VolumeCommands { uint volumeCommands[]; };
 
-uniform uint uKeyCount;
 uniform int uClusterCulling; // crossing trees test their items' clusters (lod_items.glsl)
 
 void elementCommand(uint index, uint count, uint baseVertex, uint baseInstance) {
@@ -40,15 +39,14 @@ void elementCommand(uint index, uint count, uint baseVertex, uint baseInstance) 
 
 void main() {
     uint p = gl_GlobalInvocationID.x;
-    if (p >= uKeyCount) return;
-    uvec4 key = drawKeys[p];
-    if (key.x == LOD_NO_GROUP) return;
-    uint g = key.x, P = uint(uPrototypeCount);
+    if (p >= counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_DRAWS]) return;
+    uvec2 key = drawKeys[p];
+    uint g = lodKeyGroup(key), P = uint(uPrototypeCount);
     uint program = g / P, proto = g % P;
     uint start = 0u;
     for (uint h = 0u; h < g; ++h) start += counters[h];
     uint local = p - start;
-    uvec4 info = drawInfo[key.z];
+    uvec4 info = drawInfo[lodKeyDrawId(key)];
     bool crossing = (info.w & LOD_FLAG_CROSSING) != 0u;
     lodDraws[p] = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
                                 crossing && uClusterCulling != 0 ? -2 : -1);

@@ -5,8 +5,8 @@
 // render::LodPass::coneResolved) on the same inputs, the limits in double precision as
 // there, so both choose the same trees at the same levels. The constants come from C++ as
 // uniforms (kProxyReachPixels, kResolvedConePixels, orderBucketDirections): one source.
-// Invocation i < uInstanceCount: tree i, draw ids 2i and 2i + 1; beyond: the padding keys up
-// to the sort's power of two.
+// Invocation i: tree i, draw ids 2i and 2i + 1, its keys appended (the key buffer is cleared
+// to all ones before).
 #include "lib/frame.glsl"
 #include "tree/tree_instances.glsl"
 #include "lod/gpu_lod.glsl"
@@ -25,7 +25,6 @@ uniform int uWholeTrees;    // level 4 has its tables (else drawn at level 3, as
 uniform float uProxyReachPixels;
 uniform float uResolvedConePixels;
 uniform vec3 uBucketDirections[26];
-uniform uint uKeyCount;     // the sort's power of two
 
 // render::chooseLevel.
 struct LodChoice { int nearLevel; int farLevel; float weightFar; };
@@ -84,13 +83,7 @@ uint programOf(int level, bool resolved) {
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
-    if (2u * i >= uKeyCount) return;
-    const uvec4 none = uvec4(LOD_NO_GROUP, 0xffffffffu, 0xffffffffu, 0u);
-    if (i >= uint(uInstanceCount)) {
-        drawKeys[2u * i] = none;
-        drawKeys[2u * i + 1u] = none;
-        return;
-    }
+    if (i >= uint(uInstanceCount)) return;
     TreeInstanceGpu t = trees[i];
     uint proto = treePrototypes[i];
     LodPrototypeGpu p = prototypes[proto];
@@ -105,8 +98,6 @@ void main() {
         float s = dot(uFrustum[k].xyz, centre) + uFrustum[k].w;
         if (s < -reach) {
             atomicAdd(counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_CULLED], 1u);
-            drawKeys[2u * i] = none;
-            drawKeys[2u * i + 1u] = none;
             return;
         }
         if (s < reach) inside = false;
@@ -137,8 +128,6 @@ void main() {
     bool resolved = coneWorld / (pixelAngle * nearest) >= uResolvedConePixels;
 
     uint flags = bucket | (inside ? 0u : LOD_FLAG_CROSSING);
-    uint distanceKey = ~floatBitsToUint(distance); // distance >= 0: farthest first
-    uvec4 keyNear = none, keyFar = none;
     if (c.weightFar > 0.0 && c.farLevel != c.nearLevel) {
         atomicAdd(counters[stats + LOD_STAT_FADING], 1u);
         // The far level with the wood; level 4's volume has its own wood, so a nearer level
@@ -150,8 +139,9 @@ void main() {
         float wNear = 1.0 - c.weightFar;
         drawInfo[2u * i + 1u] = uvec4(i, floatBitsToUint(wNear), floatBitsToUint(nearWood ? wNear : 1.0),
                                       flags | (nearWood ? LOD_FLAG_WOOD : 0u));
-        keyFar = uvec4(gFar, distanceKey, 2u * i, 0u);
-        keyNear = uvec4(gNear, distanceKey, 2u * i + 1u, 0u);
+        uint k = atomicAdd(counters[stats + LOD_STAT_DRAWS], 2u);
+        drawKeys[k] = lodDrawKey(gFar, distance, 2u * i);
+        drawKeys[k + 1u] = lodDrawKey(gNear, distance, 2u * i + 1u);
         atomicAdd(counters[gFar], 1u);
         atomicAdd(counters[gNear], 1u);
         if (c.farLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
@@ -159,10 +149,8 @@ void main() {
     } else {
         uint g = programOf(c.nearLevel, resolved) * uint(uPrototypeCount) + proto;
         drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
-        keyFar = uvec4(g, distanceKey, 2u * i, 0u);
+        drawKeys[atomicAdd(counters[stats + LOD_STAT_DRAWS], 1u)] = lodDrawKey(g, distance, 2u * i);
         atomicAdd(counters[g], 1u);
         if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
     }
-    drawKeys[2u * i] = keyFar;
-    drawKeys[2u * i + 1u] = keyNear;
 }

@@ -2,10 +2,12 @@
 // lod/sort_draws.comp and lod/build_draws.comp share. Mirrors render::LodPrototypeGpu and the
 // layout of render::GpuLod's buffers (std430).
 //
-// A frame: cull_trees writes, per tree, up to two draws (a tree in a fade band is drawn at two
-// levels) as sort keys (group, ~distance bits, draw id) and counts the draws of each group;
-// sort_draws sorts the keys (bitonic, the keys are unique: deterministic); build_draws turns
-// sorted position p into draw record p and the indirect commands of its group. A group is a
+// A frame: cull_trees appends, per tree seen, one or two draws (a tree in a fade band is drawn
+// at two levels) as sort keys (group, ~distance bits, draw id; the append order varies, the
+// sorted order does not) and counts the draws of each group; sort_draws sorts the keys
+// (bitonic over the next power of two of the draws appended, at least one block; the keys
+// are unique: deterministic); build_draws turns sorted position p into draw record p and the
+// indirect commands of its group. A group is a
 // level's program and a prototype, g = program * prototypes + prototype, the programs in the
 // order they are drawn (far levels first):
 //   0 level 4 (the whole tree), 1 level 3 (twigs), 2 level 2 sprites, 3 level 2 resolved
@@ -34,9 +36,30 @@ struct LodPrototypeGpu {
 };
 layout(std430, binding = 12) readonly buffer LodPrototypes { LodPrototypeGpu prototypes[]; };
 
-// The sort keys: (group or LOD_NO_GROUP, ~floatBits(distance): farthest first, draw id
-// 2 instance + k, 0).
-layout(std430, binding = 13) buffer DrawKeys { uvec4 drawKeys[]; };
+// The sort keys, 64 bits each as (high, low) words, compared as one unsigned number: the group
+// in the top uGroupBits bits, then 31 bits of ~floatBits(distance) (distance >= 0: farthest
+// first), then the draw id 2 instance + k in the low 33 - uGroupBits bits. Unused keys are all
+// ones (after every draw). render::GpuLod chooses uGroupBits so that every group fits below
+// all ones and every draw id fits.
+layout(std430, binding = 13) buffer DrawKeys { uvec2 drawKeys[]; };
+uniform uint uGroupBits;
+#define LOD_NO_KEY uvec2(0xffffffffu, 0xffffffffu)
+
+uvec2 lodDrawKey(uint group, float distance, uint drawId) {
+    uint d31 = ~floatBitsToUint(distance) & 0x7fffffffu;
+    uint idBits = 33u - uGroupBits;
+    return uvec2((group << (32u - uGroupBits)) | (d31 >> (uGroupBits - 1u)), (d31 << idBits) | drawId);
+}
+uint lodKeyGroup(uvec2 key) { return key.x >> (32u - uGroupBits); }
+uint lodKeyDrawId(uvec2 key) { return key.y & ((1u << (33u - uGroupBits)) - 1u); }
+
+// Indirect dispatch arguments of the sort and of build_draws (render::GpuLod), written by
+// sort_draws' prepare step: word 0 the number of keys sorted (the next power of two of the
+// keys appended, at least one block or all the keys' capacity), then entries of three words
+// (groups, 1, 1) from word 1: entry 0 the block sort, entry m (m = 1 .. log2 of the
+// capacity) the steps of runs of 2^m keys (no groups where the run is longer than the keys
+// sorted), entry log2(capacity) + 1 build_draws.
+layout(std430, binding = 20) buffer SortDispatch { uint sortDispatch[]; };
 // Per draw id: (instance, fade bits, wood fade bits, flags: bucket in bits 0-4, wood drawn
 // bit 5, crossing the frustum bit 6).
 layout(std430, binding = 14) buffer DrawInfo { uvec4 drawInfo[]; };
@@ -51,7 +74,8 @@ layout(std430, binding = 15) buffer Counters { uint counters[]; };
 #define LOD_STAT_FADING 5
 #define LOD_STAT_CULLED 6
 #define LOD_STAT_CROSSING 7
-#define LOD_STATS_COUNT 8
+#define LOD_STAT_DRAWS 8    // keys appended
+#define LOD_STATS_COUNT 9
 
 uniform int uInstanceCount;
 uniform int uPrototypeCount;

@@ -5,6 +5,10 @@
 
 #include <algorithm>
 #include <bit>
+#include <stdexcept>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 namespace conifer::render {
 
@@ -20,7 +24,11 @@ constexpr unsigned kArrayCommandBinding = 17;
 constexpr unsigned kVolumeCommandBinding = 18;
 constexpr unsigned kTreePrototypeBinding = 19;
 constexpr int kLocalSize = 64;
-constexpr int kStatsCount = 8; // LOD_STATS_COUNT
+// lod/sort_draws.comp: LOCAL_KEYS keys per block, half as many invocations per work group.
+constexpr std::uint32_t kSortLocalKeys = 1024;
+constexpr std::uint32_t kSortLocalSize = kSortLocalKeys / 2;
+constexpr int kStatsCount = 9; // LOD_STATS_COUNT
+constexpr unsigned kSortDispatchBinding = 20;
 constexpr GLsizeiptr kElementCommandBytes = 5 * sizeof(std::uint32_t);
 constexpr GLsizeiptr kArrayCommandBytes = 4 * sizeof(std::uint32_t);
 constexpr int kElementSections = 7;
@@ -61,6 +69,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     sortK_ = loc(sort_, "uK");
     sortJ_ = loc(sort_, "uJ");
     sortKeyCount_ = loc(sort_, "uKeyCount");
+    sortPrepare_ = loc(sort_, "uPrepare");
     buildKeyCount_ = loc(build_, "uKeyCount");
     buildInstances_ = loc(build_, "uInstanceCount");
     buildPrototypes_ = loc(build_, "uPrototypeCount");
@@ -101,14 +110,23 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
 
     // Per frame: two draws per tree at most, sorted in a power of two.
     keyCount_ = std::bit_ceil(static_cast<std::uint32_t>(std::max<std::size_t>(2 * n, 2)));
-    const int log2Keys = std::countr_zero(keyCount_);
-    sortPasses_ = log2Keys * (log2Keys + 1) / 2;
+    const int log2Keys = std::countr_zero(keyCount_), log2Local = std::countr_zero(kSortLocalKeys);
+    // The sort's dispatches (run()): every step below a block, else one for the blocks' runs,
+    // then per longer run its global steps and one for the blocks.
+    sortPasses_ = log2Keys <= log2Local ? log2Keys * (log2Keys + 1) / 2
+                                        : 1 + (log2Keys - log2Local) * (log2Keys - log2Local + 1) / 2 + (log2Keys - log2Local);
     counterWords_ = static_cast<std::uint32_t>(kLodPrograms * protos + kStatsCount + protos);
     auto frameBuffer = [&](GLsizeiptr bytes) {
         frameBytes_ += bytes;
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
     };
-    keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 16);
+    keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 8);
+    sortDispatch_ = frameBuffer(static_cast<GLsizeiptr>(4 * (1 + 3 * (log2Keys + 2))));
+    // The keys' bits (lod/gpu_lod.glsl): the group below all ones, every draw id.
+    groupBits_ = std::max(2, static_cast<int>(std::bit_width(static_cast<unsigned>(kLodPrograms * protos))));
+    if (std::bit_width(static_cast<std::uint64_t>(2 * n)) > static_cast<unsigned>(33 - groupBits_))
+        throw std::runtime_error("GpuLod: " + std::to_string(n) + " instances and " + std::to_string(protos) +
+                                 " prototypes do not fit the 64-bit draw keys");
     drawInfo_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * 16);
     records_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * static_cast<GLsizeiptr>(sizeof(LodDrawRecord)));
     counters_ = frameBuffer(counterWords_ * 4);
@@ -129,8 +147,11 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
         glProgramUniform1i(id, glGetUniformLocation(id, "uInstanceCount"), static_cast<GLint>(n));
         glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));
     }
-    for (GLuint id : {cull_.id(), sort_.id(), build_.id()})
+    for (GLuint id : {cull_.id(), sort_.id(), build_.id()}) {
         glProgramUniform1ui(id, glGetUniformLocation(id, "uKeyCount"), keyCount_);
+        glProgramUniform1ui(id, glGetUniformLocation(id, "uGroupBits"), static_cast<GLuint>(groupBits_));
+        glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));
+    }
 }
 
 GLintptr GpuLod::elementOffset(int section, std::size_t p) const {
@@ -144,6 +165,19 @@ GLintptr GpuLod::countOffset(LodProgramKind program, std::size_t p) const {
 
 void GpuLod::run(const GpuLodFrame& f) {
     ++frame_;
+    // CONIFER_GPU_LOD_TIMING=1: each step's time, with a glFinish after each (diagnosis only).
+    static const bool timing = [] {
+        const char* e = std::getenv("CONIFER_GPU_LOD_TIMING");
+        return e && std::string(e) == "1";
+    }();
+    auto t0 = std::chrono::steady_clock::now();
+    auto lap = [&](const char* what) {
+        if (!timing) return;
+        glFinish();
+        const auto t = std::chrono::steady_clock::now();
+        std::fprintf(stderr, "gpu_lod: %s %.2f ms\n", what, std::chrono::duration<double, std::milli>(t - t0).count());
+        t0 = t;
+    };
     const std::size_t protos = world_.prototypes.size();
     // Per prototype: the frame's limits (the pixel angle follows the target and the field of view).
     for (std::size_t p = 0; p < protos; ++p) {
@@ -159,6 +193,8 @@ void GpuLod::run(const GpuLodFrame& f) {
     const std::uint32_t zero = 0;
     glClearNamedBufferData(counters_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     glClearNamedBufferData(volumeCommands_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    const std::uint32_t ones = 0xffffffffu; // unused keys sort last
+    glClearNamedBufferData(keys_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &ones);
     if (!indirectCount_) {
         // Without the GPU-written counts each multi-draw runs over its whole section: the
         // commands past the group's draws must be empty.
@@ -170,6 +206,7 @@ void GpuLod::run(const GpuLodFrame& f) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, prototypeOf_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kPrototypeBinding, prototypes_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawKeyBinding, keys_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortDispatchBinding, sortDispatch_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawInfoBinding, drawInfo_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kCounterBinding, counters_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, records_.id());
@@ -182,27 +219,50 @@ void GpuLod::run(const GpuLodFrame& f) {
     glProgramUniform4fv(cull, cullFrustum_, 6, &f.frustum.planes[0].x);
     glProgramUniform1i(cull, cullForced_, f.forcedLevel);
     glProgramUniform1d(cull, cullFadeBand_, f.lod->fadeBand);
+    lap("set-up");
     glUseProgram(cull);
-    glDispatchCompute(groupsFor(keyCount_ / 2), 1, 1);
+    glDispatchCompute(groupsFor(static_cast<std::uint32_t>(world_.instances.size())), 1, 1);
+    lap("cull");
 
     // 2. Sort: log2(n) (log2(n) + 1) / 2 passes, whatever the number of trees seen.
+    // 2. Sort: the prepare step sizes the dispatches to the keys appended (lod/sort_draws.comp),
+    // then blocks of kSortLocalKeys keys in shared memory and the longer compare distances in
+    // global memory; the CPU issues the same dispatches whatever the number of trees seen.
     const GLuint sort = sort_.id();
     glUseProgram(sort);
-    for (std::uint32_t k = 2; k <= keyCount_; k *= 2)
-        for (std::uint32_t j = k / 2; j > 0; j /= 2) {
-            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-            glProgramUniform1ui(sort, sortK_, k);
-            glProgramUniform1ui(sort, sortJ_, j);
-            glDispatchCompute(groupsFor(keyCount_ / 2), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glProgramUniform1i(sort, sortPrepare_, 1);
+    glDispatchCompute(1, 1, 1);
+    glProgramUniform1i(sort, sortPrepare_, 0);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, sortDispatch_.id());
+    auto entry = [](int e) { return static_cast<GLintptr>(4 * (1 + 3 * e)); };
+    auto step = [&](std::uint32_t k, std::uint32_t j) {
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glProgramUniform1ui(sort, sortK_, k);
+        glProgramUniform1ui(sort, sortJ_, j);
+        glDispatchComputeIndirect(entry(k == 0 ? 0 : std::countr_zero(k)));
+    };
+    if (keyCount_ < kSortLocalKeys) {
+        for (std::uint32_t k = 2; k <= keyCount_; k *= 2)
+            for (std::uint32_t j = k / 2; j > 0; j /= 2) step(k, j);
+    } else {
+        step(0, 0); // every run up to kSortLocalKeys keys, in the blocks
+        for (std::uint32_t k = 2 * kSortLocalKeys; k <= keyCount_; k *= 2) {
+            for (std::uint32_t j = k / 2; j >= kSortLocalKeys; j /= 2) step(k, j);
+            step(k, 0); // j < kSortLocalKeys, in the blocks
         }
-
+    }
+    lap("sort");
     // 3. Records and commands.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(build_.id(), buildCulling_, f.clusterCulling ? 1 : 0);
     glUseProgram(build_.id());
-    glDispatchCompute(groupsFor(keyCount_), 1, 1);
+    glDispatchComputeIndirect(entry(std::countr_zero(keyCount_) + 1));
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     glUseProgram(0);
+    lap("build");
 
     // The counters: copied into the ring, read back kCounterFrames - 1 frames late (a copy that
     // old is done: render() has waited for each of those frames' timer queries), or now.
@@ -222,19 +282,22 @@ void GpuLod::collectCounts() {
 }
 
 std::vector<GpuLod::Draw> GpuLod::readDraws() const {
-    std::vector<glm::uvec4> keys(keyCount_), info(2 * world_.instances.size());
-    glGetNamedBufferSubData(keys_.id(), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec4)), keys.data());
+    std::vector<glm::uvec2> keys(keyCount_);
+    std::vector<glm::uvec4> info(2 * world_.instances.size());
+    glGetNamedBufferSubData(keys_.id(), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec2)), keys.data());
     if (!info.empty())
         glGetNamedBufferSubData(drawInfo_.id(), 0, static_cast<GLsizeiptr>(info.size() * sizeof(glm::uvec4)), info.data());
     const std::uint32_t protos = static_cast<std::uint32_t>(world_.prototypes.size());
+    const std::uint32_t gb = static_cast<std::uint32_t>(groupBits_), idMask = (1u << (33 - gb)) - 1u;
     std::vector<Draw> out;
-    for (const glm::uvec4& k : keys) {
-        if (k.x == 0xffffffffu) break;
-        const glm::uvec4 d = info.at(k.z);
+    for (const glm::uvec2& k : keys) {
+        if (k.x == 0xffffffffu && k.y == 0xffffffffu) break;
+        const std::uint32_t group = k.x >> (32 - gb);
+        const glm::uvec4 d = info.at(k.y & idMask);
         Draw draw;
         draw.instance = d.x;
-        draw.prototype = k.x % protos;
-        draw.program = static_cast<LodProgramKind>(k.x / protos);
+        draw.prototype = group % protos;
+        draw.program = static_cast<LodProgramKind>(group / protos);
         draw.fade = std::bit_cast<float>(d.y);
         draw.woodFade = std::bit_cast<float>(d.z);
         draw.wood = (d.w & 32u) != 0;
