@@ -40,7 +40,7 @@ struct RenderOptions {
     std::string level;
     double lim1 = -1, lim2 = -1, lim3 = -1;
     double maxLevel0Seconds = 1800;
-    bool cpuLod = false;
+    bool cpuLod = false, gpuLod = false;
 };
 
 // Seed §5.1 counts as JSON.
@@ -130,7 +130,10 @@ int runRender(const RenderOptions& o) {
     const auto rendererStart = std::chrono::steady_clock::now();
     render::FrameRenderer renderer(shaders, scene, std::move(world));
     renderer.setLod(scene.lod);
-    renderer.setCpuLod(o.cpuLod);
+    if (o.cpuLod && o.gpuLod) throw InputError("--cpu-lod", "cannot be combined with --gpu-lod");
+    renderer.setLodPath(o.cpuLod   ? render::FrameRenderer::LodPath::Cpu
+                        : o.gpuLod ? render::FrameRenderer::LodPath::Gpu
+                                   : render::FrameRenderer::LodPath::Auto);
     renderer.setWaitForLodCounts(true); // one frame: its own counts, not the ring's
     glFinish();
     const double rendererMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - rendererStart).count();
@@ -246,6 +249,7 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     // Hidden: the CPU level path, kept to check the GPU-driven one (tests, docs/lod.md).
     cmd->add_flag("--cpu-lod", o->cpuLod, "Choose and draw the levels on the CPU (tests)")->group("");
+    cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames on every scene, several prototypes too (tests)")->group("");
     cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
                     "Refuse level 0 when its estimated time (needles x spp at the measured rate) is longer")
         ->capture_default_str();

@@ -275,7 +275,8 @@ void FrameRenderer::setExactOrder(bool exact) {
 
 void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
     ensureLodPass();
-    if (!cpuLod_ && !exactOrder_ && lodPass_->hasGpuLod()) {
+    const bool gpu = lodPath_ == LodPath::Gpu || (lodPath_ == LodPath::Auto && world_.prototypes.size() == 1);
+    if (gpu && !exactOrder_ && lodPass_->hasGpuLod()) {
         drawTreesGpu(viewProjection, pixelAngle);
         return;
     }

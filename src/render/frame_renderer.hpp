@@ -101,11 +101,16 @@ public:
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
     void setClusterCulling(bool on);
-    // Tests and `--cpu-lod`: choose and draw the levels on the CPU (a draw per tree and kind)
-    // instead of the GPU-driven frames (the default where the driver allows, gpuLodSupported).
-    // setExactOrder(true) implies the CPU path.
-    void setCpuLod(bool cpu) { cpuLod_ = cpu; }
-    bool cpuLod() const { return cpuLod_; }
+    // Which path chooses and draws the levels: Auto, the GPU-driven frames (render/gpu_lod.hpp)
+    // where the driver allows (gpuLodSupported) and the scene has one prototype, else the CPU
+    // path (a draw per tree and kind): the GPU path draws each level prototype by prototype,
+    // which on a scene of several prototypes blends far trees of one over near trees of
+    // another (docs/lod.md "GPU-driven frames", measured); Cpu (tests, `--cpu-lod`); Gpu
+    // (tests, `--gpu-lod`: every scene). setExactOrder(true) implies the CPU path.
+    enum class LodPath { Auto, Cpu, Gpu };
+    void setLodPath(LodPath path) { lodPath_ = path; }
+    void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }
+    LodPath lodPath() const { return lodPath_; }
     // The GPU path's per-level counts: this frame's (waits for the GPU: a single `conifer
     // render` frame, tests) or, by default, read back kCounterFrames - 1 frames late.
     void setWaitForLodCounts(bool wait);
@@ -144,7 +149,7 @@ private:
     double lodScale_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
-    bool cpuLod_ = false;
+    LodPath lodPath_ = LodPath::Auto;
     bool waitForLodCounts_ = false;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation

@@ -96,7 +96,7 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         {"single_simple_pine.json", "2", "cut"},      {"single_simple_pine.json", "3", "scene"},
         {"single_simple_pine.json", "4", "scene"},    {"paper_5_2_204_trees.json", "auto", "scene"},
         {"paper_5_2_204_trees.json", "auto", "inside"}, {"paper_5_2_204_trees.json", "auto", "cut"},
-        {"paper_5_2_204_trees.json", "3", "cut"},
+        {"paper_5_2_204_trees.json", "3", "cut"},    {"small_forest.json", "auto", "scene"},
     };
     std::map<std::string, scene::Scene> scenes;
     for (const Case& c : cases) {
@@ -117,7 +117,10 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         const image::LinearImage cpu = target.read();
         const render::FrameStats cs = r.stats();
         const Groups cg = cpuGroups(r);
-        r.setCpuLod(false);
+        // The GPU path on every scene: a scene of several prototypes too (where Auto keeps the
+        // CPU path: the GPU path orders each level prototype by prototype).
+        const bool prototypes = r.world().prototypes.size() > 1;
+        r.setLodPath(prototypes ? render::FrameRenderer::LodPath::Gpu : render::FrameRenderer::LodPath::Auto);
         r.render(cam, target);
         const image::LinearImage gpu = target.read();
         const render::FrameStats gs = r.stats();
@@ -163,6 +166,11 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // group order only permutes the blending of overlapping layers.
         if (c.sceneFile == "single_simple_pine.json") {
             EXPECT_EQ(differ, 0u) << what;
+        } else if (prototypes) {
+            // Printed only: the prototype-by-prototype order is why Auto keeps the CPU path here.
+            r.setLodPath(render::FrameRenderer::LodPath::Auto);
+            r.render(cam, target);
+            EXPECT_FALSE(r.stats().gpuLod) << what;
         } else {
             EXPECT_LE(static_cast<double>(over), 0.001 * pixels) << what;
             EXPECT_LE(maxAbs, 0.25) << what;
