@@ -169,6 +169,8 @@ nlohmann::json toJson(const Record& r) {
         {"frame_ms_p95", number(r.frameMsP95)},
         {"gpu_ms_median", number(r.gpuMsMedian)},
         {"gpu_ms_null_reason", reason(r.gpuMsNullReason)},
+        {"submit_ms_median", number(r.submitMsMedian)},
+        {"gpu_driven", r.gpuDriven},
         {"fragments_median", number(r.fragmentsMedian)},
         {"tree_coverage", number(r.treeCoverage)},
         {"tree_rmse", number(r.treeRmse)},
@@ -223,7 +225,7 @@ const std::vector<std::string>& csvColumns() {
         "scenario", "group", "policy", "level", "lim1_m", "lim2_m", "width", "height", "views", "frames",
         "trees", "trees_drawn_mean", "trees_level0_mean", "trees_level1_mean", "trees_level2_mean",
         "trees_level3_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
-        "gpu_ms_null_reason", "fragments_median", "tree_coverage", "tree_rmse", "tree_psnr_db", "tree_ssim",
+        "gpu_ms_null_reason", "submit_ms_median", "gpu_driven", "fragments_median", "tree_coverage", "tree_rmse", "tree_psnr_db", "tree_ssim",
         "tree_signal_error", "alpha_error", "alpha_error_null_reason", "image_rmse", "image_psnr_db",
         "image_ssim", "max_abs_error", "flicker_pairs", "flicker", "flicker_reference", "flicker_excess",
         "flicker_excess_vs_level0", "speedup_vs_level0", "paper_seconds"};

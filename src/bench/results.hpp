@@ -29,6 +29,10 @@ struct Record {
                                  // when every tree was culled: see treesPerLevelMean)
     double frameMsMedian = 0, frameMsP95 = 0;
     double gpuMsMedian = 0;      // NaN: not measurable, and gpuMsNullReason says why
+    // CPU time of render() until its last draw call (FrameStats::submitMs), and whether the
+    // levels were chosen and drawn by the GPU-driven frames (render/gpu_lod.hpp).
+    double submitMsMedian = 0;
+    bool gpuDriven = false;
     std::string gpuMsNullReason; // "" when gpuMsMedian is measured
     double fragmentsMedian = 0;  // fragment shader invocations per frame; NaN: not countable
     // Against the reference, on the tree pixels (bench/tree_metrics.hpp), pooled over views:

@@ -159,6 +159,7 @@ BenchResults runBench(const RunOptions& o) {
         for (const Policy* p : scenarioPolicies(suite, sc)) {
             renderer.setLod(policyLod(*p, scene, renderer.world(), views.front().front().camera, width, height));
             renderer.setClusterCulling(p->clusterCulling);
+            renderer.setCpuLod(p->cpuLod);
             Record r;
             r.scenario = sc.name;
             r.group = sc.group;
@@ -169,7 +170,7 @@ BenchResults runBench(const RunOptions& o) {
             r.views = static_cast<int>(views.size());
             r.trees = renderer.world().instances.size();
             r.paperSeconds = sc.paperSeconds ? *sc.paperSeconds : NAN;
-            std::vector<double> frameMs, gpuMs, fragments;
+            std::vector<double> frameMs, gpuMs, fragments, submitMs;
             double sumSquaredRmse = 0, sumSsim = 0, maxAbs = 0;
             TreeErrorSums tree;
             double flickerSum = 0, flickerReferenceSum = 0;
@@ -183,6 +184,8 @@ BenchResults runBench(const RunOptions& o) {
                     renderer.render(camera, target);
                     glFinish();
                     frameMs.push_back(msSince(t0));
+                    submitMs.push_back(renderer.stats().submitMs);
+                    r.gpuDriven = renderer.stats().gpuLod;
                     if (renderer.stats().gpuMs >= 0) gpuMs.push_back(renderer.stats().gpuMs);
                     // The renderer counts each frame's fragment shader invocations itself.
                     if (renderer.stats().fragmentsShaded >= 0)
@@ -226,6 +229,7 @@ BenchResults runBench(const RunOptions& o) {
             const double n = static_cast<double>(views.size());
             r.frames = static_cast<int>(frameMs.size());
             r.frameMsMedian = median(frameMs);
+            r.submitMsMedian = submitMs.empty() ? NAN : median(submitMs);
             r.frameMsP95 = percentile(frameMs, 95);
             r.gpuMsMedian = gpuMs.empty() ? NAN : median(gpuMs);
             r.gpuMsNullReason = gpuTimeNullReason(info.renderer, r.gpuMsMedian, r.frameMsMedian);

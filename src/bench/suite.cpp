@@ -23,6 +23,7 @@ std::vector<Policy> allPolicies() {
         {"auto_lim_x0.5", "auto", 0, 0, 0.5},
         {"auto_lim_x2", "auto", 0, 0, 2.0},
         {"auto_no_cluster_cull", "auto", 0, 0, 0, false},
+        {"auto_cpu_lod", "auto", 0, 0, 0, true, true},
     };
 }
 
@@ -126,7 +127,7 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     for (int trees : {1000, 10000, 100000}) {
         Scenario scale = sceneScenario(assets, "scale " + std::to_string(trees) + " trees", "scale",
                                        "bench_scale_" + std::to_string(trees) + "_trees.json", {});
-        scale.policies = {"auto", "level4"};
+        scale.policies = {"auto", "level4", "auto_cpu_lod"};
         s.scenarios.push_back(scale);
     }
     // Resolution: the 204-tree view at half, once and twice the bench size (the bench size

@@ -44,6 +44,9 @@ struct Policy {
     // false: every twig cluster of trees crossing the frustum is drawn (FrameRenderer::
     // setClusterCulling), to measure what the culling saves, side by side with "auto".
     bool clusterCulling = true;
+    // true: the CPU level path (FrameRenderer::setCpuLod), side by side with the GPU-driven
+    // frames of "auto" (render/gpu_lod.hpp): what the CPU submission costs per tree.
+    bool cpuLod = false;
 };
 
 struct Scenario {
