@@ -5,7 +5,8 @@
 // glMultiDraw*IndirectCount draws them (render::GpuLod). Per draw: the wood (every level but
 // level 4; a zero count where the tree's wood is drawn with its other level) and the level's
 // items; level 4: one command per prototype covering all its trees (4 vertices per tree, the
-// records consecutive), the CPU path's batching of consecutive level-4 trees.
+// records consecutive), the CPU path's batching of consecutive level-4 trees. One invocation
+// per key appended (the sort's prepare step sizes the dispatch).
 #include "lod/gpu_lod.glsl"
 
 layout(local_size_x = 64) in;

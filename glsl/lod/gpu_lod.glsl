@@ -23,7 +23,6 @@
 #define LOD_PROGRAM_SPRITES 2
 #define LOD_PROGRAM_RESOLVED 3
 #define LOD_PROGRAM_NEEDLES 4
-#define LOD_NO_GROUP 0xffffffffu
 
 // Per prototype, per frame (render::LodPrototypeGpu, 96 bytes).
 struct LodPrototypeGpu {

@@ -63,16 +63,9 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     cullReach_ = loc(cull_, "uProxyReachPixels");
     cullResolved_ = loc(cull_, "uResolvedConePixels");
     cullBuckets_ = loc(cull_, "uBucketDirections");
-    cullKeyCount_ = loc(cull_, "uKeyCount");
-    cullInstances_ = loc(cull_, "uInstanceCount");
-    cullPrototypes_ = loc(cull_, "uPrototypeCount");
     sortK_ = loc(sort_, "uK");
     sortJ_ = loc(sort_, "uJ");
-    sortKeyCount_ = loc(sort_, "uKeyCount");
     sortPrepare_ = loc(sort_, "uPrepare");
-    buildKeyCount_ = loc(build_, "uKeyCount");
-    buildInstances_ = loc(build_, "uInstanceCount");
-    buildPrototypes_ = loc(build_, "uPrototypeCount");
     buildCulling_ = loc(build_, "uClusterCulling");
 
     // Resident: each instance's world bounding sphere, computed as the CPU path computes it
@@ -143,11 +136,9 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     glProgramUniform1f(cull_.id(), cullResolved_, kResolvedConePixels);
     glProgramUniform3fv(cull_.id(), cullBuckets_, kOrderBuckets, &orderBucketDirections()[0].x);
     glProgramUniform1i(cull_.id(), cullWholeTrees_, wholeTrees ? 1 : 0);
-    for (GLuint id : {cull_.id(), build_.id()}) {
-        glProgramUniform1i(id, glGetUniformLocation(id, "uInstanceCount"), static_cast<GLint>(n));
-        glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));
-    }
+    // The same sizes in every step (a location of -1, a step without the uniform, is not sent).
     for (GLuint id : {cull_.id(), sort_.id(), build_.id()}) {
+        glProgramUniform1i(id, glGetUniformLocation(id, "uInstanceCount"), static_cast<GLint>(n));
         glProgramUniform1ui(id, glGetUniformLocation(id, "uKeyCount"), keyCount_);
         glProgramUniform1ui(id, glGetUniformLocation(id, "uGroupBits"), static_cast<GLuint>(groupBits_));
         glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));

@@ -140,9 +140,9 @@ private:
     const world::World& world_;
     gl::Program cull_, sort_, build_;
     GLint cullFrustum_ = -1, cullForced_ = -1, cullFadeBand_ = -1, cullWholeTrees_ = -1, cullReach_ = -1,
-          cullResolved_ = -1, cullBuckets_ = -1, cullKeyCount_ = -1, cullInstances_ = -1, cullPrototypes_ = -1;
-    GLint sortK_ = -1, sortJ_ = -1, sortKeyCount_ = -1, sortPrepare_ = -1;
-    GLint buildKeyCount_ = -1, buildInstances_ = -1, buildPrototypes_ = -1, buildCulling_ = -1;
+          cullResolved_ = -1, cullBuckets_ = -1;
+    GLint sortK_ = -1, sortJ_ = -1, sortPrepare_ = -1;
+    GLint buildCulling_ = -1;
     gl::Buffer spheres_, prototypeOf_, prototypes_, keys_, drawInfo_, counters_, records_;
     gl::Buffer elementCommands_, arrayCommands_, volumeCommands_, sortDispatch_;
     int groupBits_ = 2;
