@@ -12,6 +12,7 @@
 #include "lib/phong.glsl"
 #include "lib/shadow.glsl"
 #include "lod/lod_items.glsl"
+#include "lib/sky_occlusion.glsl"
 
 uniform vec3 uNeedleDiffuse;
 uniform vec3 uNeedleSpecular;
@@ -25,6 +26,10 @@ flat out vec2 vOpacity;    // (integrated coverage over the square's area, twig 
 flat out float vResolved;  // weight of the marched coverage
 flat out int vTree;
 flat out float vFade;
+#if SKY_OCCLUSION
+flat out vec3 vTwigSky;    // the sky's part of vTwigLight, unoccluded (the fragments weight it by S)
+flat out vec3 vWoodSky;
+#endif
 
 void main() {
     // Consecutive trees of one draw: records base instance + 0, 1, ... (4 vertices each).
@@ -65,6 +70,13 @@ void main() {
     vec3 kdN = uNeedleDiffuse * tint, kdB = uBarkDiffuse * tint;
     vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
     vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
+#if SKY_OCCLUSION
+    // Sky occlusion (lib/sky_occlusion.glsl): the sky's light apart, occluded per step of the
+    // fragments' march (lod/tree_volume_sky.glsl).
+    vTwigSky = vTwigLight;
+    vWoodSky = vWoodLight;
+    vTwigLight = vWoodLight = vec3(0.0);
+#endif
     // Sun shadows (SHADOWS, lib/shadow.glsl): the light reaching the crown's centre, as
     // levels 2 and 3 take it at each cone and twig.
     vec4 sunVisible = sunVisibility(centre, vec3(0.0));

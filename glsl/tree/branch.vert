@@ -4,6 +4,7 @@
 #include "lib/frame.glsl"
 #include "lib/shading_common.glsl"
 #include "tree/tree_instances.glsl"
+#include "lib/sky_occlusion.glsl"
 
 struct SegmentGpu {
     vec4 baseLength;    // xyz base (tree space, m), w length
@@ -20,6 +21,10 @@ layout(location = 1) in vec3 inNormal;
 out vec3 vPositionWorld;
 out vec3 vNormalWorld;
 flat out vec3 vTint;
+#if SKY_OCCLUSION
+out float vSkyVisible; // the sky's visibility through the crown at this vertex
+#endif
+out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
 
 void main() {
     TreeInstanceGpu tree = trees[uFirstTree + gl_InstanceID / uItemsPerTree];
@@ -34,8 +39,12 @@ void main() {
     // The side of a frustum leans outwards by the taper: normal ∝ radial + axis (r0 - r1)/len.
     vec3 normalTree = (inNormal.y != 0.0) ? inNormal.y * axis
                                           : normalize(radial + axis * ((r0 - r1) / max(len, 1e-9)));
+    vHeightTree = p.y;
     vPositionWorld = treeToWorld(tree, p);
     vNormalWorld = treeDirToWorld(tree, normalTree);
     vTint = tree.tintRotation.rgb;
+#if SKY_OCCLUSION
+    vSkyVisible = skyVisibility(p);
+#endif
     gl_Position = frame.viewProjection * vec4(vPositionWorld, 1.0);
 }

@@ -89,6 +89,16 @@ TreePrototype readPrototype(const JsonReader& r, const fs::path& baseDir) {
     p.heightWorld = r.number("height", p.heightWorld, 0.0, 500.0);
     p.needle = readMaterial(r.object("needle_material"), p.needle);
     p.bark = readMaterial(r.object("bark_material"), p.bark);
+    if (r.has("bark_upper")) {
+        const JsonReader u = r.object("bark_upper");
+        TreePrototype::BarkUpper b;
+        b.diffuse = u.vec3("diffuse", p.bark.diffuse, 0.0, 1.0);
+        b.from = u.number("from", b.from, 0.0, 1.0);
+        b.to = u.number("to", b.from, 0.0, 1.0);
+        if (b.to < b.from) u.fail("to", "must not be less than from (" + std::to_string(b.from) + ")");
+        u.done();
+        p.barkUpper = b;
+    }
     r.done();
     return p;
 }
@@ -145,6 +155,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     s.lights.skyIntensity = static_cast<float>(sky.number("intensity", s.lights.skyIntensity, 0.0, 1e3));
     s.lights.skyZenith = sky.vec3("zenith", s.lights.skyZenith, 0.0, 1e3);
     s.lights.skyHorizon = sky.vec3("horizon", s.lights.skyHorizon, 0.0, 1e3);
+    s.lights.skyOcclusion = sky.boolean("occlusion", s.lights.skyOcclusion);
     sky.done();
     lights.done();
 
@@ -266,6 +277,8 @@ std::string sceneJsonWithLights(const std::string& originalJson, const std::stri
     if (!sky.is_object()) sky = nlohmann::json::object();
     sky["color"] = vec(scene.lights.skyColor);
     sky["intensity"] = scene.lights.skyIntensity;
+    if (scene.lights.skyOcclusion) sky["occlusion"] = true;
+    else sky.erase("occlusion");
     if (scene.atmosphere.enabled) {
         root["atmosphere"] = {{"density", scene.atmosphere.densityPerWorld},
                               {"height_falloff", scene.atmosphere.heightFalloffPerWorld},
