@@ -18,7 +18,7 @@ struct LodDrawRecord {
     float woodFade;
     int clusterMaskOffset;
 };
-layout(std430, binding = 9) writeonly buffer LodDraws { LodDrawRecord lodDraws[]; };
+layout(std430, binding = 21) writeonly buffer LodDraws { LodDrawRecord lodDraws[]; };
 // DrawElementsIndirectCommand (count, instanceCount, firstIndex, baseVertex, baseInstance):
 // sections of uInstanceCount commands, wood of programs 1-4, then the items of programs 1, 3
 // and 4, each section the prototypes' ranges (LodPrototypeGpu::limitsGiven.w) in turn.

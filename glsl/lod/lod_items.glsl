@@ -34,7 +34,7 @@ struct LodDrawRecord {
     int clusterMaskOffset; // >= 0: its cluster mask in clusterMask[]; -1: wholly inside the
                            // frustum; -2: crossing it, each item's cluster sphere tested here
 };
-layout(std430, binding = 9) readonly buffer LodDraws { LodDrawRecord lodDraws[]; };
+layout(std430, binding = 21) readonly buffer LodDraws { LodDrawRecord lodDraws[]; };
 
 // The draw's record: its base instance (GL_ARB_shader_draw_parameters, declared by the stage
 // after its #version), or a uniform where the driver lacks it (the CPU path only).

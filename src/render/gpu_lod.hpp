@@ -33,7 +33,7 @@ std::map<std::string, std::string> lodItemDefines();
 bool gpuLodSupported(std::string* whyNot = nullptr);
 
 // glsl/lod/lod_items.glsl: the draw records, and each prototype's cluster spheres.
-constexpr unsigned kLodDrawRecordBinding = 9;
+constexpr unsigned kLodDrawRecordBinding = 21; // not 9: lib/sky_occlusion.glsl's boxes
 constexpr unsigned kClusterSphereBinding = 10;
 
 // The programs of glsl/lod/gpu_lod.glsl, in drawing order.
