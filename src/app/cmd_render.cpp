@@ -134,7 +134,6 @@ int runRender(const RenderOptions& o) {
     renderer.setLodPath(o.cpuLod   ? render::FrameRenderer::LodPath::Cpu
                         : o.gpuLod ? render::FrameRenderer::LodPath::Gpu
                                    : render::FrameRenderer::LodPath::Auto);
-    renderer.setWaitForLodCounts(true); // one frame: its own counts, not the ring's
     glFinish();
     const double rendererMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - rendererStart).count();
     render::Supersampler supersampler(shaders);

@@ -71,6 +71,7 @@ Loaded buildLoaded(const gl::ShaderLibrary& shaders, scene::Scene scene, std::op
     l.renderer = world ? std::make_unique<render::FrameRenderer>(shaders, *l.scene, std::move(*world))
                        : std::make_unique<render::FrameRenderer>(shaders, *l.scene);
     l.renderer->setLod(l.scene->lod); // as `render` does: the scene's levels, not the level-0 start
+    l.renderer->setWaitForLodCounts(false); // the panel's level counts two frames late, no stall
     return l;
 }
 

@@ -115,8 +115,9 @@ public:
     void setLodPath(LodPath path) { lodPath_ = path; }
     void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }
     LodPath lodPath() const { return lodPath_; }
-    // The GPU path's per-level counts: this frame's (waits for the GPU: a single `conifer
-    // render` frame, tests) or, by default, read back kCounterFrames - 1 frames late.
+    // The GPU path's per-level counts: by default this frame's (read back after its draws are
+    // issued, waiting for the GPU: `conifer render`, the bench, tests), or with false read back
+    // kCounterFrames - 1 frames late without waiting (the viewer's panel).
     void setWaitForLodCounts(bool wait);
     // Tests: the CPU path's draws of the last frame (back to front), and the level pass.
     const std::vector<LodTreeDraw>& cpuLodDraws() const { return draws_; }
@@ -155,7 +156,7 @@ private:
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     LodPath lodPath_ = LodPath::Auto;
-    bool waitForLodCounts_ = false;
+    bool waitForLodCounts_ = true;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;

@@ -212,6 +212,7 @@ TEST_F(LodGpuGl, CountsComeBackTwoFramesLate) {
     const scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/paper_5_2_204_trees.json");
     render::FrameRenderer r(*shaders_, s);
     r.setLod(s.lod);
+    r.setWaitForLodCounts(false); // the viewer's way
     render::RenderTarget target(96, 54);
     const render::CameraView cam = render::sceneCamera(s);
     for (int frame = 1; frame <= 4; ++frame) {
