@@ -1,4 +1,7 @@
 #version 450 core
+#if LOD_DRAW_PARAMETERS
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Levels 1-3: a cylinder (a needle, a wood segment or a twig's volume) drawn as a strip
 // facing the eye, over the cylinder's projected silhouette and never narrower than one
 // pixel. ITEM_KIND: 0 needle (NeedleGpu), 1 wood segment (SegmentGpu), 2 twig (TwigGpu).
@@ -53,17 +56,24 @@ flat out float vResolved;     // 1: at least a pixel wide, drawn at its true wid
 flat out vec3 vTint;
 flat out float vScale;        // instance scale
 flat out float vConeSpacingWorld;
+flat out float vFade;         // the record's cross-fade weight (lod/lod_items.glsl)
 #if SKY_OCCLUSION
 out float vSkyVisible; // the sky's visibility through the crown at this end
 #else
 float vSkyVisible;     // 1: no varying without occlusion
 #endif
 #if ITEM_KIND == 1
+uniform int uWoodPass; // lod/needle_strip.frag: 1, the opaque wood, is drawn at full weight
 out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
 #endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
+#if ITEM_KIND == 1
+    vFade = uWoodPass == 1 ? 1.0 : lodDraw().woodFade;
+#else
+    vFade = lodDraw().fade;
+#endif
     uint id = lodItem();
     if (lodItemCulled(id)) {
         lodCullVertex();

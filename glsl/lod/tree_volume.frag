@@ -22,7 +22,7 @@ flat in float vResolved;
 flat in int vTree;
 layout(location = 0) out vec4 outColor;
 
-uniform float uFade;
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
 #if SHADOW_CASTER
 // The sun's view (render/shadow_pass, issue #15): level 4 as a shadow caster. The parallel ray
@@ -57,7 +57,7 @@ vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
         m += dTau * vec3(1.0, z, z * z);
     }
     if (!(m.x > 0.0)) return vec3(0.0);
-    float alpha = min(uFade * (1.0 - exp(-m.x)), 0.9999);
+    float alpha = min(vFade * (1.0 - exp(-m.x)), 0.9999);
     return m * (-log(1.0 - alpha) / m.x);
 }
 #endif
@@ -65,7 +65,7 @@ vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
 void main() {
 #if SHADOW_CASTER
     // Trees of a few texels: their integrated coverage at the square's depth; larger: marched.
-    vec4 integratedMoments = finishFragment(uFade * vec4(0.0, 0.0, 0.0, vOpacity.x));
+    vec4 integratedMoments = finishFragment(vFade * vec4(0.0, 0.0, 0.0, vOpacity.x));
     vec4 moments = integratedMoments;
     if (vResolved > 0.0) moments = mix(integratedMoments, vec4(treeVolumeCasterMoments(trees[vTree]), 0.0), vResolved);
     if (!(moments.x > 0.0)) discard;
@@ -106,5 +106,5 @@ void main() {
     vec4 c = mix(integrated, marched, vResolved);
     if (!(c.a > 0.0)) discard;
     // Aerial perspective, or the sun's view's optical depth (lib/fragment_out.glsl).
-    outColor = finishFragment(uFade * c);
+    outColor = finishFragment(vFade * c);
 }

@@ -57,6 +57,18 @@ struct FrameStats {
     std::size_t shadowMapsRendered = 0;
     double lim3World = 0;                // level 4, as lim1 and lim2
     std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
+    // GPU-driven frames (render/gpu_lod.hpp): whether this frame's levels were chosen and drawn
+    // that way, and how many frames late the per-level counts above are (0: this frame's;
+    // on the GPU path the cluster counts and proxiesCulled stay 0: the vertex stage culls).
+    bool gpuLod = false;
+    int lodCountsLag = 0;
+    // CPU time of render() until its last draw call is issued (no wait for the GPU): the
+    // submission cost, which on the GPU path does not grow with the number of trees.
+    double submitMs = 0;
+    // GPU memory of the level frames: resident per instance (TreeInstanceGpu, the GPU path's
+    // spheres and prototypes), the GPU path's per-frame working buffers (keys, records,
+    // commands), per prototype (its constants and level-4 command).
+    std::size_t lodInstanceBytes = 0, lodFrameBytes = 0, lodPrototypeBytes = 0;
 };
 
 class FrameRenderer {
@@ -93,6 +105,23 @@ public:
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
     void setClusterCulling(bool on);
+    // Which path chooses and draws the levels: Auto, the GPU-driven frames (render/gpu_lod.hpp)
+    // where the driver allows (gpuLodSupported) and the scene has one prototype, else the CPU
+    // path (a draw per tree and kind): the GPU path draws each level prototype by prototype,
+    // which on a scene of several prototypes blends far trees of one over near trees of
+    // another (docs/lod.md "GPU-driven frames", measured); Cpu (tests, `--cpu-lod`); Gpu
+    // (tests, `--gpu-lod`: every scene). setExactOrder(true) implies the CPU path.
+    enum class LodPath { Auto, Cpu, Gpu };
+    void setLodPath(LodPath path) { lodPath_ = path; }
+    void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }
+    LodPath lodPath() const { return lodPath_; }
+    // The GPU path's per-level counts: by default this frame's (read back after its draws are
+    // issued, waiting for the GPU: `conifer render`, the bench, tests), or with false read back
+    // kCounterFrames - 1 frames late without waiting (the viewer's panel).
+    void setWaitForLodCounts(bool wait);
+    // Tests: the CPU path's draws of the last frame (back to front), and the level pass.
+    const std::vector<LodTreeDraw>& cpuLodDraws() const { return draws_; }
+    const LodPass* lodPass() const { return lodPass_.get(); }
 
 private:
     void ensureLodPass();
@@ -102,6 +131,9 @@ private:
     void buildPasses();
     bool wholeTreesNeeded() const { return level_ == kLodLevelAuto || level_ == 4; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
+    void drawTreesGpu(const glm::mat4& viewProjection, float pixelAngle);
+    void collectGpuStats(); // after the frame's draws were issued (render/gpu_lod.hpp)
+    void setLimitStats(float pixelAngle);
 
     const scene::Scene& scene_;
     world::World world_;
@@ -123,6 +155,8 @@ private:
     double lodScale_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
+    LodPath lodPath_ = LodPath::Auto;
+    bool waitForLodCounts_ = true;
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;
