@@ -208,6 +208,11 @@ int runRender(const RenderOptions& o) {
                         {"tables_from_disk", tables.diskHits()},
                         {"tables_shared", tables.memoryHits()},
                         {"table_cache_dir", tables.dir().string()},
+                        // Level 4's per-prototype tables (render/tree_volume_cache.hpp).
+                        {"tree_tables_ms", tables.treeVolumes().milliseconds()},
+                        {"tree_tables_computed", tables.treeVolumes().computed()},
+                        {"tree_tables_from_disk", tables.treeVolumes().diskHits()},
+                        {"tree_tables_shared", tables.treeVolumes().memoryHits()},
                         {"total_ms", worldMs + rendererMs}};
         j["level0_estimate_s"] = level0.seconds;
         j["tree_instance_bytes_each"] = sizeof(render::TreeInstanceGpu);

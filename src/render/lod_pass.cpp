@@ -193,7 +193,9 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
             volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, bark,
                                     prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
         }
-        treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs, variant);
+        // The tables are made once per process and prototype (tableCache.treeVolumes(): memory,
+        // then disk), shared with the sun's view and the sky grids.
+        treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs, variant, &tableCache.treeVolumes());
         geometryBytes_ += treeVolumes_->bytes();
     }
     // Level 4 draws one strip-like square per tree through the same index buffer.

@@ -1,6 +1,7 @@
 #include "render/lod_tree.hpp"
 
 #include "render/lod_pass.hpp"
+#include "render/tree_volume_cache.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -178,13 +179,145 @@ gl::Texture2D directionTexture(const std::vector<glm::vec4>& cells) {
     return t;
 }
 
+gl::Texture3D densityTexture(const TreeVolumeGrid& grid) {
+    gl::Texture3D t = gl::Texture3D::create();
+    glTextureStorage3D(t.id(), 1, GL_RG32F, grid.size.x, grid.size.y, grid.size.z);
+    glTextureSubImage3D(t.id(), 0, 0, 0, 0, grid.size.x, grid.size.y, grid.size.z, GL_RG, GL_FLOAT, grid.density.data());
+    linearTexture(t.id(), GL_CLAMP_TO_EDGE);
+    return t;
+}
+
 } // namespace
 
+TreeVolumeTablePrograms::TreeVolumeTablePrograms(const gl::ShaderLibrary& shaders)
+    : coverage(shaders.program({"lod/tree_coverage.comp"})), light(shaders.program({"lod/tree_light.comp"})),
+      opacity(shaders.program({"lod/tree_opacity.comp"})) {}
+
+TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs, const TreeVolumeInputs& in) {
+    const int dirCells = kTreeDirAzimuth * kTreeDirCos;
+    const glm::ivec2 dirSize(kTreeDirAzimuth, kTreeDirCos);
+    const bool verbose = std::getenv("CONIFER_LOD4_TIMING") != nullptr;
+    auto now = [] { return std::chrono::steady_clock::now(); };
+    auto ms = [&](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    const auto t0 = now();
+    const forest::TreeModel& m = *in.model;
+    TreeVolumeTables p;
+    const std::vector<TreeElementGpu> elements = treeElements(m);
+    p.elements = static_cast<int>(elements.size());
+    std::int64_t scratch = 0;
+    const gl::Buffer elementBuffer = gl::staticBuffer(elements, scratch);
+    const int count = static_cast<int>(elements.size());
+
+    // 2. Coverage per direction, and each element's mean over the sphere.
+    const GLuint cid = programs.coverage.id();
+    setOverlapUniforms(cid, in);
+    glProgramUniform1i(cid, glGetUniformLocation(cid, "uCount"), count);
+    glProgramUniform2iv(cid, glGetUniformLocation(cid, "uDirSize"), 1, &dirSize.x);
+    glUseProgram(cid);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, elementBuffer.id());
+    glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 0);
+    const std::vector<glm::vec4> sums = dispatchRead(dirCells, 64, dirCells);
+    glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 1);
+    std::vector<float> perDirection(static_cast<std::size_t>(count) * dirCells);
+    const std::vector<glm::vec4> means = dispatchRead(count, 64, count, &perDirection);
+    std::vector<float> meanCoverage(means.size());
+    glm::dvec2 meanSum(0.0);
+    for (std::size_t i = 0; i < means.size(); ++i) {
+        meanCoverage[i] = means[i].x;
+        meanSum[elements[i].axisKind.w > 0.5f ? 1 : 0] += means[i].x;
+    }
+    // G(V) = Σ C(V) / Σ C̄ (so that σ = ρ G integrates to Σ C(V)); the sky terms per
+    // covered area.
+    p.directionTable.resize(static_cast<std::size_t>(dirCells));
+    for (int k = 0; k < dirCells; ++k) {
+        const glm::vec4 s = sums[static_cast<std::size_t>(k)];
+        p.directionTable[static_cast<std::size_t>(k)] =
+            glm::vec4(meanSum.x > 0 ? s.x / meanSum.x : 0.0, s.x > 0 ? s.y / s.x : 0.5f,
+                      meanSum.y > 0 ? s.z / meanSum.y : 0.0, s.z > 0 ? s.w / s.z : 0.5f);
+    }
+    // The opacity pass (step 5) reads the unclumped factors.
+    const gl::Texture2D directions = directionTexture(p.directionTable);
+
+    glFinish();
+    const auto t1 = now();
+    // 3. The density grid.
+    p.grid = treeVolumeGrid(m, elements, meanCoverage);
+    const gl::Texture3D density = densityTexture(p.grid);
+
+    const auto t2 = now();
+    // 4. The light table over a sample of the twigs and of the wood.
+    std::vector<TreeElementGpu> sample;
+    std::size_t twigs = 0;
+    while (twigs < elements.size() && elements[twigs].axisKind.w < 0.5f) ++twigs;
+    auto pick = [&](std::size_t first, std::size_t n, int most) {
+        const std::size_t k = std::min<std::size_t>(n, static_cast<std::size_t>(most));
+        for (std::size_t j = 0; j < k; ++j) sample.push_back(elements[first + (2 * j + 1) * n / (2 * k)]);
+    };
+    pick(0, twigs, kTreeLightTwigs);
+    pick(twigs, elements.size() - twigs, kTreeLightWood);
+    const gl::Buffer sampleBuffer = gl::staticBuffer(sample, scratch);
+    const GLuint lid = programs.light.id();
+    setOverlapUniforms(lid, in);
+    const glm::ivec3 lightSize(kTreeLightView, kTreeLightLight, kTreeLightAzimuth);
+    const int lightCells = lightSize.x * lightSize.y * lightSize.z;
+    glProgramUniform1i(lid, glGetUniformLocation(lid, "uCount"), static_cast<int>(sample.size()));
+    glProgramUniform3iv(lid, glGetUniformLocation(lid, "uSize"), 1, &lightSize.x);
+    glProgramUniform1f(lid, glGetUniformLocation(lid, "uNeedleShininess"), in.needle.shininess);
+    glProgramUniform1f(lid, glGetUniformLocation(lid, "uBarkShininess"), in.bark.shininess);
+    glUseProgram(lid);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sampleBuffer.id());
+    p.lightTable = dispatchRead(lightCells, 32, lightCells);
+
+    const auto t3 = now();
+    // 5. The integrated coverage per direction, marched through the grid.
+    const GLuint oid = programs.opacity.id();
+    glProgramUniform2iv(oid, glGetUniformLocation(oid, "uDirSize"), 1, &dirSize.x);
+    glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMin"), 1, &p.grid.min.x);
+    glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMax"), 1, &p.grid.max.x);
+    glProgramUniform1f(oid, glGetUniformLocation(oid, "uGridCell"), p.grid.cellWorld);
+    glUseProgram(oid);
+    glBindTextureUnit(0, density.id());
+    glBindTextureUnit(1, directions.id());
+    std::vector<float> scaled(static_cast<std::size_t>(dirCells) * kClumpingSteps);
+    p.opacityTable = dispatchRead(dirCells, 16, dirCells, &scaled);
+
+    // 6. The clumping index: Ω(V) with the marched coverage A(Ω G) equal to level 3's
+    // layered composite at lim3's pixel (interpolated in log Ω between the factors the
+    // opacity pass tried, 2^((j - 4) / 2); clamped to their range).
+    const auto t4 = now();
+    p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, treeVolumeCellWorld(m), 2);
+    const auto t5 = now();
+    p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
+    for (int k = 0; k < dirCells; ++k) {
+        const float* a = &scaled[static_cast<std::size_t>(k) * kClumpingSteps];
+        const double target = p.layeredCoverage[static_cast<std::size_t>(k)];
+        double logOmega = 0.5 * (kClumpingSteps - 1 - 4);
+        if (target <= a[0]) logOmega = -2.0;
+        for (int j = 0; j + 1 < kClumpingSteps; ++j)
+            if (target > a[j] && target <= a[j + 1])
+                logOmega = 0.5 * (j - 4) + 0.5 * (target - a[j]) / std::max(1e-30, double(a[j + 1] - a[j]));
+        p.clumping[static_cast<std::size_t>(k)] = static_cast<float>(std::exp2(logOmega));
+        // A(Ω G): the target where Ω is inside the tried range, else the nearest end's.
+        const double x = std::clamp(2.0 * logOmega + 4.0, 0.0, kClumpingSteps - 1.0);
+        const int j = std::min(static_cast<int>(x), kClumpingSteps - 2);
+        p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(a[j] + (x - j) * (a[j + 1] - a[j]));
+        p.directionTable[static_cast<std::size_t>(k)].x *= p.clumping[static_cast<std::size_t>(k)];
+        p.directionTable[static_cast<std::size_t>(k)].z *= p.clumping[static_cast<std::size_t>(k)];
+    }
+    const auto t6 = now();
+    p.madeMs = ms(t0, t6);
+    if (verbose)
+        std::fprintf(stderr, "[lod4] tables: %zu elements, coverage %.0f ms, grid %.0f ms, light %.0f ms, opacity %.0f ms, "
+                     "layered %.0f ms, clumping %.0f ms\n", elements.size(), ms(t0, t1), ms(t1, t2), ms(t2, t3),
+                     ms(t3, t4), ms(t4, t5), ms(t5, t6));
+    glBindTextureUnit(0, 0);
+    glBindTextureUnit(1, 0);
+    glUseProgram(0);
+    return p;
+}
+
 TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& inputs,
-                               const PassVariant& variant) {
-    const gl::Program coverage = shaders.program({"lod/tree_coverage.comp"});
-    const gl::Program light = shaders.program({"lod/tree_light.comp"});
-    const gl::Program opacity = shaders.program({"lod/tree_opacity.comp"});
+                               const PassVariant& variant, TreeVolumeTableCache* cache) {
     program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines());
     const GLuint id = program_.id();
     firstTree_ = glGetUniformLocation(id, "uFirstTree");
@@ -198,144 +331,48 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
     barkDiffuse_ = glGetUniformLocation(id, "uBarkDiffuse");
     barkSpecular_ = glGetUniformLocation(id, "uBarkSpecular");
     const int dirCells = kTreeDirAzimuth * kTreeDirCos;
-    const glm::ivec2 dirSize(kTreeDirAzimuth, kTreeDirCos);
+    const int lightCells = kTreeLightView * kTreeLightLight * kTreeLightAzimuth;
 
-    const bool verbose = std::getenv("CONIFER_LOD4_TIMING") != nullptr;
-    auto now = [] { return std::chrono::steady_clock::now(); };
-    auto ms = [&](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-    for (const TreeVolumeInputs& in : inputs) {
-        const auto t0 = now();
+    // The tables: from the cache (computed there once per process and key), else here.
+    std::vector<TreeVolumeTables> own;
+    std::vector<const TreeVolumeTables*> tables;
+    if (cache) {
+        tables = cache->get(shaders, inputs);
+    } else if (!inputs.empty()) {
+        const TreeVolumeTablePrograms programs(shaders);
+        own.reserve(inputs.size());
+        for (const TreeVolumeInputs& in : inputs) {
+            own.push_back(computeTreeVolumeTables(programs, in));
+            tables.push_back(&own.back());
+        }
+    }
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+        const auto start = std::chrono::steady_clock::now();
+        const TreeVolumeInputs& in = inputs[i];
+        const TreeVolumeTables& t = *tables[i];
         const forest::TreeModel& m = *in.model;
         TreeVolumePrototype p;
         p.needle = in.needle;
         p.bark = in.bark;
         p.sphere = glm::vec4(glm::vec3(m.sphereCentre), static_cast<float>(m.sphereRadiusWorld));
-        const std::vector<TreeElementGpu> elements = treeElements(m);
-        std::int64_t scratch = 0;
-        const gl::Buffer elementBuffer = gl::staticBuffer(elements, scratch);
-        const int count = static_cast<int>(elements.size());
-
-        // 2. Coverage per direction, and each element's mean over the sphere.
-        const GLuint cid = coverage.id();
-        setOverlapUniforms(cid, in);
-        glProgramUniform1i(cid, glGetUniformLocation(cid, "uCount"), count);
-        glProgramUniform2iv(cid, glGetUniformLocation(cid, "uDirSize"), 1, &dirSize.x);
-        glUseProgram(cid);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, elementBuffer.id());
-        glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 0);
-        const std::vector<glm::vec4> sums = dispatchRead(dirCells, 64, dirCells);
-        glProgramUniform1i(cid, glGetUniformLocation(cid, "uMode"), 1);
-        std::vector<float> perDirection(static_cast<std::size_t>(count) * dirCells);
-        const std::vector<glm::vec4> means = dispatchRead(count, 64, count, &perDirection);
-        std::vector<float> meanCoverage(means.size());
-        glm::dvec2 meanSum(0.0);
-        for (std::size_t i = 0; i < means.size(); ++i) {
-            meanCoverage[i] = means[i].x;
-            meanSum[elements[i].axisKind.w > 0.5f ? 1 : 0] += means[i].x;
-        }
-        // G(V) = Σ C(V) / Σ C̄ (so that σ = ρ G integrates to Σ C(V)); the sky terms per
-        // covered area.
-        p.directionTable.resize(static_cast<std::size_t>(dirCells));
-        for (int k = 0; k < dirCells; ++k) {
-            const glm::vec4 s = sums[static_cast<std::size_t>(k)];
-            p.directionTable[static_cast<std::size_t>(k)] =
-                glm::vec4(meanSum.x > 0 ? s.x / meanSum.x : 0.0, s.x > 0 ? s.y / s.x : 0.5f,
-                          meanSum.y > 0 ? s.z / meanSum.y : 0.0, s.z > 0 ? s.w / s.z : 0.5f);
-        }
+        p.grid = t.grid;
+        p.directionTable = t.directionTable;
+        p.opacityTable = t.opacityTable;
+        p.layeredCoverage = t.layeredCoverage;
+        p.clumping = t.clumping;
+        p.density = densityTexture(p.grid);
         p.directions = directionTexture(p.directionTable);
-
-        glFinish();
-        const auto t1 = now();
-        // 3. The density grid.
-        p.grid = treeVolumeGrid(m, elements, meanCoverage);
-        p.density = gl::Texture3D::create();
-        glTextureStorage3D(p.density.id(), 1, GL_RG32F, p.grid.size.x, p.grid.size.y, p.grid.size.z);
-        glTextureSubImage3D(p.density.id(), 0, 0, 0, 0, p.grid.size.x, p.grid.size.y, p.grid.size.z, GL_RG, GL_FLOAT,
-                            p.grid.density.data());
-        linearTexture(p.density.id(), GL_CLAMP_TO_EDGE);
-
-        const auto t2 = now();
-        // 4. The light table over a sample of the twigs and of the wood.
-        std::vector<TreeElementGpu> sample;
-        std::size_t twigs = 0;
-        while (twigs < elements.size() && elements[twigs].axisKind.w < 0.5f) ++twigs;
-        auto pick = [&](std::size_t first, std::size_t n, int most) {
-            const std::size_t k = std::min<std::size_t>(n, static_cast<std::size_t>(most));
-            for (std::size_t j = 0; j < k; ++j) sample.push_back(elements[first + (2 * j + 1) * n / (2 * k)]);
-        };
-        pick(0, twigs, kTreeLightTwigs);
-        pick(twigs, elements.size() - twigs, kTreeLightWood);
-        const gl::Buffer sampleBuffer = gl::staticBuffer(sample, scratch);
-        const GLuint lid = light.id();
-        setOverlapUniforms(lid, in);
-        const glm::ivec3 lightSize(kTreeLightView, kTreeLightLight, kTreeLightAzimuth);
-        const int lightCells = lightSize.x * lightSize.y * lightSize.z;
-        glProgramUniform1i(lid, glGetUniformLocation(lid, "uCount"), static_cast<int>(sample.size()));
-        glProgramUniform3iv(lid, glGetUniformLocation(lid, "uSize"), 1, &lightSize.x);
-        glProgramUniform1f(lid, glGetUniformLocation(lid, "uNeedleShininess"), in.needle.shininess);
-        glProgramUniform1f(lid, glGetUniformLocation(lid, "uBarkShininess"), in.bark.shininess);
-        glUseProgram(lid);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sampleBuffer.id());
-        const std::vector<glm::vec4> lightTable = dispatchRead(lightCells, 32, lightCells);
-        p.light = gl::Texture3D::create();
-        glTextureStorage3D(p.light.id(), 1, GL_RGBA32F, lightSize.x, lightSize.y, lightSize.z);
-        glTextureSubImage3D(p.light.id(), 0, 0, 0, 0, lightSize.x, lightSize.y, lightSize.z, GL_RGBA, GL_FLOAT,
-                            lightTable.data());
-        linearTexture(p.light.id(), GL_CLAMP_TO_EDGE);
-
-        const auto t3 = now();
-        // 5. The integrated coverage per direction, marched through the grid.
-        const GLuint oid = opacity.id();
-        glProgramUniform2iv(oid, glGetUniformLocation(oid, "uDirSize"), 1, &dirSize.x);
-        glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMin"), 1, &p.grid.min.x);
-        glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMax"), 1, &p.grid.max.x);
-        glProgramUniform1f(oid, glGetUniformLocation(oid, "uGridCell"), p.grid.cellWorld);
-        glUseProgram(oid);
-        glBindTextureUnit(0, p.density.id());
-        glBindTextureUnit(1, p.directions.id());
-        std::vector<float> scaled(static_cast<std::size_t>(dirCells) * kClumpingSteps);
-        p.opacityTable = dispatchRead(dirCells, 16, dirCells, &scaled);
-
-        // 6. The clumping index: Ω(V) with the marched coverage A(Ω G) equal to level 3's
-        // layered composite at lim3's pixel (interpolated in log Ω between the factors the
-        // opacity pass tried, 2^((j - 4) / 2); clamped to their range).
-        const auto t4 = now();
-        p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, treeVolumeCellWorld(m), 2);
-        const auto t5 = now();
-        p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
-        for (int k = 0; k < dirCells; ++k) {
-            const float* a = &scaled[static_cast<std::size_t>(k) * kClumpingSteps];
-            const double target = p.layeredCoverage[static_cast<std::size_t>(k)];
-            double logOmega = 0.5 * (kClumpingSteps - 1 - 4);
-            if (target <= a[0]) logOmega = -2.0;
-            for (int j = 0; j + 1 < kClumpingSteps; ++j)
-                if (target > a[j] && target <= a[j + 1])
-                    logOmega = 0.5 * (j - 4) + 0.5 * (target - a[j]) / std::max(1e-30, double(a[j + 1] - a[j]));
-            p.clumping[static_cast<std::size_t>(k)] = static_cast<float>(std::exp2(logOmega));
-            // A(Ω G): the target where Ω is inside the tried range, else the nearest end's.
-            const double x = std::clamp(2.0 * logOmega + 4.0, 0.0, kClumpingSteps - 1.0);
-            const int j = std::min(static_cast<int>(x), kClumpingSteps - 2);
-            p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(a[j] + (x - j) * (a[j + 1] - a[j]));
-            p.directionTable[static_cast<std::size_t>(k)].x *= p.clumping[static_cast<std::size_t>(k)];
-            p.directionTable[static_cast<std::size_t>(k)].z *= p.clumping[static_cast<std::size_t>(k)];
-        }
-        glTextureSubImage2D(p.directions.id(), 0, 0, 0, kTreeDirAzimuth, kTreeDirCos, GL_RGBA, GL_FLOAT,
-                            p.directionTable.data());
         p.opacity = directionTexture(p.opacityTable);
-        const auto t6 = now();
-        p.buildMs = ms(t0, t6);
-        if (verbose)
-            std::fprintf(stderr, "[lod4] tables: %zu elements, coverage %.0f ms, grid %.0f ms, light %.0f ms, opacity %.0f ms, "
-                         "layered %.0f ms, clumping %.0f ms\n", elements.size(), ms(t0, t1), ms(t1, t2), ms(t2, t3),
-                         ms(t3, t4), ms(t4, t5), ms(t5, t6));
-
+        p.light = gl::Texture3D::create();
+        glTextureStorage3D(p.light.id(), 1, GL_RGBA32F, kTreeLightView, kTreeLightLight, kTreeLightAzimuth);
+        glTextureSubImage3D(p.light.id(), 0, 0, 0, 0, kTreeLightView, kTreeLightLight, kTreeLightAzimuth, GL_RGBA,
+                            GL_FLOAT, t.lightTable.data());
+        linearTexture(p.light.id(), GL_CLAMP_TO_EDGE);
+        p.buildMs = t.madeMs + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         p.bytes = static_cast<std::int64_t>(p.grid.density.size() * sizeof(glm::vec2) +
                                             2 * dirCells * sizeof(glm::vec4) + lightCells * sizeof(glm::vec4));
         prototypes_.push_back(std::move(p));
     }
-    glBindTextureUnit(0, 0);
-    glBindTextureUnit(1, 0);
-    glUseProgram(0);
 }
 
 std::int64_t TreeVolumePass::bytes() const {

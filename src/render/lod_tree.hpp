@@ -81,6 +81,39 @@ TreeVolumeGrid treeVolumeGrid(const forest::TreeModel& tree, const std::vector<T
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel);
 
+// The inputs level 3 uses for one prototype (render/lod_pass.cpp computes them).
+struct TreeVolumeInputs {
+    const forest::TreeModel* model = nullptr;
+    scene::Material needle, bark;
+    std::array<float, kConeUnionEntries> coneUnion{};
+    TwigOverlapTable twigOverlap{};
+};
+
+// One prototype's level-4 tables on the CPU, as steps 2-6 leave them: what the disk cache
+// (render/tree_volume_cache.hpp) stores and what TreeVolumePass uploads.
+struct TreeVolumeTables {
+    TreeVolumeGrid grid;
+    std::vector<glm::vec4> directionTable; // (Ω G_twig, sky_twig, Ω G_wood, sky_wood), dirCells
+    std::vector<glm::vec4> opacityTable;   // (A(V), twig share), dirCells
+    std::vector<glm::vec4> lightTable;     // kTreeLightView x kTreeLightLight x kTreeLightAzimuth
+    std::vector<double> layeredCoverage;   // level 3's own composite per direction (step 6)
+    std::vector<float> clumping;           // Ω(V) per direction cell
+    int elements = 0;                      // twigs and wood segments integrated
+    double madeMs = 0; // time to compute them, or to read them from the disk (not stored)
+};
+
+// The three compute programs of steps 2, 4 and 5.
+struct TreeVolumeTablePrograms {
+    explicit TreeVolumeTablePrograms(const gl::ShaderLibrary& shaders);
+    gl::Program coverage, light, opacity;
+};
+
+// Steps 1-6 for one prototype on the GPU (and the CPU for 3 and 6); the GL state it binds
+// (programs, SSBO bindings 2-4, texture units 0-1) is left unbound.
+TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs, const TreeVolumeInputs& in);
+
+class TreeVolumeTableCache;
+
 // One prototype's level-4 tables on the GPU.
 struct TreeVolumePrototype {
     gl::Texture3D density, light;
@@ -93,22 +126,18 @@ struct TreeVolumePrototype {
     glm::vec4 sphere{0.0f};        // tree space centre, radius
     scene::Material needle, bark;
     std::int64_t bytes = 0;
-    double buildMs = 0; // start-up time of these tables (CONIFER_LOD4_TIMING=1 prints the steps)
-};
-
-// The inputs level 3 uses for one prototype (render/lod_pass.cpp computes them).
-struct TreeVolumeInputs {
-    const forest::TreeModel* model = nullptr;
-    scene::Material needle, bark;
-    std::array<float, kConeUnionEntries> coneUnion{};
-    TwigOverlapTable twigOverlap{};
+    // Start-up time of these tables: made (computed or read, maybe for an earlier pass of this
+    // process) and uploaded (CONIFER_LOD4_TIMING=1 prints the steps of a computation).
+    double buildMs = 0;
 };
 
 class TreeVolumePass {
 public:
     // variant: shadows and atmosphere of the eye's view, or the sun's view (render/pass_variant.hpp).
+    // cache: where the tables come from (memory, disk, else computed and kept there), shared by
+    // the eye's view, the sun's and the sky grids; null: computed here, kept nowhere.
     TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& prototypes,
-                   const PassVariant& variant = {});
+                   const PassVariant& variant = {}, TreeVolumeTableCache* cache = nullptr);
     // Draws trees [firstSlot, firstSlot + count) of the bound tree slots (kTreeInstanceBinding),
     // all of prototype `prototype`, at cross-fade weight `fade`: blending, depth state and the
     // strip index buffer's VAO set by the caller (render/lod_pass.cpp).

@@ -138,7 +138,7 @@ SkyOcclusion::SkyOcclusion(const gl::ShaderLibrary& shaders, const world::World&
             const NeedleTables& t = tables.get(p.model.cone.params);
             inputs.push_back({&p.model, p.needle, p.bark, t.coneUnion, t.twigOverlap});
         }
-        const TreeVolumePass volumes(shaders, inputs);
+        const TreeVolumePass volumes(shaders, inputs, {}, &tables.treeVolumes());
         const gl::Program program =
             shaders.program({"lod/sky_visibility.comp"},
                             {{"SKY_RINGS", std::to_string(kSkyRings)}, {"SKY_AZIMUTHS", std::to_string(kSkyAzimuths)}});

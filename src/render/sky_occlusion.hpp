@@ -11,8 +11,9 @@
 // per prototype, <dir>/sky-visibility-<fnv1a-64 of the key>.bin, the key on its first line
 // (version, grid and integration sizes, the needle tables' key, the fnv1a of the prototype's
 // level-3 elements and bounds), then the box, the means and the grid. On a hit nothing of level
-// 4 is built here; on a miss the prototype's level-4 tables are (render::TreeVolumePass) and
-// the file written. A change to level 4's medium or to sky_visibility.comp must bump
+// 4 is built here; on a miss the prototype's level-4 tables are taken from the shared cache
+// (NeedleTableCache::treeVolumes(): computed once per process, kept on disk) and the file
+// written. A change to level 4's medium or to sky_visibility.comp must bump
 // kSkyVisibilityVersion.
 #include <cstdint>
 #include <filesystem>

@@ -15,6 +15,7 @@
 // tables' code must bump kNeedleTablesVersion (it is part of the key).
 #include "forest/needle_cone.hpp"
 #include "render/lod.hpp"
+#include "render/tree_volume_cache.hpp"
 
 #include <array>
 #include <filesystem>
@@ -40,7 +41,7 @@ std::filesystem::path defaultTableCacheDir();
 
 class NeedleTableCache {
 public:
-    explicit NeedleTableCache(std::filesystem::path dir) : dir_(std::move(dir)) {}
+    explicit NeedleTableCache(std::filesystem::path dir) : dir_(std::move(dir)), treeVolumes_(dir_) {}
 
     // The tables of `needles`: from memory, else from the disk, else computed (and written).
     // A folder that cannot be written is not an error: the tables are computed every run.
@@ -57,8 +58,14 @@ public:
     double milliseconds() const { return ms_; } // time spent in get()
     const std::filesystem::path& dir() const { return dir_; }
 
+    // Level 4's per-prototype tables (render/tree_volume_cache.hpp), in the same folder: one
+    // cache for every pass that holds this one (the eye's levels, the sun's, the sky grids).
+    TreeVolumeTableCache& treeVolumes() { return treeVolumes_; }
+    const TreeVolumeTableCache& treeVolumes() const { return treeVolumes_; }
+
 private:
     std::filesystem::path dir_;
+    TreeVolumeTableCache treeVolumes_;
     std::map<std::string, NeedleTables> memory_;
     std::map<std::string, StripOverlapTable> strips_;
     int memoryHits_ = 0, diskHits_ = 0, computed_ = 0;

@@ -31,3 +31,6 @@ conifer_lod_test(test_lod_limits 300)
 # Level 4, the whole tree: its tables, the tree at lim3 against levels 3 and 0 for every
 # prototype of the list, the jump at lim3, sub-pixel trees keeping their coverage.
 conifer_lod_test(test_lod_tree 300)
+# Level 4's tables cached on disk and shared in memory: read back bit for bit, bad files
+# recomputed, the key, one computation per process, the same image from the cache.
+conifer_lod_test(test_lod_tree_cache 300)
