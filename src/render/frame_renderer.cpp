@@ -182,6 +182,8 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     }
     // Level 4's tables are built only where level 4 may be drawn (auto, or forced).
     if (lodPass_ && wholeTreesNeeded() && !lodPass_->hasTreeVolumes()) lodPass_.reset();
+    // Level 1's needle strips likewise, only where level 1 may be drawn (auto, or forced).
+    if (lodPass_ && needleStripsNeeded() && !lodPass_->hasNeedleStrips()) lodPass_.reset();
     // The level passes' per-prototype tables are built here, once, not inside a frame (the
     // sun's view too).
     if (level_ != 0) ensureLodPass();
@@ -192,7 +194,7 @@ void FrameRenderer::ensureLodPass() {
     if (lodPass_) return;
     const auto start = std::chrono::steady_clock::now();
     lodPass_ = std::make_unique<LodPass>(shaders_, world_, lod_.twigSelfShadowing, tableCache_, variant_,
-                                         wholeTreesNeeded());
+                                         wholeTreesNeeded(), needleStripsNeeded());
     glFinish(); // the cone tables' compute dispatches and the uploads are part of the start-up
     lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);

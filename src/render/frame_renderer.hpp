@@ -73,6 +73,8 @@ public:
     // Start-up: the level pass's build (tables, GPU buffers; the first time a level > 0 is
     // used), and where its tables came from (render/table_cache.hpp).
     double lodPassBuildMs() const { return lodPassBuildMs_; }
+    // The eye's level pass (null before a level > 0 was set): what it built, for tests and stats.
+    const LodPass* lodPass() const { return lodPass_.get(); }
     const NeedleTableCache& tableCache() const { return tableCache_; }
     // The prototypes' sky visibility grids (render/sky_occlusion.hpp), null without
     // `lights.sky.occlusion`.
@@ -101,6 +103,7 @@ private:
     void ensureVariant();
     void buildPasses();
     bool wholeTreesNeeded() const { return level_ == kLodLevelAuto || level_ == 4; }
+    bool needleStripsNeeded() const { return level_ == kLodLevelAuto || level_ == 1; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
 
     const scene::Scene& scene_;

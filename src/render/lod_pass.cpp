@@ -77,8 +77,9 @@ glm::vec3 worldDirToTree(const forest::TreeInstance& t, glm::vec3 d) {
 } // namespace
 
 LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
-                 NeedleTableCache& tableCache, const PassVariant& variant, bool wholeTrees)
+                 NeedleTableCache& tableCache, const PassVariant& variant, bool wholeTrees, bool needleStrips)
     : world_(world), twigSelfShadowing_(twigSelfShadowing), variant_(variant) {
+    needleStrips_ = needleStrips;
     bool specular = false;
     for (const world::Prototype& p : world.prototypes)
         specular = specular || glm::length(p.needle.specular) > 0 || glm::length(p.bark.specular) > 0;
@@ -158,10 +159,14 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         }
 
         p.clusters = treeClusters(m);
-        const std::vector<NeedleGpu> needles = explicitNeedles(m);
         std::vector<glm::vec3> keys;
-        for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
-        buildKind(needles, keys, p.clusters.needleCluster, p.clusters.count(), geometryBytes_, p.needles);
+        std::size_t needleCount = 0;
+        if (needleStrips) {
+            const std::vector<NeedleGpu> needles = explicitNeedles(m);
+            for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
+            buildKind(needles, keys, p.clusters.needleCluster, p.clusters.count(), geometryBytes_, p.needles);
+            needleCount = needles.size();
+        }
 
         const std::vector<SegmentGpu> wood = branchSegments(m);
         keys.clear();
@@ -179,7 +184,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         for (const TwigGpu& t : twigs) keys.push_back(glm::vec3(t.baseLength) + glm::vec3(t.axisSpacing) * (0.5f * t.baseLength.w));
         buildKind(twigs, keys, p.clusters.twigCluster, p.clusters.count(), geometryBytes_, p.twigs);
 
-        maxItems = std::max({maxItems, needles.size(), wood.size(), cones.size(), twigs.size()});
+        maxItems = std::max({maxItems, needleCount, wood.size(), cones.size(), twigs.size()});
         prototypes_.push_back(std::move(p));
     }
     // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).

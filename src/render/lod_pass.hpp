@@ -97,8 +97,12 @@ public:
     // needs them), a start-up cost the forced levels 1-3 need not pay. Without them a level-4
     // draw is drawn at level 3. The sun's view builds its own (its caster variant of level 4,
     // glsl/lod/tree_volume.frag; render/shadow_pass.cpp).
+    // needleStrips: build level 1's needle strips and their 26 back-to-front orders (0.4-1.3 s
+    // and 57-121 MB of GPU memory a species prototype), which only a frame that may draw level
+    // 1 needs (auto, or forced 1); without them a level-1 draw must not be asked for.
     LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bool twigSelfShadowing,
-            NeedleTableCache& tables, const PassVariant& variant = {}, bool wholeTrees = false);
+            NeedleTableCache& tables, const PassVariant& variant = {}, bool wholeTrees = false,
+            bool needleStrips = true);
     const PassVariant& variant() const { return variant_; }
     bool twigSelfShadowing() const { return twigSelfShadowing_; }
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
@@ -115,6 +119,7 @@ public:
     // Level 4's per-prototype tables (render/lod_tree.hpp).
     const TreeVolumePass& treeVolumes() const { return *treeVolumes_; }
     bool hasTreeVolumes() const { return treeVolumes_ != nullptr; }
+    bool hasNeedleStrips() const { return needleStrips_; }
 
 private:
     struct Kind {
@@ -175,6 +180,7 @@ private:
     std::vector<int> maskOffsets_;      // per draw
     std::vector<PrototypeGpu> prototypes_;
     std::unique_ptr<TreeVolumePass> treeVolumes_;
+    bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)
     std::int64_t geometryBytes_ = 0;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;

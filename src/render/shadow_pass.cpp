@@ -154,11 +154,13 @@ void ShadowPass::prepare(const scene::LodSettings& lod) {
     // Level 4 casts through its own volume (glsl/lod/tree_volume.frag, SHADOW_CASTER), whose
     // tables are built only where the sun's view may choose it (auto, or forced).
     const bool wholeTrees = level == kLodLevelAuto || level == 4;
+    // Level 1's needle strips likewise, only where level 1 may be chosen.
+    const bool needleStrips = level == kLodLevelAuto || level == 1;
     if (level == 0) {
         if (!level0_) level0_ = std::make_unique<TreePass>(shaders_, world_, PassVariant{false, false, true});
-    } else if (!levels_ || (wholeTrees && !levels_->hasTreeVolumes())) {
+    } else if (!levels_ || (wholeTrees && !levels_->hasTreeVolumes()) || (needleStrips && !levels_->hasNeedleStrips())) {
         levels_ = std::make_unique<LodPass>(shaders_, world_, twigSelfShadowing_, tables_, PassVariant{false, false, true},
-                                            wholeTrees);
+                                            wholeTrees, needleStrips);
     }
 }
 

@@ -3,8 +3,11 @@
 // bit for bit, and the same image; a truncated, corrupted or foreign file is recomputed and
 // rewritten; the key holds what the tables depend on and nothing the draw alone reads; one
 // process computes a prototype's tables once for the eye's view, the sun's and the sky grid.
+// And the other start-up saving beside it: level 1's needle strips are built only where level 1
+// may be drawn, without changing any image.
 #include "gl/shader_library.hpp"
 #include "render/frame_renderer.hpp"
+#include "render/lod_pass.hpp"
 #include "render/lod_tree.hpp"
 #include "render/offscreen.hpp"
 #include "render/render_target.hpp"
@@ -260,4 +263,38 @@ TEST_F(LodTreeCacheGl, OneComputationPerProcessAndTheSameImageFromTheDisk) {
     for (std::size_t i = 0; i < coldImage.rgba.size(); i += 4)
         tree += std::abs(coldImage.rgba[i + 1] - coldImage.rgba[1]) > 0.05f ? 1 : 0;
     EXPECT_GT(tree, 50) << "the level-4 tree covers too few pixels for the comparison to mean anything";
+}
+
+// Level 1's needle strips (and their 26 orders) are built only for auto or a forced level 1:
+// a renderer forced to level 3 draws the same image without them as one that built them, and
+// asked for level 1 afterwards it builds them and draws what a renderer that had them draws.
+TEST_F(LodTreeCacheGl, NeedleStripsOnlyWhereLevel1MayBeDrawn) {
+    const scene::Scene s = parse(pineScene(8, 24, 0.3f));
+    scene::LodSettings lod = s.lod;
+    auto at = [&](render::FrameRenderer& r, const char* level) {
+        lod.level = level;
+        r.setLod(lod);
+        render::RenderTarget target(s.image.width, s.image.height);
+        r.render(render::sceneCamera(s), target);
+        return target.read();
+    };
+    render::FrameRenderer with(*shaders_, s), without(*shaders_, s);
+    at(with, "auto");
+    ASSERT_NE(with.lodPass(), nullptr);
+    EXPECT_TRUE(with.lodPass()->hasNeedleStrips());
+    const image::LinearImage level3With = at(with, "3");
+    EXPECT_TRUE(with.lodPass()->hasNeedleStrips()) << "a pass that has them is kept";
+    const image::LinearImage level3Without = at(without, "3");
+    EXPECT_FALSE(without.lodPass()->hasNeedleStrips());
+    std::printf("[lod1] level pass with needle strips %lld bytes, without %lld bytes\n",
+                static_cast<long long>(with.lodPass()->geometryBytes()),
+                static_cast<long long>(without.lodPass()->geometryBytes()));
+    EXPECT_LT(without.lodPass()->geometryBytes(), with.lodPass()->geometryBytes());
+    EXPECT_TRUE(level3With.rgba == level3Without.rgba) << "level 3 drawn differently without the needle strips";
+    const image::LinearImage level1With = at(with, "1");
+    const image::LinearImage level1Without = at(without, "1");
+    EXPECT_TRUE(without.lodPass()->hasNeedleStrips()) << "level 1 asked for: rebuilt with them";
+    EXPECT_GT(without.stats().needleStrips, 0u);
+    EXPECT_TRUE(level1With.rgba == level1Without.rgba);
+    EXPECT_FALSE(level1With.rgba == level3With.rgba) << "levels 1 and 3 must differ for the test to mean anything";
 }
