@@ -33,3 +33,6 @@ conifer_lod_test(test_lod_limits 300)
 conifer_lod_test(test_lod_tree 300)
 # The GPU-driven level frames against the CPU path: the same trees per level, the same image.
 conifer_lod_test(test_gpu_lod 300)
+# Level 4's tables cached on disk and shared in memory: read back bit for bit, bad files
+# recomputed, the key, one computation per process, the same image from the cache.
+conifer_lod_test(test_lod_tree_cache 300)
