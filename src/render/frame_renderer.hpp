@@ -121,9 +121,8 @@ public:
     // issued, waiting for the GPU: `conifer render`, the bench, tests), or with false read back
     // kCounterFrames - 1 frames late without waiting (the viewer's panel).
     void setWaitForLodCounts(bool wait);
-    // Tests: the CPU path's draws of the last frame (back to front), and the level pass.
+    // Tests: the CPU path's draws of the last frame (back to front); the level pass is lodPass().
     const std::vector<LodTreeDraw>& cpuLodDraws() const { return draws_; }
-    const LodPass* lodPass() const { return lodPass_.get(); }
 
 private:
     void ensureLodPass();
