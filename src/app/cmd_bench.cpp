@@ -19,6 +19,7 @@ struct BenchOptions {
     std::string size;
     int frames = 0, warmup = -1, refSpp = 0, flythroughSamples = 6, flickerFrames = 6;
     std::string only;
+    double maxLevel0Seconds = 600;
     std::string backend = "auto";
     bool noCache = false;
     bool noPlots = false;
@@ -34,6 +35,7 @@ std::string commandLine(const BenchOptions& o) {
     if (o.warmup >= 0) c << " --warmup " << o.warmup;
     if (o.refSpp > 0) c << " --ref-spp " << o.refSpp;
     if (!o.only.empty()) c << " --only '" << o.only << "'";
+    if (o.maxLevel0Seconds != 600) c << " --max-level0-seconds " << o.maxLevel0Seconds;
     if (!o.quick) c << " --flythrough-samples " << o.flythroughSamples << " --flicker-frames " << o.flickerFrames;
     if (o.noCache) c << " --no-cache";
     if (o.noPlots) c << " --no-plots";
@@ -66,6 +68,9 @@ int runBenchCommand(const BenchOptions& o) {
         if (o.refSpp < 1 || o.refSpp > 4096) throw InputError("--ref-spp", "must be in 1..4096");
         run.suite.referenceSpp = o.refSpp;
     }
+    if (!(o.maxLevel0Seconds >= 0 && o.maxLevel0Seconds <= 1e7))
+        throw InputError("--max-level0-seconds", "must be in 0..1e7 seconds");
+    run.suite.maxLevel0Seconds = o.maxLevel0Seconds;
     if (o.list) {
         for (const bench::Scenario& s : run.suite.scenarios) {
             std::cout << s.group << "\t" << s.name << "\t" << s.sceneFile.filename().string() << "\t" << s.views.size()
@@ -130,6 +135,10 @@ void addBenchCommand(CLI::App& app, Action& action) {
     cmd->add_option("--ref-spp", o->refSpp, "Samples per pixel of the level-0 references (default 64; quick 16)");
     cmd->add_option("--only", o->only,
                     "Comma-separated groups (5.1, 5.2, default, flythrough, large, resolution, look_away) or scenario names");
+    cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
+                    "Skip level 0 and the reference of a scenario whose level-0 work is estimated longer "
+                    "than this (world::estimateLevel0); its records say so")
+        ->capture_default_str();
     cmd->add_option("--flythrough-samples", o->flythroughSamples, "Poses sampled along the fly-through path")
         ->capture_default_str();
     cmd->add_option("--flicker-frames", o->flickerFrames,

@@ -82,7 +82,7 @@ std::vector<std::string> headlineLines(const std::vector<Record>& records) {
     for (const Record& a : records) {
         if (a.policy != "auto") continue;
         const Record* z = find(records, a.scenario, "level0");
-        if (!z) continue;
+        if (!z || !z->level0SkipReason.empty()) continue;
         std::ostringstream s;
         s << a.scenario << " @" << a.width << "x" << a.height << ": level0 " << fixed(z->frameMsMedian, 1)
           << " ms / auto " << fixed(a.frameMsMedian, 1) << " ms = " << fixed(z->frameMsMedian / a.frameMsMedian, 2)
@@ -164,6 +164,7 @@ nlohmann::json toJson(const Record& r) {
         {"trees_level1_mean", number(r.treesPerLevelMean[1])},
         {"trees_level2_mean", number(r.treesPerLevelMean[2])},
         {"trees_level3_mean", number(r.treesPerLevelMean[3])},
+        {"trees_level4_mean", number(r.treesLevel4Mean)},
         {"lod_drawn", r.lodDrawn},
         {"frame_ms_median", number(r.frameMsMedian)},
         {"frame_ms_p95", number(r.frameMsP95)},
@@ -188,6 +189,11 @@ nlohmann::json toJson(const Record& r) {
         {"flicker_excess_vs_level0", number(r.flickerExcessVsLevel0)},
         {"speedup_vs_level0", number(r.speedupVsLevel0)},
         {"paper_seconds", number(r.paperSeconds)},
+        {"reference_spp", r.referenceSpp},
+        {"level0_estimate_s", number(r.level0EstimateSeconds)},
+        {"level0_skip_reason", reason(r.level0SkipReason)},
+        {"tree_geometry_bytes", number(r.treeGeometryBytes)},
+        {"tree_instance_bytes", number(r.treeInstanceBytes)},
     };
 }
 
@@ -222,11 +228,12 @@ const std::vector<std::string>& csvColumns() {
     static const std::vector<std::string> columns = {
         "scenario", "group", "policy", "level", "lim1_m", "lim2_m", "width", "height", "views", "frames",
         "trees", "trees_drawn_mean", "trees_level0_mean", "trees_level1_mean", "trees_level2_mean",
-        "trees_level3_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
+        "trees_level3_mean", "trees_level4_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
         "gpu_ms_null_reason", "fragments_median", "tree_coverage", "tree_rmse", "tree_psnr_db", "tree_ssim",
         "tree_signal_error", "alpha_error", "alpha_error_null_reason", "image_rmse", "image_psnr_db",
         "image_ssim", "max_abs_error", "flicker_pairs", "flicker", "flicker_reference", "flicker_excess",
-        "flicker_excess_vs_level0", "speedup_vs_level0", "paper_seconds"};
+        "flicker_excess_vs_level0", "speedup_vs_level0", "paper_seconds", "reference_spp", "level0_estimate_s",
+        "level0_skip_reason", "tree_geometry_bytes", "tree_instance_bytes"};
     return columns;
 }
 
@@ -245,10 +252,11 @@ std::string toCsv(const std::vector<Record>& records) {
 
 std::string markdownTable(const std::vector<Record>& records) {
     std::ostringstream t;
-    t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3 | frame ms median | p95 | GPU ms | "
+    t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3/L4 | frame ms median | p95 | GPU ms | "
          "fragments | tree pixels % | tree PSNR dB | tree SSIM | tree signal | image PSNR dB | alpha RMSE | "
-         "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) | tree MB (geometry + "
+         "instances) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Record& r : records) {
         std::string flicker = "n/a";
         if (std::isfinite(r.flickerExcess)) {
@@ -260,14 +268,18 @@ std::string markdownTable(const std::vector<Record>& records) {
         t << "| " << r.scenario << " | " << r.policy << " | " << r.width << "x" << r.height << " | " << r.trees
           << " (" << fixed(r.treesDrawnMean, 0) << ") | " << fixed(r.treesPerLevelMean[0], 0) << "/"
           << fixed(r.treesPerLevelMean[1], 0) << "/" << fixed(r.treesPerLevelMean[2], 0) << "/"
-          << fixed(r.treesPerLevelMean[3], 0) << " | " << fixed(r.frameMsMedian, 1) << " | "
+          << fixed(r.treesPerLevelMean[3], 0) << "/" << fixed(r.treesLevel4Mean, 0) << " | " << fixed(r.frameMsMedian, 1) << " | "
           << fixed(r.frameMsP95, 1) << " | " << fixed(r.gpuMsMedian, 1) << " | "
           << (std::isfinite(r.fragmentsMedian) ? fixed(r.fragmentsMedian / 1e6, 2) + " M" : "n/a") << " | "
           << fixed(100 * r.treeCoverage, 1) << " | " << fixed(r.treePsnrDb, 1) << " | " << fixed(r.treeSsim, 3)
           << " | " << signedPercent(r.treeSignalError) << " | " << fixed(r.imagePsnrDb, 1) << " | "
           << fixed(r.alphaRmse, 4) << " | " << flicker << " | "
           << (std::isfinite(r.speedupVsLevel0) ? fixed(r.speedupVsLevel0, 2) + "x" : "n/a") << " | "
-          << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " |\n";
+          << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " | "
+          << (std::isfinite(r.treeGeometryBytes) ? fixed(r.treeGeometryBytes / 1e6, 1) + " + " +
+                                                       fixed(r.treeInstanceBytes / 1e6, 2)
+                                                 : "n/a")
+          << " |\n";
     }
     // The reasons for the null columns, once each.
     std::vector<std::string> reasons;
@@ -281,6 +293,10 @@ std::string markdownTable(const std::vector<Record>& records) {
                 }))
                 reasons.push_back(why);
         }
+    // A skipped level 0 once per scenario: its estimate differs per scene.
+    for (const Record& r : records)
+        if (r.policy == "level0" && !r.level0SkipReason.empty())
+            reasons.push_back(r.scenario + ": level 0 and the reference n/a: " + r.level0SkipReason);
     if (!reasons.empty()) t << "\n";
     for (const std::string& why : reasons) t << why << "\n";
     return t.str();

@@ -47,6 +47,17 @@ struct Record {
     double flicker = NAN, flickerReference = NAN, flickerExcess = NAN, flickerExcessVsLevel0 = NAN;
     double speedupVsLevel0 = 0;  // frameMsMedian(level0) / frameMsMedian; NaN without level0
     double paperSeconds = 0;     // the seed's time for this scene; NaN: none
+    // Non-empty: level 0 was not run for this scenario, nor its reference, because its
+    // estimate exceeded Suite::maxLevel0Seconds ("level 0 would take about 2.1 h here ...").
+    // Then the level0 record's frame times and every record's errors against the reference
+    // (tree_*, image_*, alpha, flicker, tree coverage) are NaN, and this says why.
+    std::string level0SkipReason;
+    double level0EstimateSeconds = NAN; // world::estimateLevel0 of the scenario's level-0 work
+    int referenceSpp = 0;               // of this scenario's references
+    // GPU memory as the renderer reports it (render::FrameStats): tree prototype buffers and
+    // unit meshes, and the tree instance buffer.
+    double treeGeometryBytes = NAN, treeInstanceBytes = NAN;
+    double treesLevel4Mean = 0;         // level 4 (the whole tree's volume), mean over views
 };
 
 struct Machine {

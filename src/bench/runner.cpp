@@ -7,10 +7,12 @@
 #include "image/image_diff.hpp"
 #include "render/lod.hpp"
 #include "render/offscreen.hpp"
+#include "world/level0_budget.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <optional>
 #include <thread>
 
 namespace conifer::bench {
@@ -98,13 +100,33 @@ BenchResults runBench(const RunOptions& o) {
         const int height = std::max(1, static_cast<int>(std::lround(sc.sizeFactor * suite.height)));
         scene.image.width = width;
         scene.image.height = height;
-        render::FrameRenderer renderer(shaders, scene);
+        if (sc.lim2World > 0) scene.lod.lim2World = sc.lim2World;
+        if (sc.lim3World > 0) scene.lod.lim3World = sc.lim3World;
+        const int referenceSpp = sc.referenceSpp > 0 ? sc.referenceSpp : suite.referenceSpp;
+        // Level 0 says before it starts how long it would take (its needles, not the image
+        // size, bound it: world/level0_budget.hpp); past the bench's limit the scenario runs
+        // without it and without a reference, every error null with the estimate as reason.
+        world::World world = world::buildWorld(scene);
+        const world::Level0Estimate level0 = world::estimateLevel0(world, level0SamplesPerPixel(suite, sc));
+        std::string skipReason;
+        if (level0.seconds > suite.maxLevel0Seconds) {
+            skipReason = "level 0 would take " + world::describeLevel0(level0) +
+                         " here, over the bench's --max-level0-seconds " +
+                         std::to_string(static_cast<long long>(suite.maxLevel0Seconds)) +
+                         ": neither level 0 nor the reference was rendered";
+            if (o.warn) o.warn(sc.name + ": " + skipReason);
+        }
+        const bool withReference = skipReason.empty();
+        render::FrameRenderer renderer(shaders, scene, std::move(world));
         render::RenderTarget target(width, height);
         // The same scene without its trees: the backgrounds the tree mask and the tree signal
         // are measured against (bench/tree_metrics.hpp). Level 0, as the renderer starts.
-        world::World bareWorld = renderer.world();
-        bareWorld.instances.clear();
-        render::FrameRenderer bare(shaders, scene, std::move(bareWorld));
+        std::optional<render::FrameRenderer> bare;
+        if (withReference) {
+            world::World bareWorld = renderer.world();
+            bareWorld.instances.clear();
+            bare.emplace(shaders, scene, std::move(bareWorld));
+        }
 
         // Per view, its frames (the view and the frames of its camera motion): the reference,
         // the reference without trees (both cached), their tree mask, and the 1-spp frame
@@ -121,17 +143,21 @@ BenchResults runBench(const RunOptions& o) {
             for (const render::CameraView& camera : viewFrames(v, scene)) {
                 Frame f;
                 f.camera = camera;
-                const std::string key = referenceKey(scene, camera, width, height, suite.referenceSpp, info.renderer);
+                if (!withReference) {
+                    frames.push_back(std::move(f));
+                    continue;
+                }
+                const std::string key = referenceKey(scene, camera, width, height, referenceSpp, info.renderer);
                 f.reference = cache.get(key, [&] {
                     scene::LodSettings lod = scene.lod;
                     lod.level = "0";
                     renderer.setLod(lod);
-                    return supersampler.render(renderer, camera, width, height, suite.referenceSpp);
+                    return supersampler.render(renderer, camera, width, height, referenceSpp);
                 });
                 f.referenceBare = cache.get(key + "; without trees", [&] {
-                    return supersampler.render(bare, camera, width, height, suite.referenceSpp);
+                    return supersampler.render(*bare, camera, width, height, referenceSpp);
                 });
-                f.bareOneSample = supersampler.render(bare, camera, width, height, 1);
+                f.bareOneSample = supersampler.render(*bare, camera, width, height, 1);
                 f.mask = treeMask(f.reference, f.referenceBare);
                 alphaMeaningful = alphaMeaningful || alphaVaries(f.reference);
                 frames.push_back(std::move(f));
@@ -146,7 +172,7 @@ BenchResults runBench(const RunOptions& o) {
             std::filesystem::create_directories(o.imagesDir, ec);
             image::writeImage((o.imagesDir / (slug + "_" + what + ".png")).string(), img, {{"Software", "conifer bench"}});
         };
-        if (!o.imagesDir.empty()) {
+        if (!o.imagesDir.empty() && withReference) {
             const Frame& f = views.front().front();
             saveImage("reference", f.reference);
             image::LinearImage masked = f.reference;
@@ -157,7 +183,10 @@ BenchResults runBench(const RunOptions& o) {
         }
 
         for (const Policy* p : scenarioPolicies(suite, sc)) {
-            renderer.setLod(policyLod(*p, scene, renderer.world(), views.front().front().camera, width, height));
+            scene::LodSettings lod = policyLod(*p, scene, renderer.world(), views.front().front().camera, width, height);
+            // The scenario's own limits where the policy sets none (lim3 is the scene's, above).
+            if (sc.lim2World > 0 && p->lim2World == 0 && p->derivedLimitScale == 0) lod.lim2World = sc.lim2World;
+            renderer.setLod(lod);
             renderer.setClusterCulling(p->clusterCulling);
             Record r;
             r.scenario = sc.name;
@@ -169,6 +198,22 @@ BenchResults runBench(const RunOptions& o) {
             r.views = static_cast<int>(views.size());
             r.trees = renderer.world().instances.size();
             r.paperSeconds = sc.paperSeconds ? *sc.paperSeconds : NAN;
+            r.referenceSpp = referenceSpp;
+            r.level0EstimateSeconds = level0.seconds;
+            r.level0SkipReason = skipReason;
+            if (!withReference && p->level == "0") {
+                // Not run: every measured field null, the record kept for the reason.
+                for (double* x : {&r.frameMsMedian, &r.frameMsP95, &r.gpuMsMedian, &r.fragmentsMedian,
+                                  &r.treesDrawnMean, &r.treeCoverage, &r.treeRmse, &r.treePsnrDb, &r.treeSsim,
+                                  &r.treeSignalError, &r.alphaRmse, &r.imageRmse, &r.imagePsnrDb, &r.imageSsim,
+                                  &r.maxAbs, &r.treesLevel4Mean})
+                    *x = NAN;
+                for (double& x : r.treesPerLevelMean) x = NAN;
+                r.lim1World = r.lim2World = NAN;
+                for (std::size_t i = 0; i < views.size(); ++i) step();
+                res.records.push_back(r);
+                continue;
+            }
             std::vector<double> frameMs, gpuMs, fragments;
             double sumSquaredRmse = 0, sumSsim = 0, maxAbs = 0;
             TreeErrorSums tree;
@@ -191,9 +236,20 @@ BenchResults runBench(const RunOptions& o) {
                 const render::FrameStats& st = renderer.stats();
                 r.treesDrawnMean += static_cast<double>(st.level == 0 ? r.trees : st.trees) / views.size();
                 for (int l = 0; l < 4; ++l) r.treesPerLevelMean[l] += static_cast<double>(st.treesPerLevel[l]) / views.size();
-                for (int l = 1; l < 4; ++l) r.lodDrawn = r.lodDrawn || st.treesPerLevel[l] > 0;
+                r.treesLevel4Mean += static_cast<double>(st.treesPerLevel[4]) / views.size();
+                for (int l = 1; l < 5; ++l) r.lodDrawn = r.lodDrawn || st.treesPerLevel[l] > 0;
                 r.lim1World = st.lim1World;
                 r.lim2World = st.lim2World;
+                r.treeGeometryBytes = static_cast<double>(st.treeGeometryBytes);
+                r.treeInstanceBytes = static_cast<double>(st.instanceBytes);
+                if (!withReference) {
+                    // No reference to compare with: the timed frames only (and, with --images,
+                    // the policy's frame to look at).
+                    if (&frames == &views.front() && !o.imagesDir.empty())
+                        saveImage(p->name, supersampler.render(renderer, camera, width, height, 1));
+                    step();
+                    continue;
+                }
                 // The policy's own image at one sample per pixel, as a frame of the viewer
                 // would show it, against the level-0 many-sample reference: over the whole
                 // frame, and on the tree pixels.
@@ -231,6 +287,13 @@ BenchResults runBench(const RunOptions& o) {
             r.gpuMsNullReason = gpuTimeNullReason(info.renderer, r.gpuMsMedian, r.frameMsMedian);
             if (!r.gpuMsNullReason.empty()) r.gpuMsMedian = NAN;
             r.fragmentsMedian = fragments.empty() ? NAN : median(fragments);
+            if (!withReference) {
+                for (double* x : {&r.treeCoverage, &r.treeRmse, &r.treePsnrDb, &r.treeSsim, &r.treeSignalError,
+                                  &r.alphaRmse, &r.imageRmse, &r.imagePsnrDb, &r.imageSsim, &r.maxAbs})
+                    *x = NAN;
+                res.records.push_back(r);
+                continue;
+            }
             r.imageRmse = std::sqrt(sumSquaredRmse / n);
             // PSNR of the pooled RMSE (image/image_diff.hpp's definition, peak 1 in linear
             // radiance); +inf for identical images becomes null in JSON.

@@ -141,15 +141,24 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
         s.scenarios.push_back(r);
     }
     // The species (docs/species.md): each mature tree alone and a 100-tree piece of the stand,
-    // level 0 against auto. (The 10 000-tree stand, forest_stand.json, is left out: its level-0
-    // reference would take hours, world/level0_budget.hpp.)
+    // level 0 against auto, their references at 4 spp (64 would take ~25-55 min a mature tree
+    // here); the 100-tree stand's level 0 (8.6e7 needles) runs only under a raised
+    // --max-level0-seconds. The 10 000-tree stand at auto only, at the default scene's limits
+    // (lim2 100 m, lim3 130 m: level 4 from above), its level 0 skipped with its estimate.
     for (const auto& [name, file] : {std::pair{"species scots pine", "scots_pine.json"},
                                      std::pair{"species norway spruce", "norway_spruce.json"},
                                      std::pair{"species 100-tree stand", "forest_stand_100.json"}}) {
         Scenario sp = sceneScenario(assets, name, "species", file, {});
         sp.policies = fewPolicies;
+        sp.referenceSpp = 4;
         s.scenarios.push_back(sp);
     }
+    Scenario stand = sceneScenario(assets, "species 10000-tree stand", "species", "forest_stand.json", {});
+    stand.policies = fewPolicies;
+    stand.referenceSpp = 4;
+    stand.lim2World = 100; // as assets/scenes/default.json
+    stand.lim3World = 130;
+    s.scenarios.push_back(stand);
     Scenario away = sceneScenario(assets, "204 trees looking away", "look_away", "paper_5_2_204_trees.json", {});
     away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}, {}}};
     away.policies = fewPolicies;
@@ -161,6 +170,20 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     shadows.policies = fewPolicies;
     s.scenarios.push_back(shadows);
     return s;
+}
+
+int level0SamplesPerPixel(const Suite& suite, const Scenario& scenario) {
+    int frames = 0; // every frame of every view: the views and their camera motions
+    for (const BenchView& v : scenario.views) frames += 1 + static_cast<int>(v.following.size());
+    const int spp = scenario.referenceSpp > 0 ? scenario.referenceSpp : suite.referenceSpp;
+    int samples = frames * spp;
+    for (const Policy& p : suite.policies) {
+        const bool runs = scenario.policies.empty() ||
+                          std::find(scenario.policies.begin(), scenario.policies.end(), p.name) != scenario.policies.end();
+        if (runs && p.level == "0")
+            samples += static_cast<int>(scenario.views.size()) * (suite.warmupFrames + suite.timedFrames) + frames;
+    }
+    return samples;
 }
 
 void filterScenarios(Suite& suite, const std::string& only) {

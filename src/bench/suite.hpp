@@ -54,6 +54,13 @@ struct Scenario {
     double sizeFactor = 1;             // image size = this x the bench size (resolution group)
     std::vector<std::string> policies; // policy names to run; empty: all of the suite's
     std::optional<double> paperSeconds; // the seed's time for this scene (its hardware)
+    // > 0: this scenario's level-0 references at this many samples a pixel instead of the
+    // suite's (the species group: a mature tree's 64-spp reference takes ~25-55 min here).
+    int referenceSpp = 0;
+    // > 0: every policy of this scenario draws with these limits in metres (scene lod.lim2 /
+    // lod.lim3), e.g. the 10 000-tree stand at the default scene's, where the derived ones
+    // put every tree at level 3 and a frame takes over half an hour here.
+    double lim2World = 0, lim3World = 0;
 };
 
 struct Suite {
@@ -63,7 +70,17 @@ struct Suite {
     int warmupFrames = 2;
     int timedFrames = 10;
     int referenceSpp = 64;
+    // A scenario whose level-0 work (its references and the level0 policy's frames,
+    // world::estimateLevel0) would take longer than this is run without level 0 and without
+    // a reference: the level0 record and the other policies' errors are null, with the reason
+    // (Record::level0SkipReason). `conifer bench --max-level0-seconds`.
+    double maxLevel0Seconds = 600;
 };
+
+// The level-0 samples (frames of one sample a pixel) that a scenario costs without a cache:
+// each frame of each view at the reference spp, and where level0 is among its policies its
+// warm-up and timed frames per view and its one-sample images (one per frame of each view).
+int level0SamplesPerPixel(const Suite& suite, const Scenario& scenario);
 
 // `quick`: one §5.1 and one §5.2 scenario, level 0 and auto, 320x180, 1 + 3 frames, reference
 // 16 spp (a smoke run; under a minute on llvmpipe with 2 cores).

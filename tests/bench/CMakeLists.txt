@@ -11,6 +11,12 @@ target_link_libraries(test_bench PRIVATE conifer_bench conifer_scene conifer_ima
 target_compile_definitions(test_bench PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
 gtest_discover_tests(test_bench TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# Needs a GL context: the runner's level-0 budget on a tiny scene (bench.BenchLevel0SkipGl).
+add_executable(test_bench_level0_skip test_level0_skip.cpp)
+target_link_libraries(test_bench_level0_skip PRIVATE conifer_bench conifer_world GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_bench_level0_skip PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
+gtest_discover_tests(test_bench_level0_skip TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 if(TARGET conifer)
     add_test(NAME bench.quick_smoke
              COMMAND ${CMAKE_COMMAND} -DCONIFER=$<TARGET_FILE:conifer>

@@ -152,6 +152,32 @@ TEST(BenchCpu, SuitesNameExistingScenesAndThePapersTimes) {
         EXPECT_NE(std::find(def->policies.begin(), def->policies.end(), p), def->policies.end()) << p;
 }
 
+TEST(BenchCpu, SpeciesGroupHasEachTreeTheStandsAndALowReferenceSpp) {
+    Suite f = fullSuite(kAssets, 2, nullptr, 1);
+    filterScenarios(f, "species");
+    ASSERT_EQ(f.scenarios.size(), 4u);
+    const scene::Scene def = scene::loadScene(kAssets / "scenes" / "default.json");
+    for (const Scenario& s : f.scenarios) {
+        EXPECT_EQ(s.policies, (std::vector<std::string>{"level0", "auto"})) << s.name;
+        // Low enough that a mature tree's reference is minutes, not the suite's 64 spp.
+        EXPECT_EQ(s.referenceSpp, 4) << s.name;
+        // Its level-0 work: 4 reference samples, the level0 policy's warm-up and timed
+        // frames, and its one-sample image, for the one view.
+        EXPECT_EQ(level0SamplesPerPixel(f, s), 4 + f.warmupFrames + f.timedFrames + 1) << s.name;
+    }
+    const Scenario& stand = f.scenarios.back();
+    EXPECT_EQ(stand.sceneFile.filename(), "forest_stand.json");
+    EXPECT_EQ(scene::loadScene(stand.sceneFile).forest.count, 10000);
+    // At the default scene's limits (the same stand from nearby, level 4 from above).
+    EXPECT_EQ(stand.lim2World, def.lod.lim2World);
+    EXPECT_EQ(stand.lim3World, def.lod.lim3World);
+    EXPECT_EQ(f.maxLevel0Seconds, 600);
+    // A scenario without level 0 costs only its references.
+    Scenario autoOnly = stand;
+    autoOnly.policies = {"auto"};
+    EXPECT_EQ(level0SamplesPerPixel(f, autoOnly), 4);
+}
+
 TEST(BenchCpu, FlythroughSamplesThePathEndsAndFallsBackWithoutAFile) {
     bool fromFile = true;
     const auto builtin = flythroughViews(kAssets / "paths" / "no_such_path.json", 3, &fromFile);
