@@ -10,6 +10,7 @@ set(cases
     "--ref-spp 5000|--ref-spp: must be in 1..4096"
     "--flythrough-samples 0|--flythrough-samples: must be in 1..1000"
     "--flicker-frames 0|--flicker-frames: must be in 1..120"
+    "--max-level0-seconds -5|--max-level0-seconds: must be in 0..1e7 seconds"
     "--backend vulkan --quick|--backend: unknown backend 'vulkan'"
     "--quick --out /proc/conifer-no-such/x|cannot create the output folder")
 foreach(c ${cases})
