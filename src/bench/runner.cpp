@@ -110,8 +110,10 @@ BenchResults runBench(const RunOptions& o) {
         const world::Level0Estimate level0 = world::estimateLevel0(world, level0SamplesPerPixel(suite, sc));
         std::string skipReason;
         if (level0.seconds > suite.maxLevel0Seconds) {
-            skipReason = "level 0 would take " + world::describeLevel0(level0) +
-                         " here, over the bench's --max-level0-seconds " +
+            // "level 0 would take about 2.1 h here (8.59e+07 needles x 9 spp at ...), over ..."
+            std::string estimate = world::describeLevel0(level0);
+            estimate.insert(std::min(estimate.find(" ("), estimate.size()), " here");
+            skipReason = "level 0 would take " + estimate + ", over the bench's --max-level0-seconds " +
                          std::to_string(static_cast<long long>(suite.maxLevel0Seconds)) +
                          ": neither level 0 nor the reference was rendered";
             if (o.warn) o.warn(sc.name + ": " + skipReason);

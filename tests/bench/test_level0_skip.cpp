@@ -80,7 +80,8 @@ TEST(BenchLevel0SkipGl, OverBudgetSkipsLevel0WithItsReasonAndLeavesOthersAlone) 
     // The scenario over budget: level 0's record kept, null, with the estimate as reason.
     const Record& z = find(b, "over budget", "level0");
     EXPECT_EQ(z.level0SkipReason.rfind("level 0 would take about ", 0), 0u) << z.level0SkipReason;
-    EXPECT_NE(z.level0SkipReason.find("here, over the bench's --max-level0-seconds"), std::string::npos)
+    EXPECT_NE(z.level0SkipReason.find(" here ("), std::string::npos) << z.level0SkipReason;
+    EXPECT_NE(z.level0SkipReason.find("), over the bench's --max-level0-seconds"), std::string::npos)
         << z.level0SkipReason;
     EXPECT_NE(z.level0SkipReason.find("x 66 spp"), std::string::npos) << z.level0SkipReason;
     EXPECT_GT(z.level0EstimateSeconds, both.suite.maxLevel0Seconds);
