@@ -5,6 +5,7 @@
 #include "bench/report_plots.hpp"
 #include "bench/runner.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -42,6 +43,24 @@ std::string commandLine(const BenchOptions& o) {
     if (o.images) c << " --images";
     if (o.backend != "auto") c << " --backend " << o.backend;
     return c.str();
+}
+
+// "64 spp"; "4 spp (set by the scenarios)" where every scenario sets its own (the species group).
+std::string referenceSppText(const bench::BenchResults& res) {
+    std::vector<int> own;
+    for (const bench::Record& r : res.records)
+        if (r.referenceSpp != res.settings.referenceSpp && std::find(own.begin(), own.end(), r.referenceSpp) == own.end())
+            own.push_back(r.referenceSpp);
+    std::ostringstream s;
+    bool all = true;
+    for (const bench::Record& r : res.records) all = all && r.referenceSpp != res.settings.referenceSpp;
+    if (own.empty()) s << res.settings.referenceSpp << " spp";
+    else {
+        for (std::size_t i = 0; i < own.size(); ++i) s << (i ? ", " : "") << own[i];
+        if (all) s << " spp (set by the scenarios)";
+        else s << " spp where a scenario sets its own, else " << res.settings.referenceSpp << " spp";
+    }
+    return s.str();
 }
 
 int runBenchCommand(const BenchOptions& o) {
@@ -103,7 +122,7 @@ int runBenchCommand(const BenchOptions& o) {
     std::cout << "conifer bench (" << res.settings.suite << ") on " << res.machine.glRenderer << " ("
               << res.machine.backend << "), " << res.machine.cpuModel << ", " << res.machine.threads << " threads; "
               << res.settings.timedFrames << " timed frames after " << res.settings.warmupFrames
-              << " warm-up, references " << res.settings.referenceSpp << " spp (" << res.settings.referencesCached
+              << " warm-up, references " << referenceSppText(res) << " (" << res.settings.referencesCached
               << " cached, " << res.settings.referencesRendered << " rendered); " << res.settings.wallSeconds << " s\n\n"
               << bench::markdownTable(res.records) << "\n";
     std::cout << "paper s: the seed's own time for that scene, one image by a cone-tracer on its hardware.\n\n";

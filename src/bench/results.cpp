@@ -254,8 +254,8 @@ std::string markdownTable(const std::vector<Record>& records) {
     std::ostringstream t;
     t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3/L4 | frame ms median | p95 | GPU ms | "
          "fragments | tree pixels % | tree PSNR dB | tree SSIM | tree signal | image PSNR dB | alpha RMSE | "
-         "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) | tree MB (geometry + "
-         "instances) |\n"
+         "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) | tree memory (geometry "
+         "MB + instances kB) |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Record& r : records) {
         std::string flicker = "n/a";
@@ -266,9 +266,13 @@ std::string markdownTable(const std::vector<Record>& records) {
             if (std::isfinite(r.flickerExcessVsLevel0)) flicker += " (" + fixed(r.flickerExcessVsLevel0, 2) + ")";
         }
         t << "| " << r.scenario << " | " << r.policy << " | " << r.width << "x" << r.height << " | " << r.trees
-          << " (" << fixed(r.treesDrawnMean, 0) << ") | " << fixed(r.treesPerLevelMean[0], 0) << "/"
-          << fixed(r.treesPerLevelMean[1], 0) << "/" << fixed(r.treesPerLevelMean[2], 0) << "/"
-          << fixed(r.treesPerLevelMean[3], 0) << "/" << fixed(r.treesLevel4Mean, 0) << " | " << fixed(r.frameMsMedian, 1) << " | "
+          << " (" << fixed(r.treesDrawnMean, 0) << ") | "
+          << (std::isfinite(r.treesPerLevelMean[0])
+                  ? fixed(r.treesPerLevelMean[0], 0) + "/" + fixed(r.treesPerLevelMean[1], 0) + "/" +
+                        fixed(r.treesPerLevelMean[2], 0) + "/" + fixed(r.treesPerLevelMean[3], 0) + "/" +
+                        fixed(r.treesLevel4Mean, 0)
+                  : "n/a") // a skipped level 0
+          << " | " << fixed(r.frameMsMedian, 1) << " | "
           << fixed(r.frameMsP95, 1) << " | " << fixed(r.gpuMsMedian, 1) << " | "
           << (std::isfinite(r.fragmentsMedian) ? fixed(r.fragmentsMedian / 1e6, 2) + " M" : "n/a") << " | "
           << fixed(100 * r.treeCoverage, 1) << " | " << fixed(r.treePsnrDb, 1) << " | " << fixed(r.treeSsim, 3)
@@ -277,7 +281,7 @@ std::string markdownTable(const std::vector<Record>& records) {
           << (std::isfinite(r.speedupVsLevel0) ? fixed(r.speedupVsLevel0, 2) + "x" : "n/a") << " | "
           << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " | "
           << (std::isfinite(r.treeGeometryBytes) ? fixed(r.treeGeometryBytes / 1e6, 1) + " + " +
-                                                       fixed(r.treeInstanceBytes / 1e6, 2)
+                                                       fixed(r.treeInstanceBytes / 1e3, 1)
                                                  : "n/a")
           << " |\n";
     }
