@@ -6,7 +6,10 @@
 // renderer's GL_TIMESTAMP queries where they bracket the work, fragment shader invocations
 // where GL_ARB_pipeline_statistics_query exists), one 1-spp image compared with the
 // reference on the tree pixels and over the whole frame, and, for a view with a camera
-// motion, its following frames at 1 spp for flicker against the references' own.
+// motion, its following frames at 1 spp for flicker against the references' own. A scenario
+// whose level-0 work is estimated over Suite::maxLevel0Seconds (world::estimateLevel0) runs
+// without level 0 and without references: its records carry the estimate as reason and null
+// errors (Record::level0SkipReason).
 #include "bench/results.hpp"
 #include "bench/suite.hpp"
 #include "platform/gl_context.hpp"
