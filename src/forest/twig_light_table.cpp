@@ -1,6 +1,7 @@
 // The twig level's light table: which needles of an explicit twig the eye sees (see the header).
 #include "forest/twig_light_table.hpp"
 
+#include "core/atomic_file.hpp"
 #include "core/rng.hpp"
 
 #include <algorithm>
@@ -105,29 +106,14 @@ bool readRow(const std::filesystem::path& file, const std::string& key, float* o
 }
 
 void writeRow(const std::filesystem::path& file, const std::string& key, const float* row) {
-    std::error_code ec;
-    std::filesystem::create_directories(file.parent_path(), ec);
-    // A name of this writer's own, so that two processes filling the cache never share a file.
-    const std::size_t writer = std::hash<std::thread::id>{}(std::this_thread::get_id()) ^
-                               static_cast<std::size_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(writer);
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return;
+    writeFileAtomically(file, [&](std::ostream& out) {
         const auto keySize = static_cast<std::uint32_t>(key.size());
         const auto count = static_cast<std::uint64_t>(kRowFloats);
         out.write(reinterpret_cast<const char*>(&keySize), sizeof keySize);
         out.write(key.data(), static_cast<std::streamsize>(key.size()));
         out.write(reinterpret_cast<const char*>(&count), sizeof count);
         out.write(reinterpret_cast<const char*>(row), static_cast<std::streamsize>(kRowFloats * sizeof(float)));
-        if (!out) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
-    }
-    std::filesystem::rename(tmp, file, ec); // atomic: a reader sees the old file or the new one
-    if (ec) std::filesystem::remove(tmp, ec);
+    });
 }
 
 } // namespace

@@ -1,5 +1,7 @@
 #include "render/sky_occlusion.hpp"
 
+#include "core/atomic_file.hpp"
+
 #include "render/lod_tree.hpp"
 #include "scene/scene.hpp" // fnv1aHex
 
@@ -41,27 +43,13 @@ bool readGrid(const std::filesystem::path& file, const std::string& key, SkyVisi
     return true;
 }
 
-void writeGrid(const std::filesystem::path& dir, const std::filesystem::path& file, const std::string& key,
-               const SkyVisibilityGrid& g) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return;
-    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return;
+void writeGrid(const std::filesystem::path& file, const std::string& key, const SkyVisibilityGrid& g) {
+    writeFileAtomically(file, [&](std::ostream& out) {
         const float head[8] = {g.boxMin.x, g.boxMin.y, g.boxMin.z, g.boxMax.x, g.boxMax.y, g.boxMax.z, g.meanTwig, g.meanWood};
         out << key << '\n';
         out.write(reinterpret_cast<const char*>(head), sizeof head);
         out.write(reinterpret_cast<const char*>(g.visibility.data()), static_cast<std::streamsize>(g.visibility.size() * sizeof(float)));
-        if (!out) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
-    }
-    std::filesystem::rename(tmp, file, ec); // never a truncated file under the real name
-    if (ec) std::filesystem::remove(tmp, ec);
+    });
 }
 
 // S at the cell centres of the density grid, weighted by each channel's density: the mean
@@ -168,7 +156,7 @@ SkyOcclusion::SkyOcclusion(const gl::ShaderLibrary& shaders, const world::World&
             glGetNamedBufferSubData(out.id(), 0, static_cast<GLsizeiptr>(cells * sizeof(float)), g.visibility.data());
             densityWeightedMeans(g, v.grid);
             ++computed_;
-            if (!files[missing[k]].empty()) writeGrid(cacheDir, files[missing[k]], keys[missing[k]], g);
+            if (!files[missing[k]].empty()) writeGrid(files[missing[k]], keys[missing[k]], g);
         }
         glBindTextureUnit(0, 0);
         glBindTextureUnit(1, 0);

@@ -1,5 +1,7 @@
 #include "render/table_cache.hpp"
 
+#include "core/atomic_file.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,26 +23,12 @@ constexpr int kConeRows = 512, kConeRolls = 4, kTwigRows = 128, kTwigRolls = 2;
 // render::stripOverlapTable's defaults; a change to its code must bump kStripOverlapVersion.
 constexpr int kStripViews = 8, kStripRolls = 2, kStripSpp = 4, kStripOverlapVersion = 1;
 
-// Writes `key`, a newline and `bytes` to `file` through a temporary name (see the header).
-void writeFile(const std::filesystem::path& dir, const std::filesystem::path& file, const std::string& key,
-               const void* data, std::size_t bytes) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return;
-    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return;
+// `key`, a newline and `bytes` (core/atomic_file.hpp: never a truncated file under the real name).
+void writeFile(const std::filesystem::path& file, const std::string& key, const void* data, std::size_t bytes) {
+    writeFileAtomically(file, [&](std::ostream& out) {
         out << key << '\n';
         out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-        if (!out) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
-    }
-    std::filesystem::rename(tmp, file, ec);
-    if (ec) std::filesystem::remove(tmp, ec);
+    });
 }
 
 bool readTables(const std::filesystem::path& file, const std::string& key, NeedleTables& out) {
@@ -55,27 +43,6 @@ bool readTables(const std::filesystem::path& file, const std::string& key, Needl
     return in.eof(); // exactly the expected size
 }
 
-void writeTables(const std::filesystem::path& dir, const std::filesystem::path& file, const std::string& key,
-                 const NeedleTables& t) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return;
-    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return;
-        out << key << '\n';
-        out.write(reinterpret_cast<const char*>(t.coneUnion.data()), sizeof t.coneUnion);
-        out.write(reinterpret_cast<const char*>(t.twigOverlap.data()), sizeof t.twigOverlap);
-        if (!out) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
-    }
-    std::filesystem::rename(tmp, file, ec);
-    if (ec) std::filesystem::remove(tmp, ec);
-}
 
 } // namespace
 
@@ -122,7 +89,7 @@ const NeedleTables& NeedleTableCache::get(const forest::NeedleParams& needles) {
         t.coneUnion = coneUnionTable(needles, kConeRows, kConeRolls);
         t.twigOverlap = twigOverlapTable(needles, kTwigRows, kTwigRolls);
         ++computed_;
-        if (!file.empty()) writeTables(dir_, file, key, t);
+        if (!file.empty()) writeFile(file, key, &t, sizeof t);
     }
     return done(memory_.emplace(key, t).first->second);
 }
@@ -167,7 +134,7 @@ const StripOverlapTable& NeedleTableCache::stripOverlap(const forest::NeedlePara
     } else {
         t = stripOverlapTable(np, cones, spacingWorld, kStripViews, kStripRolls, kStripSpp);
         ++computed_;
-        if (!file.empty()) writeFile(dir_, file, key, t.data(), sizeof t);
+        if (!file.empty()) writeFile(file, key, t.data(), sizeof t);
     }
     return done(strips_.emplace(key, t).first->second);
 }

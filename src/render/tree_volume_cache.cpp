@@ -1,5 +1,7 @@
 #include "render/tree_volume_cache.hpp"
 
+#include "core/atomic_file.hpp"
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -124,9 +126,6 @@ bool readTreeVolumeTables(const std::filesystem::path& file, const std::string& 
 }
 
 void writeTreeVolumeTables(const std::filesystem::path& file, const std::string& key, const TreeVolumeTables& t) {
-    std::error_code ec;
-    std::filesystem::create_directories(file.parent_path(), ec);
-    if (ec) return;
     Head h{};
     for (int a = 0; a < 3; ++a) {
         h.size[a] = t.grid.size[a];
@@ -135,10 +134,7 @@ void writeTreeVolumeTables(const std::filesystem::path& file, const std::string&
     }
     h.cell = t.grid.cellWorld;
     h.elements = t.elements;
-    const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) return;
+    writeFileAtomically(file, [&](std::ostream& out) {
         out << key << '\n';
         out.write(reinterpret_cast<const char*>(&h), sizeof h);
         std::uint64_t sum = fnv1a(&h, sizeof h);
@@ -147,14 +143,7 @@ void writeTreeVolumeTables(const std::filesystem::path& file, const std::string&
             sum = fnv1a(data, bytes, sum);
         });
         out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
-        if (!out) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
-    }
-    std::filesystem::rename(tmp, file, ec);
-    if (ec) std::filesystem::remove(tmp, ec);
+    });
 }
 
 std::filesystem::path TreeVolumeTableCache::file(const std::string& key) const {
