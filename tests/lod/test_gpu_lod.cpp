@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -233,49 +234,68 @@ TEST_F(LodGpuGl, CountsComeBackTwoFramesLate) {
     EXPECT_GT(late.trees, 0u);
 }
 
-// Measure, not a test (run with --gtest_also_run_disabled_tests): the CPU submission time of a
-// frame (render() until its last draw call, without waiting for the GPU) against the tree
-// count, GPU path and CPU path side by side on the same renderer, frames interleaved; with
-// the frame times and the GPU memory. Medians of kFrames frames after two warm-up frames.
-// Printed ("[gpu-lod-scale] ...") and copied into README.md and docs/lod.md.
-TEST_F(LodGpuGl, DISABLED_SubmissionTimeAgainstTreeCount) {
-    constexpr int kFrames = 5;
-    const char* size = std::getenv("CONIFER_SCALE_SIZE"); // WxH, default 320x180
-    int w = 320, h = 180;
+// The GPU path's CPU work does not grow with the tree count: on the scale scenes of 10^3 and
+// 10^4 trees (one prototype), a frame issues the same draw calls and a bounded number of compute
+// dispatches (the CPU path batches level-4 runs of one prototype, so its draws say little
+// here; its per-tree loop is what the GPU path removes); both draw the same trees per level. Also printed ("[gpu-lod-scale] ..."): the CPU submission time (render() until its
+// last draw call, no glFinish) of both paths side by side, frames interleaved, medians, and the
+// GPU memory, as copied into README.md (CONIFER_SCALE_SIZE=WxH, CONIFER_SCALE_TREES=100000 adds
+// the 10^5 scene for the README's row).
+TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
+    constexpr int kFrames = 3;
+    const char* size = std::getenv("CONIFER_SCALE_SIZE"); // WxH, default 160x90
+    int w = 160, h = 90;
     if (size) std::sscanf(size, "%dx%d", &w, &h);
-    for (const char* file : {"bench_scale_1000_trees.json", "bench_scale_10000_trees.json", "bench_scale_100000_trees.json"}) {
+    std::vector<std::string> files = {"bench_scale_1000_trees.json", "bench_scale_10000_trees.json"};
+    if (const char* more = std::getenv("CONIFER_SCALE_TREES"); more && std::string(more) == "100000")
+        files.push_back("bench_scale_100000_trees.json");
+    struct Work { std::size_t gpuDraws = 0, cpuDraws = 0, drawn = 0; int sortPasses = 0; };
+    std::vector<Work> work;
+    for (const std::string& file : files) {
         const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
         render::FrameRenderer r(*shaders_, s);
         r.setLod(s.lod);
         render::RenderTarget target(w, h);
         const render::CameraView cam = render::sceneCamera(s);
-        struct Series { std::vector<double> submit, cpu, gpu; } series[2];
-        for (int frame = 0; frame < 2 + kFrames; ++frame)
+        struct Series { std::vector<double> submit, cpu; } series[2];
+        Work wk;
+        std::array<std::size_t, 5> levels[2]{};
+        for (int frame = 0; frame < 1 + kFrames; ++frame)
             for (int path = 0; path < 2; ++path) {
                 r.setCpuLod(path == 1);
+                r.setWaitForLodCounts(true);
                 r.render(cam, target);
-                if (frame < 2) continue;
-                series[path].submit.push_back(r.stats().submitMs);
-                series[path].cpu.push_back(r.stats().cpuMs);
-                series[path].gpu.push_back(r.stats().gpuMs);
+                const render::FrameStats& st = r.stats();
+                ASSERT_EQ(st.gpuLod, path == 0) << file;
+                (path == 0 ? wk.gpuDraws : wk.cpuDraws) = st.treeDrawCalls;
+                for (int l = 0; l < 5; ++l) levels[path][static_cast<std::size_t>(l)] = st.treesPerLevel[static_cast<std::size_t>(l)];
+                if (path == 0) wk.drawn = st.trees;
+                if (frame < 1) continue;
+                series[path].submit.push_back(st.submitMs);
+                series[path].cpu.push_back(st.cpuMs);
             }
+        EXPECT_EQ(levels[0], levels[1]) << file << ": the two paths choose the same trees per level";
+        wk.sortPasses = r.lodPass()->gpuLod().sortPasses();
         auto median = [](std::vector<double> v) {
             std::sort(v.begin(), v.end());
             return v[v.size() / 2];
         };
-        r.setCpuLod(false);
-        r.setWaitForLodCounts(true);
-        r.render(cam, target);
-        const render::FrameStats st = r.stats();
+        const render::FrameStats& st = r.stats();
         std::printf("[gpu-lod-scale] %s (%zu trees, %dx%d): submit GPU path %.2f ms, CPU path %.2f ms; frame (CPU "
-                    "clock, to the GPU's end) %.1f vs %.1f ms, GPU %.1f vs %.1f ms; %zu trees drawn, levels 1-4 "
-                    "%zu/%zu/%zu/%zu, %zu draw calls (CPU path: one per tree and kind); GPU memory: %zu bytes per "
-                    "instance resident, %zu bytes per-frame buffers (%.1f per instance), %zu bytes per prototype\n",
-                    file, r.world().instances.size(), w, h, median(series[0].submit), median(series[1].submit),
-                    median(series[0].cpu), median(series[1].cpu), median(series[0].gpu), median(series[1].gpu), st.trees,
-                    st.treesPerLevel[1], st.treesPerLevel[2], st.treesPerLevel[3], st.treesPerLevel[4], st.treeDrawCalls,
-                    st.lodInstanceBytes, st.lodFrameBytes,
-                    static_cast<double>(st.lodFrameBytes) / static_cast<double>(r.world().instances.size()),
-                    st.lodPrototypeBytes);
+                    "clock) %.1f vs %.1f ms; %zu trees drawn, draw calls GPU path %zu, CPU path %zu; sort "
+                    "dispatches %d; GPU memory: %zu bytes per instance resident, %zu bytes per-frame buffers, "
+                    "%zu bytes per prototype\n",
+                    file.c_str(), r.world().instances.size(), w, h, median(series[0].submit), median(series[1].submit),
+                    median(series[0].cpu), median(series[1].cpu), wk.drawn, wk.gpuDraws, wk.cpuDraws, wk.sortPasses,
+                    st.lodInstanceBytes, st.lodFrameBytes, st.lodPrototypeBytes);
+        work.push_back(wk);
+    }
+    ASSERT_GE(work.size(), 2u);
+    EXPECT_GT(work[1].drawn, 2 * work[0].drawn) << "the larger scene draws more trees";
+    for (std::size_t i = 1; i < work.size(); ++i) {
+        EXPECT_EQ(work[i].gpuDraws, work[0].gpuDraws) << "GPU path: draw calls independent of the tree count";
+        // The bitonic sort's dispatches grow with log^2 of the key capacity, not with the trees:
+        // at most 48 up to 2^24 keys (render/gpu_lod.cpp).
+        EXPECT_LE(work[i].sortPasses, 48);
     }
 }
