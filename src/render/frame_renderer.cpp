@@ -242,6 +242,17 @@ void FrameRenderer::drawTreesGpu(const glm::mat4& viewProjection, float pixelAng
     stats_.treeDrawCalls = static_cast<std::size_t>(lodPass_->frameStats().drawCalls);
 }
 
+// The proxies the level pass drew this frame, as the stats name them (both paths).
+void FrameRenderer::copyProxyCounts(const LodPassFrameStats& f) {
+    stats_.needleStrips = static_cast<std::size_t>(f.needleStrips);
+    stats_.conePoints = static_cast<std::size_t>(f.conePoints);
+    stats_.conesResolved = static_cast<std::size_t>(f.conesResolved);
+    stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
+    stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
+    stats_.treeVolumes = static_cast<std::size_t>(f.treeVolumes);
+    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
+}
+
 void FrameRenderer::collectGpuStats() {
     lodPass_->collectGpuStats();
     const GpuLodCounts& c = lodPass_->gpuLod().counts();
@@ -251,14 +262,7 @@ void FrameRenderer::collectGpuStats() {
     stats_.treesCulled = c.culled;
     stats_.treesCrossing = c.crossing;
     stats_.clustersTested = stats_.clustersCulled = stats_.proxiesCulled = 0;
-    const LodPassFrameStats& s = lodPass_->frameStats();
-    stats_.needleStrips = static_cast<std::size_t>(s.needleStrips);
-    stats_.conePoints = static_cast<std::size_t>(s.conePoints);
-    stats_.conesResolved = static_cast<std::size_t>(s.conesResolved);
-    stats_.twigStrips = static_cast<std::size_t>(s.twigStrips);
-    stats_.woodStrips = static_cast<std::size_t>(s.woodStrips);
-    stats_.treeVolumes = static_cast<std::size_t>(s.treeVolumes);
-    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
+    copyProxyCounts(lodPass_->frameStats());
     stats_.trees = c.valid ? world_.instances.size() - c.culled : 0;
     stats_.needlesDrawn = 0;
     stats_.segmentsDrawn = 0;
@@ -347,13 +351,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
     stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);
     stats_.clustersCulled = static_cast<std::size_t>(f.clustersCulled);
     stats_.proxiesCulled = static_cast<std::size_t>(f.proxiesCulled);
-    stats_.needleStrips = static_cast<std::size_t>(f.needleStrips);
-    stats_.conePoints = static_cast<std::size_t>(f.conePoints);
-    stats_.conesResolved = static_cast<std::size_t>(f.conesResolved);
-    stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
-    stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
-    stats_.treeVolumes = static_cast<std::size_t>(f.treeVolumes);
-    stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
+    copyProxyCounts(f);
     stats_.treeDrawCalls = static_cast<std::size_t>(f.drawCalls);
     stats_.trees = visible_.size();
     stats_.needlesDrawn = 0;

@@ -134,6 +134,7 @@ private:
     bool needleStripsNeeded() const { return level_ == kLodLevelAuto || level_ == 1; }
     void drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle);
     void drawTreesGpu(const glm::mat4& viewProjection, float pixelAngle);
+    void copyProxyCounts(const LodPassFrameStats& f);
     void collectGpuStats(); // after the frame's draws were issued (render/gpu_lod.hpp)
     void setLimitStats(float pixelAngle);
 

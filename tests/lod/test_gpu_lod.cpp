@@ -242,7 +242,7 @@ TEST_F(LodGpuGl, CountsComeBackTwoFramesLate) {
 // GPU memory, as copied into README.md (CONIFER_SCALE_SIZE=WxH, CONIFER_SCALE_TREES=100000 adds
 // the 10^5 scene for the README's row).
 TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
-    constexpr int kFrames = 3;
+    constexpr int kFrames = 5; // the README's medians
     const char* size = std::getenv("CONIFER_SCALE_SIZE"); // WxH, default 160x90
     int w = 160, h = 90;
     if (size) std::sscanf(size, "%dx%d", &w, &h);
