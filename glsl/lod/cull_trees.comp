@@ -29,27 +29,28 @@ uniform vec3 uBucketDirections[26];
 // render::chooseLevel.
 struct LodChoice { int nearLevel; int farLevel; float weightFar; };
 
-LodChoice fadeAt(double d, double lim, double band, int nearLevel, int farLevel) {
-    LodChoice c = LodChoice(nearLevel, farLevel, 0.0);
-    double start = lim * (1.0lf - band);
-    if (d >= lim) {
-        c.nearLevel = farLevel;
-        c.weightFar = 0.0;
-    } else if (band > 0.0lf && d > start) {
-        c.weightFar = float((d - start) / (lim - start));
-    } else {
-        c.farLevel = nearLevel;
-    }
-    return c;
-}
-
 LodChoice chooseLevel(double d, dvec3 lim, double fadeBand) {
     double band = clamp(fadeBand, 0.0lf, 1.0lf);
-    double lim3 = max(lim.z, lim.y);
-    LodChoice c;
-    if (d < lim.x) c = fadeAt(d, lim.x, band, 1, 2);
-    else if (d < lim.y || lim.z <= 0.0lf) c = fadeAt(d, lim.y, band, 2, lim3 > lim.y || lim.z <= 0.0lf ? 3 : 4);
-    else c = fadeAt(d, lim3, band, 3, 4);
+    // Level k on [end[k - 2], end[k - 1]): level 4 from lim3 (none without it), never before
+    // lim1; level 3 up to lim3, so lim3 below lim2 leaves it no range; empty ranges skipped.
+    bool noLim3 = lim.z <= 0.0lf;
+    double lim3 = noLim3 ? 0.0lf : max(lim.z, lim.x);
+    double lim2 = max(lim.y, lim.x);
+    if (!noLim3) lim2 = min(lim2, lim3);
+    double end[3] = double[3](lim.x, lim2, lim3);
+    int level = 1;
+    // end[2] is lim3, or none (level 3 to infinity); level 4's end is always none.
+    while (level < 4 && (level < 3 || !noLim3) && d >= end[level - 1]) ++level;
+    LodChoice c = LodChoice(level, level, 0.0);
+    if (level == 4 || (level == 3 && noLim3)) return c;
+    double limit = end[level - 1];
+    int next = level + 1;
+    while (next < 4 && !((next == 3 && noLim3) || end[next - 1] > end[next - 2])) ++next;
+    double start = limit * (1.0lf - band);
+    if (band > 0.0lf && d > start) {
+        c.farLevel = next;
+        c.weightFar = float((d - start) / (limit - start));
+    }
     if (c.weightFar == 0.0) c.farLevel = c.nearLevel;
     return c;
 }
@@ -112,7 +113,7 @@ void main() {
         dvec3 lim = p.limits.xyz;
         if (p.limitsGiven.x == 0u) lim.x *= scale;
         if (p.limitsGiven.y == 0u) lim.y = max(lim.y * scale, lim.x);
-        if (p.limitsGiven.z == 0u) lim.z = max(lim.z * scale, lim.y);
+        if (p.limitsGiven.z == 0u) lim.z = max(lim.z * scale, lim.x); // render::treeLodLimits
         lim *= p.limits.w; // the frame budget's factor (1: full quality)
         c = chooseLevel(double(distance), lim, uFadeBand);
     }

@@ -7,6 +7,10 @@
 // At least a pixel wide: level 0's per-pixel Phong on the cylinder's cross-section normal.
 // Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times vFade for cross-fades.
 // uWoodPass: 0 draw everything; 1 only the resolved (opaque) part; 2 only the thin part.
+// Wood faded (vFade < 1: the nearer level of a fade into level 4, whose volume holds its own
+// wood) is never opaque: its resolved part is blended with the thin part, at its weight.
+// (Drawn opaque at full weight it hid level 4's march behind it: auto across lim3 was RMSE
+// 0.019 on a 48-px tree where level 4 alone moves by 0.0009, tests/lod/test_lod_tree.)
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
 #include "lib/lod_shading.glsl"
@@ -58,7 +62,8 @@ void main() {
     vec3 kd = uDiffuse * vTint;
 #endif
     bool resolved = vResolved > 0.5;
-    if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
+    bool opaque = resolved && vFade >= 1.0;
+    if ((uWoodPass == 1 && !opaque) || (uWoodPass == 2 && opaque)) discard;
     vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));
     if (resolved) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;

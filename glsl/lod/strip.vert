@@ -63,14 +63,14 @@ out float vSkyVisible; // the sky's visibility through the crown at this end
 float vSkyVisible;     // 1: no varying without occlusion
 #endif
 #if ITEM_KIND == 1
-uniform int uWoodPass; // lod/needle_strip.frag: 1, the opaque wood, is drawn at full weight
+uniform int uWoodPass; // lod/needle_strip.frag: 1, the opaque wood (only of unfaded draws)
 out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
 #endif
 
 void main() {
     TreeInstanceGpu tree = lodTree();
 #if ITEM_KIND == 1
-    vFade = uWoodPass == 1 ? 1.0 : lodDraw().woodFade;
+    vFade = lodDraw().woodFade; // < 1 only for a level fading into level 4 (its own wood)
 #else
     vFade = lodDraw().fade;
 #endif

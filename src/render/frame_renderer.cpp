@@ -325,13 +325,9 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
             continue;
         }
         // The limits scale with the tree: its needles, cones and twigs are scaled alike.
-        LodLimits lim = resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle);
-        if (!(lod_.lim1World > 0)) lim.lim1World *= t.scale;
-        if (!(lod_.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
-        if (!(lod_.lim3World > 0)) lim.lim3World = std::max(lim.lim3World * t.scale, lim.lim2World);
-        lim.lim1World *= lodScale_; // the frame budget's factor (1: full quality)
-        lim.lim2World *= lodScale_;
-        lim.lim3World *= lodScale_;
+        // (lodScale_: the frame budget's factor, 1 at full quality.)
+        const LodLimits lim = treeLodLimits(resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle),
+                                            lod_, t.scale, lodScale_);
         const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {

@@ -40,7 +40,21 @@ LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeMode
     if (lod.lim2World > 0) l.lim2World = lod.lim2World;
     l.lim2World = std::max(l.lim2World, l.lim1World);
     l.lim3World = lod.lim3World > 0 ? lod.lim3World : defaultLim3World(tree, pixelAngleRad);
-    l.lim3World = std::max(l.lim3World, l.lim2World);
+    // Not clamped to lim2 (it was): where level 4 is within the error target and cheaper
+    // before lim2 it replaces level 2 there (render/lod.hpp). Never before lim1.
+    l.lim3World = std::max(l.lim3World, l.lim1World);
+    return l;
+}
+
+LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod, double treeScale,
+                        double lodScale) {
+    LodLimits l = resolved;
+    if (!(lod.lim1World > 0)) l.lim1World *= treeScale;
+    if (!(lod.lim2World > 0)) l.lim2World = std::max(l.lim2World * treeScale, l.lim1World);
+    if (!(lod.lim3World > 0)) l.lim3World = std::max(l.lim3World * treeScale, l.lim1World);
+    l.lim1World *= lodScale;
+    l.lim2World *= lodScale;
+    l.lim3World *= lodScale;
     return l;
 }
 
@@ -49,36 +63,37 @@ double treeVolumeCellWorld(const forest::TreeModel& tree) {
     return std::max({e.x, e.y, e.z, 1e-6}) / kTreeVolumeCells;
 }
 
+double level4PixelWorld(const forest::TreeModel& tree) {
+    return treeVolumeCellWorld(tree) * kTreeVolumeCells / kLevel4TreePixels;
+}
+
 double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad) {
     // The tree kLevel4TreePixels across its largest extent (render/lod.hpp: measured).
-    return treeVolumeCellWorld(tree) * kTreeVolumeCells / (kLevel4TreePixels * std::max(pixelAngleRad, 1e-9));
+    return level4PixelWorld(tree) / std::max(pixelAngleRad, 1e-9);
 }
 
 LodChoice chooseLevel(double d, const LodLimits& limits, double fadeBand) {
     const double band = std::clamp(fadeBand, 0.0, 1.0);
+    // Level k is drawn on [end[k - 2], end[k - 1]) (end[-1] = 0): level 4 from lim3 (none
+    // without lim3, as before level 4 existed), never before lim1; level 3 up to lim3, so lim3
+    // below lim2 leaves it no range. A level whose range is empty is skipped, also by the fade.
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    const double lim3 = limits.lim3World > 0 ? std::max(limits.lim3World, limits.lim1World) : kNone;
+    const double lim2 = std::min(std::max(limits.lim2World, limits.lim1World), lim3);
+    const double end[4] = {limits.lim1World, lim2, lim3, kNone};
+    int level = 1;
+    while (level < 4 && d >= end[level - 1]) ++level;
     LodChoice c;
-    // Which limit is the next one outwards, and its band [lim (1 - band), lim).
-    auto fade = [&](double lim, int nearLevel, int farLevel) {
-        c.nearLevel = nearLevel;
-        c.farLevel = farLevel;
-        const double start = lim * (1.0 - band);
-        if (d >= lim) {
-            c.nearLevel = farLevel;
-            c.weightFar = 0;
-        } else if (band > 0 && d > start) {
-            c.weightFar = static_cast<float>((d - start) / (lim - start));
-        } else {
-            c.farLevel = nearLevel;
-        }
-    };
-    // Level 4 beyond lim3; a level whose range is empty (lim3 = lim2) is skipped.
-    const double lim3 = std::max(limits.lim3World, limits.lim2World);
-    if (d < limits.lim1World) {
-        fade(limits.lim1World, 1, 2);
-    } else if (d < limits.lim2World || limits.lim3World <= 0) {
-        fade(limits.lim2World, 2, lim3 > limits.lim2World || limits.lim3World <= 0 ? 3 : 4);
-    } else {
-        fade(lim3, 3, 4);
+    c.nearLevel = c.farLevel = level;
+    const double lim = end[level - 1];
+    if (lim == kNone) return c;
+    int next = level + 1;
+    while (next < 4 && !(end[next - 1] > end[next - 2])) ++next;
+    // The band [lim (1 - band), lim) on the near side of the level's end.
+    const double start = lim * (1.0 - band);
+    if (band > 0 && d > start) {
+        c.farLevel = next;
+        c.weightFar = static_cast<float>((d - start) / (lim - start));
     }
     if (c.weightFar == 0) c.farLevel = c.nearLevel;
     return c;

@@ -2,10 +2,12 @@
 // Level-of-detail choice per tree (seed §4.1.4) and frustum culling, without GL.
 //
 // Levels: 0 explicit needles (the reference), 1 needle strips (needle shader, seed §4.2.1),
-// 2 needle cones (seed §4.2.2), 3 twigs (seed §4.2.3). With the eye distance d of a tree:
-//   d < lim1 -> 1,   lim1 <= d < lim2 -> 2,   d >= lim2 -> 3,
-// and over a band of fadeBand * lim on the near side of each limit the two levels are
-// cross-faded (weight of the farther level rising linearly from 0 to 1), so nothing pops.
+// 2 needle cones (seed §4.2.2), 3 twigs (seed §4.2.3), 4 the whole tree (seed §4.1.3). With the
+// eye distance d of a tree:
+//   d < lim1 -> 1,   lim1 <= d < min(lim2, lim3) -> 2,   lim2 <= d < lim3 -> 3,   d >= lim3 -> 4,
+// so lim3 below lim2 leaves level 3 no range (level 2 goes straight to level 4), and over a
+// band of fadeBand * lim on the near side of each limit the two levels are cross-faded (weight
+// of the farther level rising linearly from 0 to 1), so nothing pops.
 //
 // Default limits (a scene's lod.lim1 / lim2 > 0 override them), from what each level costs and
 // how wrong it is at a pixel footprint (measured in tests/lod/test_lod_limits, docs/lod.md
@@ -44,7 +46,7 @@ constexpr int kLodLevelAuto = -1;
 
 struct LodLimits {
     double lim1World = 0; // level 1 below, level 2 from here
-    double lim2World = 0; // level 3 from here
+    double lim2World = 0; // level 3 from here (none where lim3 <= lim2)
     double lim3World = 0; // level 4 (the whole tree, render/lod_tree.hpp) from here
 };
 
@@ -67,34 +69,44 @@ constexpr double kLevel3TwigPixels = 0.5;
 // The default rule above for one prototype at instance scale 1.
 LodLimits defaultLodLimits(const forest::TreeModel& tree, double pixelAngleRad);
 
-// The scene's limits where given (> 0), the default rule elsewhere; lim2 >= lim1 always.
+// The scene's limits where given (> 0), the default rule elsewhere; lim2 >= lim1 and
+// lim3 >= lim1 always (lim3 may be below lim2: level 2 then fades straight into level 4).
 LodLimits resolveLodLimits(const scene::LodSettings& lod, const forest::TreeModel& tree,
                            double pixelAngleRad);
 
+// One tree's limits: those the scene does not give (lod.lim*World <= 0) scale with the tree's
+// instance scale (its needles, cones and twigs are scaled alike), lim2 and lim3 kept >= lim1;
+// then all times the frame budget's factor lodScale. The CPU path, the sun's view and
+// glsl/lod/cull_trees.comp (its double-precision port) do the same.
+LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod, double treeScale,
+                        double lodScale);
+
 // Level 4 (seed §4.1.3, the whole tree as one volume, render/lod_tree.hpp) is used where the
 // tree is kLevel4TreePixels pixels across its largest extent or less,
-//   lim3 = max(lim2, largest extent / (kLevel4TreePixels pixelAngle)),
-// times the instance scale, as lim1 and lim2. Measured (tests/lod/test_lod_limits,
-// LodLimitsTree; docs/lod.md "Where lim3 belongs"): the Scots pine at 24, 48, 96, 192 px, level
-// 4 against level 3 at 8 spp, relative RMS error 0.33, 0.28, 0.51, 0.61 where level 3 itself at
-// one sample per pixel is 0.22-0.26 and levels 2-3 shade 280-1900 fragments per tree pixel
-// against level 4's 2.7-3.8; on the simple pine level 4 is within 0.03 of the better of levels
-// 2 and 3 against level 0 at every size. The rule: level 4 where its error is at most
-// kLevel4ErrorMargin above the better of the levels it replaces, which holds at 48 px and
-// below, not at 96 px (was: 24 px, two grid cells per pixel). The margin is 0.15, not 0.1: at
-// 24 px the march at one ray per pixel aliases (a 16-px tree's coverage moves -26…+16 % between
-// sub-pixel shifts, tests/lod/test_lod_tree) and the reference, level 3 itself, favours level
-// 3; 0.1 admitted 48 px and missed 24 px by 0.004. lim3 >= lim2 is kept: where a "twig" is a
-// whole branch (the paper's pines, lim2 1-3 km), level 2 stays (docs/lod.md).
-// The density grid has kTreeVolumeGridCells cells along that extent, two per pixel at
-// kTreeVolumeCells pixels (where its clumping index is calibrated): one per pixel blurred
-// the optical depth of the complex pine's branches over two pixels and covered 6-10 % more
-// than level 3.
+//   lim3 = max(lim1, largest extent / (kLevel4TreePixels pixelAngle)),
+// times the instance scale, as lim1 and lim2, and whatever lim2: where lim3 < lim2 level 2
+// fades straight into level 4 (the paper's pines, whose "twigs" span whole branches: lim2 is
+// 1-3 km, lim3 ~100 m at 960x540, and every far tree was ~1 300 cone sprites). Measured
+// (tests/lod/test_lod_limits, LodLimitsTree; docs/lod.md "Where lim3 belongs"): at 24, 48, 96,
+// 192 px the Scots pine's level 4 against level 3 at 8 spp and the simple pine's against
+// level 0; levels 2-3 shade 11-1900 fragments per tree pixel against level 4's 2-5. The rule:
+// level 4 where its error is at most kLevel4ErrorMargin above the better of the levels it
+// replaces; it holds on both pines at 48 px and below, and fails on the Scots pine from 96 px
+// on (one constant for every prototype: the strictest sets it). The margin is 0.15, not 0.1:
+// at 24 px the march at one ray per pixel aliases (a 16-px tree's coverage moves -26…+16 %
+// between sub-pixel shifts, tests/lod/test_lod_tree) and the reference, level 3 itself,
+// favours level 3. Level 4's clumping index is calibrated at lim3's pixel
+// (level4PixelWorld, render/lod_tree.cpp); it was at 24 px, +13 % signal against level 3 at 48.
+// The density grid has kTreeVolumeGridCells cells along that extent, one per pixel at lim3
+// (two at kTreeVolumeCells pixels): 24 cells blurred the optical depth of the complex pine's
+// branches over two pixels and covered 6-10 % more than level 3.
 constexpr int kTreeVolumeCells = 24;
 constexpr int kTreeVolumeGridCells = 48;
 constexpr double kLevel4TreePixels = 48;
 constexpr double kLevel4ErrorMargin = 0.15;
 double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
+// Lim3's pixel in tree space: largest extent / kLevel4TreePixels (the tree's size at lim3).
+double level4PixelWorld(const forest::TreeModel& tree);
 double defaultLim3World(const forest::TreeModel& tree, double pixelAngleRad);
 
 // Level choice at eye distance `distanceWorld` (fadeBand in [0, 1], a fraction of each limit).

@@ -308,7 +308,7 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
     // layered composite at lim3's pixel (interpolated in log Ω between the factors the
     // opacity pass tried, 2^((j - 4) / 2); clamped to their range).
     const auto t4 = now();
-    p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, treeVolumeCellWorld(m), 2);
+    p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, level4PixelWorld(m), 2);
     const auto t5 = now();
     p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
     for (int k = 0; k < dirCells; ++k) {

@@ -235,10 +235,7 @@ void ShadowPass::drawTrees(const SunShadowFrame& f, const scene::LodSettings& lo
         }
         // As the eye's choice (frame_renderer.cpp), from the texel: the same distance for all.
         const forest::TreeModel& model = world_.prototypes[t.prototype].model;
-        LodLimits lim = resolveLodLimits(lod, model, f.pixelAngle);
-        if (!(lod.lim1World > 0)) lim.lim1World *= t.scale;
-        if (!(lod.lim2World > 0)) lim.lim2World = std::max(lim.lim2World * t.scale, lim.lim1World);
-        if (!(lod.lim3World > 0)) lim.lim3World = std::max(lim.lim3World * t.scale, lim.lim2World);
+        const LodLimits lim = treeLodLimits(resolveLodLimits(lod, model, f.pixelAngle), lod, t.scale, 1.0);
         const LodChoice choice = chooseLevel(kSunEyeDistanceWorld, lim, lod.fadeBand);
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
             draws_.push_back({i, choice.farLevel, choice.weightFar, true, false});

@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 
 #include "render/lod_tree.hpp"
+#include "render/tree_volume_cache.hpp" // kTreeVolumeTablesVersion
 #include "scene/scene.hpp" // fnv1aHex
 
 #include <algorithm>
@@ -97,9 +98,10 @@ std::string skyVisibilityKey(const forest::TreeModel& tree) {
                               tree.bounds.max.x, tree.bounds.max.y, tree.bounds.max.z};
     bytes.append(reinterpret_cast<const char*>(bounds), sizeof bounds);
     char buf[256];
-    std::snprintf(buf, sizeof buf, "conifer sky visibility v%d; cells %d %d %d; strata %d x %d; level 4 grid %d/%d; elements %zu fnv %s; ",
+    // The level-4 tables' version too: the medium's direction factors carry the clumping index.
+    std::snprintf(buf, sizeof buf, "conifer sky visibility v%d; cells %d %d %d; strata %d x %d; level 4 grid %d/%d tables v%d; elements %zu fnv %s; ",
                   kSkyVisibilityVersion, kSkyGridCells.x, kSkyGridCells.y, kSkyGridCells.z, kSkyRings, kSkyAzimuths,
-                  kTreeVolumeGridCells, kTreeVolumeCells, elements.size(), scene::fnv1aHex(bytes).c_str());
+                  kTreeVolumeGridCells, kTreeVolumeCells, kTreeVolumeTablesVersion, elements.size(), scene::fnv1aHex(bytes).c_str());
     return buf + needleTablesKey(tree.cone.params);
 }
 

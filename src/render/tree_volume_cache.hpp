@@ -28,7 +28,7 @@
 
 namespace conifer::render {
 
-constexpr int kTreeVolumeTablesVersion = 1;
+constexpr int kTreeVolumeTablesVersion = 2; // 2: Ω calibrated at lim3's pixel (48 px), not 24 px
 
 // What the tables depend on besides the prototype: the compute shaders' sources and the GL
 // renderer (treeVolumeTablesEnvironment reads them from the current context).

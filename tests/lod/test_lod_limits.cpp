@@ -165,10 +165,13 @@ TEST_F(LodLimits, LevelOneOnlyWhereLevelTwoMissesTheTarget) {
 // fragments shaded per tree pixel (the tree's size squared) and the proxies the vertex stage runs.
 // The rule (render/lod.hpp): level 4 is good enough at a size where its error is at most
 // kLevel4ErrorMargin above the better of levels 2 and 3 (at 1 spp these alias: level 3 against
-// itself at 8 spp is 0.22-0.26). Asserted, with the default limits: level 4 is never chosen
-// where the rule fails; for the Scots pine (whose lim2 is near) it is chosen wherever the rule
-// holds at that size and every smaller one. The figures are printed ("[lod-limits] ...") and
-// copied into docs/lod.md, "Where lim3 belongs".
+// itself at 8 spp is 0.22-0.26). Asserted, with the default limits: where level 4 is chosen
+// the rule holds and it shades fewer fragments than the level it replaces (2 or 3, by lim2);
+// on both pines it is chosen at every size up to kLevel4TreePixels where it is good and
+// cheaper there and at every smaller size (the seed's simple pine, whose lim2 is kilometres
+// away, is drawn at level 4, not 2, there); for the Scots pine, the strictest, wherever the
+// rule holds at that size and every smaller one (what sets kLevel4TreePixels). The figures are
+// printed ("[lod-limits] ...") and copied into docs/lod.md, "Where lim3 belongs".
 namespace {
 
 struct SizeMeasure {
@@ -255,11 +258,12 @@ protected:
         }
         return out;
     }
-    void check(const std::string& name, const scene::Scene& s, bool withLevel0, bool expectLevel4) {
+    void check(const std::string& name, const scene::Scene& s, bool withLevel0, bool setsTheLimit) {
         const world::World w = world::buildWorld(s);
         const forest::TreeModel& m = w.prototypes[0].model;
         const double sizes[] = {24, 48, 96, 192};
-        bool goodFromBelow = true; // the rule holds at this size and every smaller one
+        bool goodFromBelow = true;          // the rule holds at this size and every smaller one
+        bool goodAndCheaperFromBelow = true; // and level 4 is the cheaper there too
         int level4Sizes = 0;
         for (double sizePx : sizes) {
             const SizeMeasure e = measure(s, sizePx, withLevel0);
@@ -274,6 +278,10 @@ protected:
             const int chosen = render::chooseLevel(distance, lim, 0).nearLevel;
             const double best = std::min(e.errorL2, e.errorL3);
             const bool good = e.errorL4 <= best + render::kLevel4ErrorMargin;
+            // Without level 4 auto would draw level 2 before lim2, level 3 beyond.
+            const int replaced = distance < lim.lim2World ? 2 : 3;
+            const double replacedFragments = replaced == 2 ? e.fragmentsL2 : e.fragmentsL3;
+            const bool cheaper = e.fragmentsL4 < replacedFragments;
             std::printf("[lod-limits] %s %.0f px: error vs %s: level 2 %.3f, level 3 %.3f, level 4 %.3f (signal %+.1f %%); "
                         "level 4 vs 3 %.3f (signal %+.1f %%); fragments per tree pixel %.2f / %.2f / %.2f; proxies "
                         "level 2 %.0f, level 3 %.0f, level 4 1; lim2 %.0f m, lim3 %.0f m at d %.0f m: auto draws level %d\n",
@@ -284,22 +292,29 @@ protected:
                 ++level4Sizes;
                 EXPECT_TRUE(good) << name << " at " << sizePx << " px: level 4 chosen with error " << e.errorL4
                                   << ", more than " << render::kLevel4ErrorMargin << " above levels 2-3's " << best;
+                EXPECT_TRUE(cheaper) << name << " at " << sizePx << " px: level 4 chosen with " << e.fragmentsL4
+                                     << " fragments per tree pixel, level " << replaced << " shades "
+                                     << replacedFragments;
             }
             goodFromBelow = goodFromBelow && good;
-            if (expectLevel4 && goodFromBelow) {
+            goodAndCheaperFromBelow = goodAndCheaperFromBelow && good && cheaper;
+            if (goodAndCheaperFromBelow && sizePx <= render::kLevel4TreePixels) {
+                EXPECT_EQ(chosen, 4) << name << " at " << sizePx << " px: level 4 is within the target and cheaper "
+                                     << "than level " << replaced << " here and at every smaller size, yet level "
+                                     << chosen << " is drawn";
+            }
+            if (setsTheLimit && goodFromBelow) {
                 EXPECT_EQ(chosen, 4) << name << " at " << sizePx << " px: level 4 is good enough here and at every "
                                      << "smaller size, yet not chosen";
             }
         }
-        if (expectLevel4) {
-            EXPECT_GT(level4Sizes, 0) << name << ": level 4 never chosen";
-        }
+        EXPECT_GT(level4Sizes, 0) << name << ": level 4 never chosen";
     }
 };
 
-TEST_F(LodLimitsTree, LevelFourNeverWhereItMissesTheTargetSimplePine) {
-    // The paper's pines carry cones along whole branches: lim2 is kilometres away and level 2
-    // stays (lim3 >= lim2), so only "never where the rule fails" is checked here.
+TEST_F(LodLimitsTree, SeedPineAtLevelFourNotTwoWhereWithinTheTargetAndCheaper) {
+    // The paper's pines carry cones along whole branches: lim2 is kilometres away, so without
+    // lim3 below lim2 the tree was 1 321 cone sprites at every size here (level 2).
     check("simple pine", withPrototype(""), true, false);
 }
 
