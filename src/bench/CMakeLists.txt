@@ -3,7 +3,7 @@
 # bench_plots.py (matplotlib) from results.csv. suite/results/tree_metrics need no GL
 # (tests/bench runs them anywhere); runner needs a context.
 add_library(conifer_bench STATIC frame_statistics.cpp suite.cpp reference_cache.cpp results.cpp
-            tree_metrics.cpp report_plots.cpp runner.cpp)
+            tree_metrics.cpp pareto_check.cpp report_plots.cpp runner.cpp)
 target_include_directories(conifer_bench PUBLIC "${CMAKE_SOURCE_DIR}/src")
 target_compile_definitions(conifer_bench PRIVATE
                            CONIFER_BENCH_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/bench_plots.py")

@@ -5,10 +5,17 @@
 
 writes into the folder:
   time_vs_error.png            the scenario with the most policies (then the most trees)
-  time_vs_error_<scenario>.png each scenario with two or more policies: frame time against
-                               the error on the tree pixels (RMSE, left; |tree signal error|,
-                               right), one marker per policy, the Pareto front of the RMSE
+  time_vs_error_<scenario>.png each scenario with two or more policies measured against its
+                               reference: frame time against
+                               the error on the tree pixels, one marker per policy: the model
+                               error (tree_model_rmse_4x4: the policy supersampled like the
+                               reference, both on 4x4 blocks, left, with its Pareto front;
+                               the 1-spp tree RMSE
+                               where no model error was measured), the 1-spp tree RMSE
+                               (middle) and |tree signal error| (right)
   time_vs_trees.png            frame time against trees in the scene (seed 5.2, large forests)
+  scale.png                    the scale group: frame time, fragments and CPU submission time
+                               against trees (10^3, 10^4, 10^5), a line per policy
   flicker.png                  excess flicker over the reference per policy, per scenario with
                                a camera motion, and the goal (auto <= 25 % of level 0's)
   plots.json                   what each plot shows (file, axes, series and their points), so
@@ -30,6 +37,8 @@ EXIT_NO_MATPLOTLIB = 3
 
 REQUIRED = ["scenario", "group", "policy", "trees", "width", "height", "frame_ms_median",
             "tree_rmse", "tree_signal_error", "flicker_excess"]
+# Read as numbers where present (NaN where absent: results.csv of an older bench).
+OPTIONAL = ["tree_model_rmse", "tree_model_rmse_4x4", "fragments_median", "submit_ms_median", "reference_spp"]
 
 
 def fail(code, message):
@@ -64,6 +73,12 @@ def read_records(path):
                 r[key] = number(row[key])
             except ValueError:
                 fail(EXIT_BAD_INPUT, f"{path}:{line}: column '{key}': '{row[key]}' is not a number")
+        for key in OPTIONAL:
+            try:
+                r[key] = number(row.get(key) or "")
+            except ValueError:
+                fail(EXIT_BAD_INPUT, f"{path}:{line}: column '{key}': '{row[key]}' is not a number")
+        r.setdefault("reference_level", "0")
         records.append(r)
     return records
 
@@ -125,20 +140,35 @@ class Plotter:
 
     def time_vs_error(self, records, scenario, name):
         rs = [r for r in records if r["scenario"] == scenario]
-        fig, (left, right) = self.plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+        # The model error where it was measured (the common 1-spp aliasing cancels in it), else
+        # the 1-spp tree RMSE: the Pareto front is drawn on the first panel's error.
+        model = any(finite(r["tree_model_rmse_4x4"]) for r in rs)
+        key = "tree_model_rmse_4x4" if model else "tree_rmse"
+        ref = rs[0]
+        ref_text = f'level {ref.get("reference_level") or "0"}'
+        if finite(ref["reference_spp"]):
+            ref_text += f' at {int(ref["reference_spp"])} spp'
+        fig, (first, middle, right) = self.plt.subplots(1, 3, figsize=(17, 5.2), constrained_layout=True)
         size = f'{int(rs[0]["width"])}x{int(rs[0]["height"])}'
-        fig.suptitle(f"frame time against error on the tree pixels: {scenario} ({size}, "
-                     "against the supersampled level-0 reference)")
+        fig.suptitle(f"frame time against error on the tree pixels: {scenario} ({size}, against the "
+                     f"supersampled reference, {ref_text})")
         colors = self.plt.rcParams["axes.prop_cycle"].by_key()["color"]
         markers = "osD^v<>ph*X"
         series = []
         labelled = []  # (log10 x, log10 y, text) of the signs written so far
         for i, r in enumerate(rs):
-            x, y1, y2 = r["frame_ms_median"], r["tree_rmse"], abs(100 * r["tree_signal_error"])
+            x, y0, y1, y2 = r["frame_ms_median"], r[key], r["tree_rmse"], abs(100 * r["tree_signal_error"])
             style = dict(color=colors[i % len(colors)], marker=markers[i % len(markers)], markersize=9,
                          linestyle="none", label=r["policy"])
+            if finite(x) and finite(y0):
+                # A policy that is the reference itself has a model error of 0: drawn at the
+                # axis floor, its value written beside it.
+                first.plot([x], [max(y0, 1e-5)], **style)
+                if y0 < 1e-5:
+                    first.annotate(f"{y0:.1g} (the reference)", (x, 1e-5), fontsize=8, xytext=(6, 4),
+                                   textcoords="offset points")
             if finite(x) and finite(y1):
-                left.plot([x], [y1], **style)
+                middle.plot([x], [y1], **style)
             if finite(x) and finite(y2):
                 right.plot([x], [max(y2, 1e-3)], **style)
                 # The axis is log of the magnitude: the sign is written beside the marker, once
@@ -149,29 +179,66 @@ class Plotter:
                 if not any(t == text and abs(lx - ax_) < 0.06 and abs(ly - ay) < 0.06 for ax_, ay, t in labelled):
                     labelled.append((lx, ly, text))
                     right.annotate(text, (x, max(y2, 1e-3)), fontsize=8, xytext=(6, 4), textcoords="offset points")
-            series.append({"name": r["policy"], "x": x, "tree_rmse": y1, "tree_signal_error_percent": y2})
-        pts = [(r["frame_ms_median"], r["tree_rmse"]) for r in rs
-               if finite(r["frame_ms_median"]) and finite(r["tree_rmse"])]
+            series.append({"name": r["policy"], "x": x, "error": y0, "tree_rmse": y1,
+                           "tree_model_rmse": r["tree_model_rmse"], "tree_model_rmse_4x4": r["tree_model_rmse_4x4"],
+                           "tree_signal_error_percent": y2})
+        pts = [(r["frame_ms_median"], r[key]) for r in rs if finite(r["frame_ms_median"]) and finite(r[key])]
         front = [pts[i] for i in pareto_front(pts)]
         if len(front) >= 2:
-            left.plot([p[0] for p in front], [p[1] for p in front], color="0.6", linewidth=1.5, zorder=0,
-                      label="Pareto front")
-        for ax in (left, right):
+            first.plot([p[0] for p in front], [max(p[1], 1e-5) for p in front], color="0.6", linewidth=1.5,
+                       zorder=0, label="Pareto front")
+        for ax in (first, middle, right):
             ax.set_xscale("log")
             ax.set_yscale("log")
             plain_log_ticks(ax)
             ax.margins(0.12)
             ax.set_xlabel("frame time, median (ms, log)")
             ax.grid(True, which="both", alpha=0.3)
-        left.set_ylabel("tree RMSE (linear radiance, tree pixels, log)")
-        left.set_title("RMSE over the tree pixels: lower left is better")
+        if model:
+            y_label = "tree model RMSE on 4x4 blocks (supersampled like the reference; linear, log)"
+            first.set_title("model error (1-spp aliasing and reference noise averaged out): lower left is better")
+        else:
+            y_label = "tree RMSE (linear radiance, tree pixels, log)"
+            first.set_title("RMSE over the tree pixels (1 spp): lower left is better")
+        first.set_ylabel(y_label)
+        middle.set_ylabel("tree RMSE at 1 spp (linear radiance, log)")
+        middle.set_title("1-spp frame against the reference (includes aliasing)")
         right.set_ylabel("|tree signal error| (%, log)")
         right.set_title("summed tree signal against the reference's")
-        left.legend(loc="best", fontsize=9)
-        self.save(fig, name, {"kind": "time_vs_error", "scenario": scenario,
-                              "x_label": "frame time, median (ms, log)",
-                              "y_label": "tree RMSE (linear radiance, tree pixels, log)",
-                              "series": series, "pareto_front": front})
+        first.legend(loc="best", fontsize=9)
+        self.save(fig, name, {"kind": "time_vs_error", "scenario": scenario, "error": key,
+                              "reference": ref_text, "x_label": "frame time, median (ms, log)",
+                              "y_label": y_label, "series": series, "pareto_front": front})
+
+    def scale(self, records):
+        rs = [r for r in records if r["group"] == "scale" and finite(r["frame_ms_median"])]
+        if not rs:
+            return
+        fig, axes = self.plt.subplots(1, 3, figsize=(16, 5), constrained_layout=True)
+        panels = [("frame_ms_median", "frame time, median (ms, log)"),
+                  ("fragments_median", "fragments shaded per frame (log)"),
+                  ("submit_ms_median", "CPU submission per frame, median (ms, log)")]
+        series = []
+        for policy in dict.fromkeys(r["policy"] for r in rs):
+            entry = {"name": policy}
+            for ax, (key, label) in zip(axes, panels):
+                pts = sorted((r["trees"], r[key]) for r in rs if r["policy"] == policy and finite(r[key]))
+                if pts:
+                    ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=policy)
+                entry[key] = pts
+            series.append(entry)
+        for ax, (key, label) in zip(axes, panels):
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            plain_log_ticks(ax)
+            ax.set_xlabel("trees in the scene (log)")
+            ax.set_ylabel(label)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(loc="best", fontsize=9)
+        size = f'{int(rs[0]["width"])}x{int(rs[0]["height"])}'
+        fig.suptitle(f"scale group ({size}): one view, 10^3 -> 10^5 trees mostly in the far field "
+                     "(goal: <= 2x frame time per 10x trees; flat submission)")
+        self.save(fig, "scale.png", {"kind": "scale", "x_label": "trees in the scene (log)", "series": series})
 
     def time_vs_trees(self, records):
         rs = [r for r in records if r["group"] in ("5.2", "large")]
@@ -243,11 +310,15 @@ def main(argv):
     except OSError as e:
         fail(EXIT_BAD_INPUT, f"{out_dir}: cannot create the plot folder: {e.strerror}")
     p = Plotter(out_dir, plt)
+    # Policies with a frame time and an error against the reference, per scenario: a scenario
+    # without a reference (level 0 skipped, the scale group) has no time-vs-error plot.
     counts, trees, order = {}, {}, []
     for r in records:
         if r["scenario"] not in counts:
             order.append(r["scenario"])
-        counts[r["scenario"]] = counts.get(r["scenario"], 0) + 1
+            counts[r["scenario"]] = 0
+        if finite(r["frame_ms_median"]) and (finite(r["tree_rmse"]) or finite(r["tree_model_rmse_4x4"])):
+            counts[r["scenario"]] += 1
         trees[r["scenario"]] = r["trees"]
     multi = [s for s in order if counts[s] >= 2]
     for s in multi:
@@ -256,6 +327,7 @@ def main(argv):
         best = max(multi, key=lambda s: (counts[s], trees[s], -order.index(s)))
         p.time_vs_error(records, best, "time_vs_error.png")
     p.time_vs_trees(records)
+    p.scale(records)
     p.flicker(records)
     with open(os.path.join(out_dir, "plots.json"), "w") as f:
         json.dump(strict_json({"source": os.path.abspath(argv[1]), "plots": p.manifest}), f, indent=1)

@@ -4,7 +4,9 @@
 #include "gl/shader_library.hpp"
 #include "render/tree_pass.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 #include <fstream>
 #include <sstream>
 
@@ -43,10 +45,23 @@ std::string level0Fingerprint() {
     return k.str();
 }
 
+// Every shader source under glsl/, in path order: a reference at a level other than 0 depends
+// on that level's shaders and on the tables built from them.
+std::string allShadersFingerprint() {
+    const std::filesystem::path glsl = gl::defaultGlslRoot();
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(glsl))
+        if (e.is_regular_file()) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    std::string sources;
+    for (const auto& f : files) sources += std::filesystem::relative(f, glsl).generic_string() + "\n" + fileBytes(f);
+    return scene::fnv1aHex(sources);
+}
+
 } // namespace
 
 std::string referenceKey(const scene::Scene& scene, const render::CameraView& camera, int width, int height,
-                         int samplesPerPixel, const std::string& glRenderer) {
+                         int samplesPerPixel, const std::string& glRenderer, const std::string& level) {
     std::ostringstream k;
     k << "conifer-bench-reference v1; scene " << scene.contentHash;
     for (const scene::TreePrototype& p : scene.prototypes)
@@ -56,6 +71,7 @@ std::string referenceKey(const scene::Scene& scene, const render::CameraView& ca
       << "; fov " << exact(camera.fovYDegrees) << "; near " << exact(camera.nearWorld) << "; far "
       << exact(camera.farWorld) << "; size " << width << "x" << height << "; spp " << samplesPerPixel
       << "; level 0 (" << level0Fingerprint() << "); renderer " << glRenderer;
+    if (level != "0") k << "; drawn at level " << level << " (all shaders " << allShadersFingerprint() << ")";
     return k.str();
 }
 

@@ -18,8 +18,11 @@
 namespace conifer::bench {
 
 // The key text (human-readable; see above). No GL.
+// `level`: the level the reference is drawn at ("0"; another level adds it and the sources of
+// every shader under glsl/ to the key).
 std::string referenceKey(const scene::Scene& scene, const render::CameraView& camera, int width,
-                         int height, int samplesPerPixel, const std::string& glRenderer);
+                         int height, int samplesPerPixel, const std::string& glRenderer,
+                         const std::string& level = "0");
 
 class ReferenceCache {
 public:

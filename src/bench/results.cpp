@@ -1,5 +1,6 @@
 #include "bench/results.hpp"
 
+#include "bench/pareto_check.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -143,6 +144,38 @@ std::vector<std::string> scalingLines(const std::vector<Record>& records) {
             lines.push_back(s.str());
         }
     }
+    // The scale group (issue #14): one view, 10^3 -> 10^4 -> 10^5 trees; per policy the frame
+    // time, fragments and CPU submission time, and their ratio for each 10x trees.
+    std::vector<std::string> scalePolicies;
+    for (const Record& r : records)
+        if (r.group == "scale" && std::find(scalePolicies.begin(), scalePolicies.end(), r.policy) == scalePolicies.end())
+            scalePolicies.push_back(r.policy);
+    for (const std::string& policy : scalePolicies) {
+        std::vector<const Record*> rs;
+        for (const Record& r : records)
+            if (r.group == "scale" && r.policy == policy && std::isfinite(r.frameMsMedian)) rs.push_back(&r);
+        std::sort(rs.begin(), rs.end(), [](auto* a, auto* b) { return a->trees < b->trees; });
+        if (rs.size() < 2) continue;
+        std::ostringstream s;
+        s << "scale (" << policy << "):";
+        for (const Record* r : rs)
+            s << " " << r->trees << " trees " << fixed(r->frameMsMedian, 1) << " ms, "
+              << (std::isfinite(r->fragmentsMedian) ? fixed(r->fragmentsMedian / 1e6, 2) + " M fragments" : "n/a fragments")
+              << ", submit " << fixed(r->submitMsMedian, 1) << " ms;";
+        s << " per 10x trees:";
+        for (std::size_t i = 1; i < rs.size(); ++i) {
+            const Record& a = *rs[i - 1];
+            const Record& b = *rs[i];
+            // Normalised to a factor of 10 in trees (log-log slope), as the issue's goal is stated.
+            const double decades = std::log10(double(b.trees) / double(a.trees));
+            auto per10 = [&](double x, double y) { return decades > 0 ? std::pow(y / x, 1.0 / decades) : NAN; };
+            s << (i > 1 ? ";" : "") << " " << a.trees << "->" << b.trees << " time x"
+              << fixed(per10(a.frameMsMedian, b.frameMsMedian), 2) << " fragments x"
+              << fixed(per10(a.fragmentsMedian, b.fragmentsMedian), 2) << " submit x"
+              << fixed(per10(a.submitMsMedian, b.submitMsMedian), 2);
+        }
+        lines.push_back(s.str());
+    }
     return lines;
 }
 
@@ -178,6 +211,11 @@ nlohmann::json toJson(const Record& r) {
         {"tree_psnr_db", number(r.treePsnrDb)},
         {"tree_ssim", number(r.treeSsim)},
         {"tree_signal_error", number(r.treeSignalError)},
+        {"tree_model_rmse", number(r.treeModelRmse)},
+        {"tree_model_psnr_db", number(r.treeModelPsnrDb)},
+        {"tree_model_signal_error", number(r.treeModelSignalError)},
+        {"tree_model_rmse_4x4", number(r.treeModelRmseBlock)},
+        {"reference_level", r.referenceLevel},
         {"alpha_error", number(r.alphaRmse)},
         {"alpha_error_null_reason", reason(r.alphaNullReason)},
         {"image_rmse", number(r.imageRmse)},
@@ -202,6 +240,8 @@ nlohmann::json toJson(const Record& r) {
 nlohmann::json toJson(const BenchResults& res) {
     nlohmann::json records = nlohmann::json::array();
     for (const Record& r : res.records) records.push_back(toJson(r));
+    nlohmann::json pareto = nlohmann::json::array();
+    for (const ParetoVerdict& v : paretoVerdicts(res.records)) pareto.push_back(toJson(v));
     const Machine& m = res.machine;
     const RunSettings& s = res.settings;
     return {
@@ -222,6 +262,8 @@ nlohmann::json toJson(const BenchResults& res) {
         {"records", records},
         {"headline", headlineLines(res.records)},
         {"scaling", scalingLines(res.records)},
+        {"pareto_time_tolerance", kParetoTimeTolerance},
+        {"pareto", pareto},
     };
 }
 
@@ -232,7 +274,9 @@ const std::vector<std::string>& csvColumns() {
         "trees", "trees_drawn_mean", "trees_level0_mean", "trees_level1_mean", "trees_level2_mean",
         "trees_level3_mean", "trees_level4_mean", "lod_drawn", "frame_ms_median", "frame_ms_p95", "gpu_ms_median",
         "gpu_ms_null_reason", "submit_ms_median", "gpu_driven", "fragments_median", "tree_coverage", "tree_rmse", "tree_psnr_db", "tree_ssim",
-        "tree_signal_error", "alpha_error", "alpha_error_null_reason", "image_rmse", "image_psnr_db",
+        "tree_signal_error", "tree_model_rmse", "tree_model_psnr_db", "tree_model_signal_error", "tree_model_rmse_4x4",
+        "reference_level",
+        "alpha_error", "alpha_error_null_reason", "image_rmse", "image_psnr_db",
         "image_ssim", "max_abs_error", "flicker_pairs", "flicker", "flicker_reference", "flicker_excess",
         "flicker_excess_vs_level0", "speedup_vs_level0", "paper_seconds", "reference_spp", "level0_estimate_s",
         "level0_skip_reason", "tree_geometry_bytes", "tree_instance_bytes"};
@@ -255,10 +299,10 @@ std::string toCsv(const std::vector<Record>& records) {
 std::string markdownTable(const std::vector<Record>& records) {
     std::ostringstream t;
     t << "| scenario | policy | size | trees (drawn) | trees at L0/L1/L2/L3/L4 | frame ms median | p95 | GPU ms | "
-         "fragments | tree pixels % | tree PSNR dB | tree SSIM | tree signal | image PSNR dB | alpha RMSE | "
+         "fragments | tree pixels % | tree PSNR dB | tree SSIM | tree signal | tree model RMSE, 4x4 (ref.) | image PSNR dB | alpha RMSE | "
          "flicker excess (x L0's) | speed-up vs L0 | paper s (cone-tracer, 1 image) | tree memory (geometry "
          "MB + instances kB) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Record& r : records) {
         std::string flicker = "n/a";
         if (std::isfinite(r.flickerExcess)) {
@@ -278,7 +322,12 @@ std::string markdownTable(const std::vector<Record>& records) {
           << fixed(r.frameMsP95, 1) << " | " << fixed(r.gpuMsMedian, 1) << " | "
           << (std::isfinite(r.fragmentsMedian) ? fixed(r.fragmentsMedian / 1e6, 2) + " M" : "n/a") << " | "
           << fixed(100 * r.treeCoverage, 1) << " | " << fixed(r.treePsnrDb, 1) << " | " << fixed(r.treeSsim, 3)
-          << " | " << signedPercent(r.treeSignalError) << " | " << fixed(r.imagePsnrDb, 1) << " | "
+          << " | " << signedPercent(r.treeSignalError) << " | "
+          << (std::isfinite(r.treeModelRmse) ? fixed(r.treeModelRmse, 4) + ", " + fixed(r.treeModelRmseBlock, 4) +
+                                                    " (L" + r.referenceLevel + " " +
+                                                    std::to_string(r.referenceSpp) + " spp)"
+                                              : "n/a")
+          << " | " << fixed(r.imagePsnrDb, 1) << " | "
           << fixed(r.alphaRmse, 4) << " | " << flicker << " | "
           << (std::isfinite(r.speedupVsLevel0) ? fixed(r.speedupVsLevel0, 2) + "x" : "n/a") << " | "
           << (std::isfinite(r.paperSeconds) ? fixed(r.paperSeconds, 0) : "") << " | "
@@ -305,6 +354,19 @@ std::string markdownTable(const std::vector<Record>& records) {
             reasons.push_back(r.scenario + ": level 0 and the reference n/a: " + r.level0SkipReason);
     if (!reasons.empty()) t << "\n";
     for (const std::string& why : reasons) t << why << "\n";
+    // Issue #17: is each auto policy on the time-vs-error front of the fixed levels?
+    const std::vector<ParetoVerdict> verdicts = paretoVerdicts(records);
+    if (!verdicts.empty()) {
+        char tol[32];
+        std::snprintf(tol, sizeof tol, "%.0f %%", 100 * kParetoTimeTolerance);
+        t << "\nPareto check (a fixed level dominates when it is faster by more than " << tol
+          << " and at least as accurate; error = the model error on 4x4 blocks of the tree pixels where measured):\n\n"
+          << "| scenario | policy | error (reference) | frame ms | error | verdict |\n|---|---|---|---|---|---|\n";
+        for (const ParetoVerdict& v : verdicts)
+            t << "| " << v.scenario << " | " << v.policy << " | " << v.metric << " (" << v.reference << ") | "
+              << fixed(v.frameMs, 1) << " | " << (std::isfinite(v.error) ? fixed(v.error, 4) : "n/a") << " | "
+              << describe(v) << " |\n";
+    }
     return t.str();
 }
 

@@ -40,6 +40,19 @@ struct Record {
     double treeRmse = 0, treePsnrDb = 0; // linear RGB over the tree pixels
     double treeSsim = 0;         // mean SSIM map over the tree pixels (the perceptual error)
     double treeSignalError = 0;  // tree signal / the reference's - 1
+    // The model error (issue #16): the policy rendered at the reference's samples per pixel
+    // (same sub-pixel offsets) against the reference, on the same tree pixels. Both are
+    // supersampled alike, so the aliasing every 1-spp frame shares (~0.046 at 640x360 on the
+    // fly-through, where the levels differ by ~0.004) cancels and what is left is the level's
+    // own model error. The model image goes through half floats like the cached reference.
+    double treeModelRmse = NAN, treeModelPsnrDb = NAN, treeModelSignalError = NAN;
+    // The same on both images box-averaged over kModelErrorBlock^2 pixels (bench/
+    // tree_metrics.hpp): the reference's own few-sample needle noise, a floor under every
+    // level's full-resolution model error, mostly averages out. The Pareto check's error.
+    double treeModelRmseBlock = NAN;
+    // What the reference is: "0" (explicit needles, the truth) or a cheaper level where level 0
+    // cannot be afforded (the default forest: level 2), at referenceSpp samples per pixel.
+    std::string referenceLevel = "0";
     double alphaRmse = 0;        // on the tree pixels; NaN where alpha means nothing:
     std::string alphaNullReason; // why ("" when measured)
     // Against the reference, over the whole frame (mostly terrain and sky):

@@ -10,6 +10,7 @@
 #include "world/level0_budget.hpp"
 
 #include <chrono>
+#include <glm/gtc/packing.hpp>
 #include <cmath>
 #include <ctime>
 #include <optional>
@@ -56,6 +57,11 @@ scene::LodSettings policyLod(const Policy& p, const scene::Scene& scene, const w
         lod.lim2World = std::max(p.derivedLimitScale * d.lim2World, lod.lim1World);
     }
     return lod;
+}
+
+// The values a half-float EXR holds (the reference cache's format).
+void roundToHalf(image::LinearImage& img) {
+    for (float& x : img.rgba) x = glm::unpackHalf1x16(glm::packHalf1x16(x));
 }
 
 } // namespace
@@ -109,16 +115,20 @@ BenchResults runBench(const RunOptions& o) {
         world::World world = world::buildWorld(scene);
         const world::Level0Estimate level0 = world::estimateLevel0(world, level0SamplesPerPixel(suite, sc));
         std::string skipReason;
+        const bool level0Reference = sc.referenceLevel == "0";
         if (level0.seconds > suite.maxLevel0Seconds) {
             // "level 0 would take about 2.1 h here (8.59e+07 needles x 9 spp at ...), over ..."
             std::string estimate = world::describeLevel0(level0);
             estimate.insert(std::min(estimate.find(" ("), estimate.size()), " here");
             skipReason = "level 0 would take " + estimate + ", over the bench's --max-level0-seconds " +
                          std::to_string(static_cast<long long>(suite.maxLevel0Seconds)) +
-                         ": neither level 0 nor the reference was rendered";
+                         (level0Reference ? ": neither level 0 nor the reference was rendered"
+                                          : ": level 0 was not rendered (the reference is level " + sc.referenceLevel +
+                                                " at " + std::to_string(referenceSpp) + " spp)");
             if (o.warn) o.warn(sc.name + ": " + skipReason);
         }
-        const bool withReference = skipReason.empty();
+        // A reference at a cheaper level does not need level 0.
+        const bool withReference = skipReason.empty() || !level0Reference;
         render::FrameRenderer renderer(shaders, scene, std::move(world));
         render::RenderTarget target(width, height);
         // The same scene without its trees: the backgrounds the tree mask and the tree signal
@@ -149,16 +159,22 @@ BenchResults runBench(const RunOptions& o) {
                     frames.push_back(std::move(f));
                     continue;
                 }
-                const std::string key = referenceKey(scene, camera, width, height, referenceSpp, info.renderer);
+                const std::string key =
+                    referenceKey(scene, camera, width, height, referenceSpp, info.renderer, sc.referenceLevel);
                 f.reference = cache.get(key, [&] {
                     scene::LodSettings lod = scene.lod;
-                    lod.level = "0";
+                    lod.level = sc.referenceLevel;
                     renderer.setLod(lod);
                     return supersampler.render(renderer, camera, width, height, referenceSpp);
                 });
                 f.referenceBare = cache.get(key + "; without trees", [&] {
                     return supersampler.render(*bare, camera, width, height, referenceSpp);
                 });
+                // As the cache stores them (half floats; idempotent on a cached image), so that
+                // --no-cache measures the same and the model images below, rounded alike,
+                // compare with them value for value.
+                roundToHalf(f.reference);
+                roundToHalf(f.referenceBare);
                 f.bareOneSample = supersampler.render(*bare, camera, width, height, 1);
                 f.mask = treeMask(f.reference, f.referenceBare);
                 alphaMeaningful = alphaMeaningful || alphaVaries(f.reference);
@@ -202,9 +218,10 @@ BenchResults runBench(const RunOptions& o) {
             r.trees = renderer.world().instances.size();
             r.paperSeconds = sc.paperSeconds ? *sc.paperSeconds : NAN;
             r.referenceSpp = referenceSpp;
+            r.referenceLevel = sc.referenceLevel;
             r.level0EstimateSeconds = level0.seconds;
             r.level0SkipReason = skipReason;
-            if (!withReference && p->level == "0") {
+            if (!skipReason.empty() && p->level == "0") {
                 // Not run: every measured field null, the record kept for the reason.
                 for (double* x : {&r.frameMsMedian, &r.frameMsP95, &r.gpuMsMedian, &r.fragmentsMedian,
                                   &r.treesDrawnMean, &r.treeCoverage, &r.treeRmse, &r.treePsnrDb, &r.treeSsim,
@@ -219,7 +236,7 @@ BenchResults runBench(const RunOptions& o) {
             }
             std::vector<double> frameMs, gpuMs, fragments, submitMs;
             double sumSquaredRmse = 0, sumSsim = 0, maxAbs = 0;
-            TreeErrorSums tree;
+            TreeErrorSums tree, model, modelBlock;
             double flickerSum = 0, flickerReferenceSum = 0;
             std::size_t flickerPixels = 0;
             for (const std::vector<Frame>& frames : views) {
@@ -270,6 +287,18 @@ BenchResults runBench(const RunOptions& o) {
                         sumSsim += d.ssim;
                         maxAbs = std::max(maxAbs, d.maxAbs);
                         tree += treeErrorSums(img, f.bareOneSample, f.reference, f.referenceBare, f.mask);
+                        // The model error: the policy at the reference's samples (the same
+                        // sub-pixel offsets), through half floats as the cached reference, so
+                        // that the aliasing every 1-spp frame shares cancels.
+                        image::LinearImage supersampled =
+                            supersampler.render(renderer, f.camera, width, height, referenceSpp);
+                        roundToHalf(supersampled);
+                        model += treeErrorSums(supersampled, f.referenceBare, f.reference, f.referenceBare, f.mask);
+                        const image::LinearImage bareBlocks = blockAverage(f.referenceBare, kModelErrorBlock);
+                        modelBlock += treeErrorSums(blockAverage(supersampled, kModelErrorBlock), bareBlocks,
+                                                    blockAverage(f.reference, kModelErrorBlock), bareBlocks,
+                                                    blockMask(f.mask, kModelErrorBlock));
+                        if (k == 0 && &frames == &views.front()) saveImage(p->name + "_supersampled", supersampled);
                         r.treeCoverage += f.mask.fraction() / static_cast<double>(views.size());
                     } else {
                         // Flicker: the change from the frame before on the tree pixels of
@@ -310,6 +339,10 @@ BenchResults runBench(const RunOptions& o) {
             r.treePsnrDb = tree.psnrDb();
             r.treeSsim = tree.meanSsim();
             r.treeSignalError = tree.signalError();
+            r.treeModelRmse = model.rmse();
+            r.treeModelPsnrDb = model.psnrDb();
+            r.treeModelSignalError = model.signalError();
+            r.treeModelRmseBlock = modelBlock.rmse();
             if (alphaMeaningful) {
                 r.alphaRmse = tree.alphaRmse();
             } else {

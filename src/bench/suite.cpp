@@ -109,6 +109,17 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     // default (issue 13/17; its level 0 takes hours, the species group has it at auto):
     // 204 complex pines, every policy.
     s.scenarios.push_back(sceneScenario(assets, "small forest (old default)", "default", "small_forest_default.json", {}));
+    // The default forest (assets/scenes/default.json, 10 000 trees of six prototypes, 8.6e9
+    // needles: level 0 is skipped by its estimate), issue #17: auto against the fixed levels
+    // 2, 3 and 4 at the scene's own limits (lim2 100 m, lim3 130 m), their model error against
+    // a cheaper reference, level 2 at 4 spp, stated as such in every record.
+    Scenario forest = sceneScenario(assets, "default forest", "default", "default.json", {});
+    forest.policies = {"level0", "level2", "level3", "level4", "auto"};
+    forest.referenceLevel = "2";
+    forest.referenceSpp = 4;
+    forest.lim2World = 100; // as the scene file: a policy's own limits replace the scene's
+    forest.lim3World = 130;
+    s.scenarios.push_back(forest);
     const std::vector<std::string> fewPolicies = {"level0", "auto"};
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
@@ -116,7 +127,7 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     // Flicker of every level along the path (each sample is followed by flickerFrames - 1
     // frames); among the trees many cross the frustum: what twig-cluster culling saves;
     // auto_lim_x0.5 mixes levels 2 and 3 here, so trees change level along the path.
-    fly.policies = {"level0", "level1", "level2", "level3", "auto", "auto_lim_x0.5", "auto_no_cluster_cull"};
+    fly.policies = {"level0", "level1", "level2", "level3", "level4", "auto", "auto_lim_x0.5", "auto_no_cluster_cull"};
     s.scenarios.push_back(fly);
     for (int trees : {1000, 10000}) {
         Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",
@@ -177,7 +188,8 @@ int level0SamplesPerPixel(const Suite& suite, const Scenario& scenario) {
     int frames = 0; // every frame of every view: the views and their camera motions
     for (const BenchView& v : scenario.views) frames += 1 + static_cast<int>(v.following.size());
     const int spp = scenario.referenceSpp > 0 ? scenario.referenceSpp : suite.referenceSpp;
-    int samples = frames * spp;
+    // A reference at a cheaper level costs level 0 nothing.
+    int samples = scenario.referenceLevel == "0" ? frames * spp : 0;
     for (const Policy& p : suite.policies) {
         const bool runs = scenario.policies.empty() ||
                           std::find(scenario.policies.begin(), scenario.policies.end(), p.name) != scenario.policies.end();

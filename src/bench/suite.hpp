@@ -64,6 +64,10 @@ struct Scenario {
     // lod.lim3), e.g. the 10 000-tree stand at the default scene's, where the derived ones
     // put every tree at level 3 and a frame takes over half an hour here.
     double lim2World = 0, lim3World = 0;
+    // The level the reference is rendered at (at the reference spp): "0", explicit needles,
+    // the truth; or a cheaper level where level 0 cannot be afforded (the default forest,
+    // 8.6e9 needles: level 2), stated as such in every record (Record::referenceLevel).
+    std::string referenceLevel = "0";
 };
 
 struct Suite {

@@ -70,6 +70,38 @@ TreeMask maskUnion(const TreeMask& a, const TreeMask& b) {
     return m;
 }
 
+image::LinearImage blockAverage(const image::LinearImage& img, int block) {
+    if (block < 1) throw InputError("block average", "block must be at least 1 pixel");
+    image::LinearImage out;
+    out.width = (img.width + block - 1) / block;
+    out.height = (img.height + block - 1) / block;
+    out.rgba.assign(static_cast<std::size_t>(out.width) * out.height * 4, 0.0f);
+    for (int by = 0; by < out.height; ++by)
+        for (int bx = 0; bx < out.width; ++bx) {
+            double sum[4] = {0, 0, 0, 0};
+            int n = 0;
+            for (int y = by * block; y < std::min(img.height, (by + 1) * block); ++y)
+                for (int x = bx * block; x < std::min(img.width, (bx + 1) * block); ++x, ++n)
+                    for (int c = 0; c < 4; ++c) sum[c] += img.pixel(x, y)[c];
+            for (int c = 0; c < 4; ++c) out.pixel(bx, by)[c] = static_cast<float>(sum[c] / n);
+        }
+    return out;
+}
+
+TreeMask blockMask(const TreeMask& m, int block) {
+    if (block < 1) throw InputError("block mask", "block must be at least 1 pixel");
+    TreeMask out;
+    out.width = (m.width + block - 1) / block;
+    out.height = (m.height + block - 1) / block;
+    out.covered.assign(static_cast<std::size_t>(out.width) * out.height, 0);
+    for (int y = 0; y < m.height; ++y)
+        for (int x = 0; x < m.width; ++x)
+            if (m.covered[static_cast<std::size_t>(y) * m.width + x])
+                out.covered[static_cast<std::size_t>(y / block) * out.width + x / block] = 1;
+    for (unsigned char c : out.covered) out.count += c;
+    return out;
+}
+
 TreeErrorSums& TreeErrorSums::operator+=(const TreeErrorSums& o) {
     pixels += o.pixels;
     squaredError += o.squaredError;

@@ -44,6 +44,16 @@ TreeMask treeMask(const image::LinearImage& reference,
 // Pixels in either mask (the tree pixels of two consecutive frames).
 TreeMask maskUnion(const TreeMask& a, const TreeMask& b);
 
+// The model error at a coarser scale: each image box-averaged over block x block pixels (the
+// last row and column of blocks average the pixels they hold), and the mask a block is in when
+// any of its pixels is. A reference of few samples a pixel keeps level 0's sub-pixel needle
+// noise (about its 1-spp error / sqrt(spp) per pixel), a floor under every analytic level's
+// model error; averaging uncorrelated pixel noise over a 4x4 block divides it by about 4 and
+// keeps a level's smooth errors (too dense, too light a crown).
+constexpr int kModelErrorBlock = 4;
+image::LinearImage blockAverage(const image::LinearImage& image, int block);
+TreeMask blockMask(const TreeMask& mask, int block);
+
 // Linear luma, Rec. 709 weights (as the LOD tests' tree signal).
 inline double linearLuma(const float* rgba) {
     return 0.2126 * rgba[0] + 0.7152 * rgba[1] + 0.0722 * rgba[2];

@@ -27,3 +27,10 @@ if(TARGET conifer)
              COMMAND ${CMAKE_COMMAND} -DCONIFER=$<TARGET_FILE:conifer> -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_options.cmake)
     set_tests_properties(bench.bad_options PROPERTIES TIMEOUT 120)
 endif()
+
+# Needs a GL context: the model error (level 0 is its own reference) and a level-2 reference
+# (bench.BenchModelErrorGl).
+add_executable(test_bench_model_error test_model_error.cpp)
+target_link_libraries(test_bench_model_error PRIVATE conifer_bench conifer_world GTest::gtest_main conifer_warnings)
+target_compile_definitions(test_bench_model_error PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
+gtest_discover_tests(test_bench_model_error TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,5 +1,6 @@
 // BenchCpu: the bench's GL-free parts. No GL context is needed.
 #include "bench/frame_statistics.hpp"
+#include "bench/pareto_check.hpp"
 #include "bench/reference_cache.hpp"
 #include "bench/report_plots.hpp"
 #include "bench/results.hpp"
@@ -150,6 +151,19 @@ TEST(BenchCpu, SuitesNameExistingScenesAndThePapersTimes) {
     EXPECT_EQ(def->sceneFile.filename(), "small_forest_default.json");
     for (const char* p : {"level0", "level1", "level2", "level3", "auto"})
         EXPECT_NE(std::find(def->policies.begin(), def->policies.end(), p), def->policies.end()) << p;
+    // The default forest (issue 17): auto against levels 2, 3, 4, against a level-2 reference
+    // (its level 0 is skipped by the estimate), at the scene's own limits.
+    const auto forest = std::find_if(f.scenarios.begin(), f.scenarios.end(), [](auto& s) { return s.name == "default forest"; });
+    ASSERT_NE(forest, f.scenarios.end());
+    EXPECT_EQ(forest->group, "default");
+    EXPECT_EQ(forest->sceneFile.filename(), "default.json");
+    EXPECT_EQ(forest->referenceLevel, "2");
+    EXPECT_EQ(forest->policies, (std::vector<std::string>{"level0", "level2", "level3", "level4", "auto"}));
+    const scene::Scene forestScene = scene::loadScene(forest->sceneFile);
+    EXPECT_EQ(forest->lim2World, forestScene.lod.lim2World);
+    EXPECT_EQ(forest->lim3World, forestScene.lod.lim3World);
+    // A level-2 reference costs level 0 nothing: only the level0 policy's own frames count.
+    EXPECT_EQ(level0SamplesPerPixel(f, *forest), f.warmupFrames + f.timedFrames + 1);
 }
 
 TEST(BenchCpu, SpeciesGroupHasEachTreeTheStandsAndALowReferenceSpp) {
@@ -233,6 +247,12 @@ TEST(BenchCpu, ReferenceKeyChangesWithEveryInputAndOnlyThen) {
     s2.contentHash = "0";
     EXPECT_NE(k, referenceKey(s2, c, 320, 180, 16, "llvmpipe"));
     EXPECT_NE(k.find("grammar simple_pine.lsys"), std::string::npos) << k;
+    // A reference drawn at another level (the default forest's level 2) is another image.
+    const std::string k2 = referenceKey(s, c, 320, 180, 16, "llvmpipe", "2");
+    EXPECT_NE(k, k2);
+    EXPECT_EQ(k2, referenceKey(s, c, 320, 180, 16, "llvmpipe", "2"));
+    EXPECT_NE(k2, referenceKey(s, c, 320, 180, 16, "llvmpipe", "3"));
+    EXPECT_EQ(k, referenceKey(s, c, 320, 180, 16, "llvmpipe", "0"));
 }
 
 TEST(BenchCpu, ReferenceCacheRendersOnceThenReadsTheSameHalfFloats) {
@@ -360,6 +380,142 @@ TEST(BenchCpu, ResultsJsonCsvAndTableAgree) {
     const nlohmann::json back = nlohmann::json::parse(std::ifstream(dir / "results.json"));
     EXPECT_EQ(back.at("records").size(), 2u);
     EXPECT_EQ(back.at("headline").size(), 1u);
+}
+
+namespace {
+
+Record paretoRecord(const std::string& scenario, const std::string& policy, double ms, double modelRmse,
+                    double treeRmse) {
+    Record r;
+    r.scenario = scenario;
+    r.group = "5.2";
+    r.policy = policy;
+    r.level = policy.rfind("level", 0) == 0 ? policy.substr(5) : "auto";
+    r.frameMsMedian = ms;
+    r.treeModelRmseBlock = modelRmse;
+    r.treeRmse = treeRmse;
+    r.referenceSpp = 16;
+    // Trees per level: a fixed level draws its 10 trees at its level, auto mixes 2 and 4 (so
+    // that no fixed level draws what auto draws unless a test says so).
+    if (r.level == "auto") r.treesPerLevelMean[2] = 5, r.treesLevel4Mean = 5;
+    else if (r.level == "4") r.treesLevel4Mean = 10;
+    else r.treesPerLevelMean[std::stoi(r.level)] = 10;
+    return r;
+}
+
+// Brute force of the definition: `p` is dominated when some fixed level of its scenario is
+// faster by more than the tolerance and at most as wrong.
+bool dominatedBruteForce(const std::vector<Record>& rs, const Record& p, bool model, double tol) {
+    const double e = model ? p.treeModelRmseBlock : p.treeRmse;
+    for (const Record& r : rs) {
+        if (r.scenario != p.scenario || r.level == "auto") continue;
+        const double f = model ? r.treeModelRmseBlock : r.treeRmse;
+        if (std::isfinite(f) && std::isfinite(r.frameMsMedian) && r.frameMsMedian * (1 + tol) < p.frameMsMedian && f <= e)
+            return true;
+    }
+    return false;
+}
+
+} // namespace
+
+TEST(BenchCpu, ParetoCheckFindsTheFixedLevelThatDominatesAuto) {
+    // Scenario A: level 2 is faster than auto and as accurate on the model error, though not on
+    // the 1-spp RMSE (which every 1-spp policy shares): auto is dominated, by level 2 only.
+    std::vector<Record> rs = {
+        paretoRecord("A", "level0", 900, 0.0, 0.130), paretoRecord("A", "level2", 40, 0.010, 0.047),
+        paretoRecord("A", "level3", 55, 0.015, 0.046), paretoRecord("A", "auto", 60, 0.010, 0.046),
+        // B: auto is the fastest; level 3 is more accurate but slower: on the front.
+        paretoRecord("B", "level2", 80, 0.020, 0.05), paretoRecord("B", "level3", 120, 0.012, 0.05),
+        paretoRecord("B", "auto", 50, 0.018, 0.05), paretoRecord("B", "auto_lim_x2", 70, 0.025, 0.05),
+        // C: level 4 draws what auto draws, 5 % faster (noise): within the tolerance, not dominating;
+        // a fixed level without a model error is left out of a model-error comparison.
+        paretoRecord("C", "level4", 95, 0.030, 0.06), paretoRecord("C", "level3", 20, NAN, 0.01),
+        paretoRecord("C", "auto", 100, 0.030, 0.06),
+        // D: no model error anywhere: the 1-spp tree RMSE decides; E: no fixed level at all.
+        paretoRecord("D", "level3", 10, NAN, 0.05), paretoRecord("D", "auto", 30, NAN, 0.06),
+        paretoRecord("E", "auto", 30, 0.01, 0.06),
+        // F, G: no reference (errors null): by time alone. F: level 4 slower, on the front
+        // whatever the errors; G: level 4 faster, no verdict.
+        paretoRecord("F", "level4", 200, NAN, NAN), paretoRecord("F", "auto", 100, NAN, NAN),
+        paretoRecord("G", "level4", 50, NAN, NAN), paretoRecord("G", "auto", 100, NAN, NAN),
+    };
+    const std::vector<ParetoVerdict> v = paretoVerdicts(rs);
+    ASSERT_EQ(v.size(), 8u); // one per auto policy
+    // A
+    EXPECT_EQ(v[0].scenario, "A");
+    EXPECT_EQ(v[0].metric, "tree_model_rmse_4x4");
+    EXPECT_EQ(v[0].reference, "level 0 at 16 spp");
+    EXPECT_FALSE(v[0].onFront());
+    ASSERT_EQ(v[0].dominatedBy().size(), 1u);
+    EXPECT_EQ(v[0].dominatedBy()[0]->policy, "level2");
+    EXPECT_DOUBLE_EQ(v[0].dominatedBy()[0]->speedup, 60.0 / 40.0);
+    EXPECT_DOUBLE_EQ(v[0].dominatedBy()[0]->errorRatio, 1.0);
+    EXPECT_NE(describe(v[0]).find("dominated by level2: 1.50x faster at 1.00x the error"), std::string::npos)
+        << describe(v[0]);
+    // B: auto on the front; so is its variant auto_lim_x2 (70 ms): both fixed levels are slower.
+    EXPECT_TRUE(v[1].onFront()) << describe(v[1]);
+    EXPECT_EQ(v[1].fixedLevels.size(), 2u);
+    EXPECT_NE(describe(v[1]).find("on the front"), std::string::npos);
+    EXPECT_EQ(v[2].policy, "auto_lim_x2");
+    EXPECT_TRUE(v[2].onFront());
+    // C: within the time tolerance, and level 3's missing model error keeps it out.
+    EXPECT_TRUE(v[3].onFront()) << describe(v[3]);
+    ASSERT_EQ(v[3].fixedLevels.size(), 1u);
+    EXPECT_EQ(v[3].fixedLevels[0].policy, "level4");
+    EXPECT_FALSE(paretoVerdicts(rs, 0.01)[3].onFront()); // a tighter tolerance: level 4 dominates
+    // D: the 1-spp RMSE, level 3 faster and more accurate.
+    EXPECT_EQ(v[4].metric, "tree_rmse");
+    EXPECT_FALSE(v[4].onFront());
+    // E: no verdict, with the reason.
+    EXPECT_FALSE(v[5].onFront());
+    EXPECT_FALSE(v[5].noVerdictReason.empty());
+    EXPECT_NE(describe(v[5]).find("no verdict"), std::string::npos);
+    EXPECT_TRUE(v[6].timeOnly);
+    EXPECT_EQ(v[6].metric, "frame time only");
+    EXPECT_TRUE(v[6].onFront()) << describe(v[6]);
+    EXPECT_NE(describe(v[6]).find("on the front by time alone"), std::string::npos) << describe(v[6]);
+    EXPECT_TRUE(v[7].timeOnly);
+    EXPECT_FALSE(v[7].onFront());
+    EXPECT_NE(v[7].noVerdictReason.find("level4 2.00x faster"), std::string::npos) << v[7].noVerdictReason;
+    // Against the definition on random records (both metrics, several tolerances).
+    Rng rng(17);
+    for (int trial = 0; trial < 200; ++trial) {
+        std::vector<Record> random;
+        const bool model = trial % 2 == 0;
+        for (const char* p : {"level0", "level1", "level2", "level3", "level4", "auto"}) {
+            const double e = rng.uniform(0.0, 0.1);
+            random.push_back(paretoRecord("R", p, rng.uniform(1.0, 100.0), model ? e : NAN, model ? 0.05 : e));
+        }
+        const double tol = rng.uniform(0.0, 0.3);
+        const auto rv = paretoVerdicts(random, tol);
+        ASSERT_EQ(rv.size(), 1u);
+        EXPECT_EQ(rv[0].onFront(), !dominatedBruteForce(random, random.back(), model, tol)) << trial;
+        EXPECT_EQ(rv[0].fixedLevels.size(), 5u);
+    }
+    // A fixed level drawing the same trees at the same levels as auto, to the same error, is the
+    // same work: faster by noise, it does not dominate; with other trees per level it does.
+    std::vector<Record> same = {paretoRecord("S", "level2", 60, 0.02, 0.05), paretoRecord("S", "auto", 100, 0.02, 0.05)};
+    same[1].treesPerLevelMean[2] = 10; // as level 2's
+    same[1].treesLevel4Mean = 0;
+    EXPECT_TRUE(paretoVerdicts(same)[0].fixedLevels.at(0).sameDraw);
+    EXPECT_TRUE(paretoVerdicts(same)[0].onFront()) << describe(paretoVerdicts(same)[0]);
+    EXPECT_NE(describe(paretoVerdicts(same)[0]).find("draws the same trees"), std::string::npos);
+    same[1].treesPerLevelMean[2] = 9;
+    same[1].treesPerLevelMean[3] = 1;
+    EXPECT_FALSE(paretoVerdicts(same)[0].onFront());
+    // In results.json and the Markdown table.
+    BenchResults res;
+    res.records = rs;
+    const nlohmann::json j = toJson(res);
+    ASSERT_EQ(j.at("pareto").size(), 8u);
+    EXPECT_EQ(j.at("pareto")[0].at("on_front"), false);
+    EXPECT_EQ(j.at("pareto")[0].at("dominated_by")[0], "level2");
+    EXPECT_EQ(j.at("pareto")[1].at("on_front"), true);
+    EXPECT_TRUE(j.at("pareto")[5].at("on_front").is_null());
+    const std::string table = markdownTable(rs);
+    EXPECT_NE(table.find("| A | auto | tree_model_rmse_4x4 (level 0 at 16 spp) | 60.0 | 0.0100 | dominated by level2"),
+              std::string::npos)
+        << table;
 }
 
 TEST(BenchCpu, ScalingLinesGiveRatios) {
@@ -547,6 +703,39 @@ TEST(BenchCpu, TreeSignalErrorIsTheCoverageRatioOverAnyBackground) {
     EXPECT_TRUE(std::isnan(none.rmse()));
 }
 
+TEST(BenchCpu, BlockAverageAndBlockMaskMatchTheirDefinitions) {
+    // 10x7 in blocks of 4: 3x2 blocks, the last column and row partial.
+    Rng rng(5);
+    image::LinearImage img = blankImage(10, 7, {0, 0, 0, 1});
+    for (float& v : img.rgba) v = static_cast<float>(rng.uniform(0.0, 1.0));
+    const image::LinearImage b = blockAverage(img, 4);
+    ASSERT_EQ(b.width, 3);
+    ASSERT_EQ(b.height, 2);
+    for (int by = 0; by < 2; ++by)
+        for (int bx = 0; bx < 3; ++bx)
+            for (int c = 0; c < 4; ++c) {
+                double sum = 0;
+                int n = 0;
+                for (int y = 0; y < 7; ++y)
+                    for (int x = 0; x < 10; ++x)
+                        if (x / 4 == bx && y / 4 == by) sum += img.pixel(x, y)[c], ++n;
+                EXPECT_NEAR(b.pixel(bx, by)[c], sum / n, 1e-6) << bx << "," << by << "," << c;
+            }
+    EXPECT_EQ(blockAverage(img, 1).rgba, img.rgba);
+    TreeMask m;
+    m.width = 10;
+    m.height = 7;
+    m.covered.assign(70, 0);
+    m.covered[6 * 10 + 9] = 1; // the last pixel: the partial corner block
+    m.covered[1 * 10 + 2] = 1; // block (0, 0)
+    m.covered[2 * 10 + 3] = 1; // block (0, 0) again
+    m.count = 3;
+    const TreeMask bm = blockMask(m, 4);
+    EXPECT_EQ(bm.count, 2u);
+    EXPECT_EQ(bm.covered, (std::vector<unsigned char>{1, 0, 0, 0, 0, 1}));
+    EXPECT_THROW(blockAverage(img, 0), InputError);
+}
+
 TEST(BenchCpu, FrameChangeIsTheMeanAbsoluteLumaChangeOnTheMask) {
     const image::LinearImage a = blankImage(8, 4, {0.2f, 0.2f, 0.2f, 1});
     image::LinearImage b = a;
@@ -705,6 +894,31 @@ TEST(BenchPlots, MatplotlibDrawsTheTreeErrorsOfResultsCsv) {
     for (std::size_t i : paretoFront(points)) front.push_back({points[i].costMs, points[i].error});
     EXPECT_EQ(overview->at("pareto_front").get<std::vector<std::vector<double>>>(), front);
     EXPECT_EQ(front.size(), 3u); // level2 is dominated by auto
+
+    // With model errors the first panel and its front use them (on 4x4 blocks), whatever the
+    // 1-spp RMSE says; the reference is named.
+    std::vector<Record> withModel = rs;
+    const double modelErrors[] = {1e-7, 0.02, 0.01, 0.03}; // level0 is the reference itself
+    for (std::size_t i = 0; i < 4; ++i) withModel[i].treeModelRmseBlock = modelErrors[i];
+    for (Record& r : withModel) r.referenceSpp = 16;
+    withModel.resize(4); // no time-vs-trees lines: one plot fewer to draw
+    const auto dir2 = tempDir("mpl_model");
+    std::ofstream(dir2 / "results.csv") << toCsv(withModel);
+    writeBenchPlots(dir2 / "plots", dir2 / "results.csv");
+    const nlohmann::json m2 = nlohmann::json::parse(std::ifstream(dir2 / "plots" / "plots.json"));
+    const nlohmann::json* model = nullptr;
+    for (const auto& p : m2.at("plots"))
+        if (p.at("file") == "time_vs_error.png") model = &p;
+    ASSERT_NE(model, nullptr);
+    EXPECT_EQ(model->at("error"), "tree_model_rmse_4x4");
+    EXPECT_EQ(model->at("reference"), "level 0 at 16 spp");
+    EXPECT_NE(model->at("y_label").get<std::string>().find("model RMSE"), std::string::npos);
+    std::vector<CostErrorPoint> modelPoints;
+    for (std::size_t i = 0; i < 4; ++i) modelPoints.push_back({withModel[i].frameMsMedian, modelErrors[i]});
+    std::vector<std::vector<double>> modelFront;
+    for (std::size_t i : paretoFront(modelPoints)) modelFront.push_back({modelPoints[i].costMs, modelPoints[i].error});
+    EXPECT_EQ(model->at("pareto_front").get<std::vector<std::vector<double>>>(), modelFront);
+    EXPECT_EQ(modelFront.size(), 2u); // level3 (30 ms, 0.01) and level0: it dominates auto and level2
 }
 
 TEST(BenchPlots, WithoutMatplotlibThePlotStepFailsNamingThePackage) {
