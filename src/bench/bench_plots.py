@@ -150,8 +150,11 @@ class Plotter:
             ref_text += f' at {int(ref["reference_spp"])} spp'
         fig, (first, middle, right) = self.plt.subplots(1, 3, figsize=(17, 5.2), constrained_layout=True)
         size = f'{int(rs[0]["width"])}x{int(rs[0]["height"])}'
-        fig.suptitle(f"frame time against error on the tree pixels: {scenario} ({size}, against the "
-                     f"supersampled reference, {ref_text})")
+        fig.suptitle(f"frame time against error on the tree pixels: {scenario} ({size}; reference {ref_text})")
+        # A policy that is the reference itself (model error ~0: half-float rounding) sits on a
+        # floor a third of the smallest other error, labelled so, instead of stretching the axis.
+        positive = [r[key] for r in rs if finite(r[key]) and r[key] > 1e-5]
+        floor = min(positive) / 3 if positive else 1e-5
         colors = self.plt.rcParams["axes.prop_cycle"].by_key()["color"]
         markers = "osD^v<>ph*X"
         series = []
@@ -163,9 +166,9 @@ class Plotter:
             if finite(x) and finite(y0):
                 # A policy that is the reference itself has a model error of 0: drawn at the
                 # axis floor, its value written beside it.
-                first.plot([x], [max(y0, 1e-5)], **style)
-                if y0 < 1e-5:
-                    first.annotate(f"{y0:.1g} (the reference)", (x, 1e-5), fontsize=8, xytext=(6, 4),
+                first.plot([x], [max(y0, floor)], **style)
+                if y0 < floor:
+                    first.annotate(f"{y0:.1g}: the reference itself", (x, floor), fontsize=8, xytext=(-60, 8),
                                    textcoords="offset points")
             if finite(x) and finite(y1):
                 middle.plot([x], [y1], **style)
@@ -185,7 +188,7 @@ class Plotter:
         pts = [(r["frame_ms_median"], r[key]) for r in rs if finite(r["frame_ms_median"]) and finite(r[key])]
         front = [pts[i] for i in pareto_front(pts)]
         if len(front) >= 2:
-            first.plot([p[0] for p in front], [max(p[1], 1e-5) for p in front], color="0.6", linewidth=1.5,
+            first.plot([p[0] for p in front], [max(p[1], floor) for p in front], color="0.6", linewidth=1.5,
                        zorder=0, label="Pareto front")
         for ax in (first, middle, right):
             ax.set_xscale("log")
@@ -195,16 +198,16 @@ class Plotter:
             ax.set_xlabel("frame time, median (ms, log)")
             ax.grid(True, which="both", alpha=0.3)
         if model:
-            y_label = "tree model RMSE on 4x4 blocks (supersampled like the reference; linear, log)"
-            first.set_title("model error (1-spp aliasing and reference noise averaged out): lower left is better")
+            y_label = "tree model RMSE, 4x4 blocks (linear, log)"
+            first.set_title("model error (supersampled like the reference)\nlower left is better")
         else:
             y_label = "tree RMSE (linear radiance, tree pixels, log)"
             first.set_title("RMSE over the tree pixels (1 spp): lower left is better")
         first.set_ylabel(y_label)
         middle.set_ylabel("tree RMSE at 1 spp (linear radiance, log)")
-        middle.set_title("1-spp frame against the reference (includes aliasing)")
+        middle.set_title("1-spp frame against the reference\n(includes the 1-spp aliasing)")
         right.set_ylabel("|tree signal error| (%, log)")
-        right.set_title("summed tree signal against the reference's")
+        right.set_title("summed tree signal (1 spp)\nagainst the reference's")
         first.legend(loc="best", fontsize=9)
         self.save(fig, name, {"kind": "time_vs_error", "scenario": scenario, "error": key,
                               "reference": ref_text, "x_label": "frame time, median (ms, log)",
