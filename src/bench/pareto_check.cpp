@@ -65,7 +65,9 @@ std::vector<ParetoVerdict> paretoVerdicts(const std::vector<Record>& records, do
             c.atLeastAsAccurate = c.error <= v.error;
             bool sameTrees = r->treesLevel4Mean == p.treesLevel4Mean;
             for (int l = 0; l < 4; ++l) sameTrees = sameTrees && r->treesPerLevelMean[l] == p.treesPerLevelMean[l];
-            c.sameDraw = sameTrees && std::abs(c.error - v.error) <= 1e-6 * std::max(v.error, 1e-12);
+            // To 0.1 %: the CPU and GPU level paths, or a limit moved without moving a tree,
+            // draw the same trees in another order or fade (measured 2e-4 and 5e-5 apart).
+            c.sameDraw = sameTrees && std::abs(c.error - v.error) <= kSameDrawErrorTolerance * std::max(v.error, 1e-12);
             v.fixedLevels.push_back(c);
         }
         const bool timed = std::isfinite(p.frameMsMedian) && p.frameMsMedian > 0;

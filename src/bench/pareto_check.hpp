@@ -18,6 +18,10 @@ namespace conifer::bench {
 // fraction, so that a level drawing the same trees as auto does not "dominate" it by noise.
 constexpr double kParetoTimeTolerance = 0.10;
 
+// Relative difference of error under which a fixed level that drew the same trees per level
+// as the checked policy counts as the same draw (ParetoComparison::sameDraw).
+constexpr double kSameDrawErrorTolerance = 1e-3;
+
 struct ParetoComparison {
     std::string policy;  // the fixed level ("level2")
     double frameMs = 0, error = 0;
@@ -25,7 +29,8 @@ struct ParetoComparison {
     double errorRatio = 0; // this level's error / the checked policy's (<= 1: at least as accurate)
     bool faster = false;   // speedup > 1 + tolerance
     bool atLeastAsAccurate = false; // error <= the policy's
-    // It drew the same trees at the same levels as the checked policy, to the same error (auto
+    // It drew the same trees at the same levels as the checked policy, to the same error within
+    // kSameDrawErrorTolerance (auto
     // at level 2 everywhere against level 2): the same work, so a time difference is noise of
     // the machine, not a better policy; it does not dominate.
     bool sameDraw = false;

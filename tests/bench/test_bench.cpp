@@ -500,6 +500,11 @@ TEST(BenchCpu, ParetoCheckFindsTheFixedLevelThatDominatesAuto) {
     EXPECT_TRUE(paretoVerdicts(same)[0].fixedLevels.at(0).sameDraw);
     EXPECT_TRUE(paretoVerdicts(same)[0].onFront()) << describe(paretoVerdicts(same)[0]);
     EXPECT_NE(describe(paretoVerdicts(same)[0]).find("draws the same trees"), std::string::npos);
+    same[1].treeModelRmseBlock = 0.02 * (1 + 5e-4); // within 0.1 %: still the same draw
+    EXPECT_TRUE(paretoVerdicts(same)[0].onFront());
+    same[1].treeModelRmseBlock = 0.02 * (1 + 2e-3); // not within: level 2 is more accurate and faster
+    EXPECT_FALSE(paretoVerdicts(same)[0].onFront());
+    same[1].treeModelRmseBlock = 0.02;
     same[1].treesPerLevelMean[2] = 9;
     same[1].treesPerLevelMean[3] = 1;
     EXPECT_FALSE(paretoVerdicts(same)[0].onFront());
