@@ -75,6 +75,7 @@ std::vector<ParetoVerdict> paretoVerdicts(const std::vector<Record>& records, do
             // No error to compare: by time alone (see ParetoVerdict::timeOnly).
             v.timeOnly = true;
             v.metric = "frame time only";
+            v.reference = "none";
             v.error = NAN;
             v.fixedLevels.clear();
             std::string faster;

@@ -472,6 +472,7 @@ TEST(BenchCpu, ParetoCheckFindsTheFixedLevelThatDominatesAuto) {
     EXPECT_NE(describe(v[5]).find("no verdict"), std::string::npos);
     EXPECT_TRUE(v[6].timeOnly);
     EXPECT_EQ(v[6].metric, "frame time only");
+    EXPECT_EQ(v[6].reference, "none");
     EXPECT_TRUE(v[6].onFront()) << describe(v[6]);
     EXPECT_NE(describe(v[6]).find("on the front by time alone"), std::string::npos) << describe(v[6]);
     EXPECT_TRUE(v[7].timeOnly);
