@@ -14,6 +14,13 @@ std::string ratio(double v) {
     return buf;
 }
 
+// An error ratio: 3 significant digits, so that the reference itself (~1e-4x) does not read 0.00x.
+std::string errorRatio(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3gx", v);
+    return buf;
+}
+
 nlohmann::json finiteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 bool usable(double ms, double error) { return std::isfinite(ms) && ms > 0 && std::isfinite(error) && error >= 0; }
@@ -113,7 +120,7 @@ std::string describe(const ParetoVerdict& v) {
         s = "dominated by ";
         for (std::size_t i = 0; i < dom.size(); ++i)
             s += (i ? "; " : "") + dom[i]->policy + ": " + ratio(dom[i]->speedup) + " faster at " +
-                 ratio(dom[i]->errorRatio) + " the error";
+                 errorRatio(dom[i]->errorRatio) + " the error";
         return s;
     }
     s = v.timeOnly ? "on the front by time alone, no fixed level faster (" : "on the front (";
@@ -123,9 +130,9 @@ std::string describe(const ParetoVerdict& v) {
         if (v.timeOnly) s += ratio(1.0 / c.speedup) + " the time";
         else if (c.sameDraw) s += "draws the same trees at the same levels, same error (" + ratio(1.0 / c.speedup) +
                                   " the time: noise)";
-        else if (c.faster) s += ratio(c.speedup) + " faster but " + ratio(c.errorRatio) + " the error";
-        else if (c.atLeastAsAccurate) s += ratio(1.0 / c.speedup) + " the time at " + ratio(c.errorRatio) + " the error";
-        else s += ratio(1.0 / c.speedup) + " the time and " + ratio(c.errorRatio) + " the error";
+        else if (c.faster) s += ratio(c.speedup) + " faster but " + errorRatio(c.errorRatio) + " the error";
+        else if (c.atLeastAsAccurate) s += ratio(1.0 / c.speedup) + " the time at " + errorRatio(c.errorRatio) + " the error";
+        else s += ratio(1.0 / c.speedup) + " the time and " + errorRatio(c.errorRatio) + " the error";
     }
     return s + ")";
 }

@@ -450,7 +450,7 @@ TEST(BenchCpu, ParetoCheckFindsTheFixedLevelThatDominatesAuto) {
     EXPECT_EQ(v[0].dominatedBy()[0]->policy, "level2");
     EXPECT_DOUBLE_EQ(v[0].dominatedBy()[0]->speedup, 60.0 / 40.0);
     EXPECT_DOUBLE_EQ(v[0].dominatedBy()[0]->errorRatio, 1.0);
-    EXPECT_NE(describe(v[0]).find("dominated by level2: 1.50x faster at 1.00x the error"), std::string::npos)
+    EXPECT_NE(describe(v[0]).find("dominated by level2: 1.50x faster at 1x the error"), std::string::npos)
         << describe(v[0]);
     // B: auto on the front; so is its variant auto_lim_x2 (70 ms): both fixed levels are slower.
     EXPECT_TRUE(v[1].onFront()) << describe(v[1]);
