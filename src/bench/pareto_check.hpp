@@ -61,8 +61,8 @@ struct ParetoVerdict {
 std::vector<ParetoVerdict> paretoVerdicts(const std::vector<Record>& records,
                                           double timeTolerance = kParetoTimeTolerance);
 
-// "on the front (level0 4.1x slower and 0.97x the error; level2 1.3x faster but 1.20x the error)"
-// or "dominated by level2: 1.80x faster at 0.95x the error".
+// "on the front (level0 13.90x the time at 0.000203x the error; level4 4.79x faster but 1.11x the
+// error)" or "dominated by level4: 4.38x faster at 0.94x the error".
 std::string describe(const ParetoVerdict& v);
 
 nlohmann::json toJson(const ParetoVerdict& v);
