@@ -153,7 +153,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
     cmd->add_option("--warmup", o->warmup, "Warm-up frames per view, not timed (default 2; quick 1)");
     cmd->add_option("--ref-spp", o->refSpp, "Samples per pixel of the level-0 references (default 64; quick 16)");
     cmd->add_option("--only", o->only,
-                    "Comma-separated groups (5.1, 5.2, default, flythrough, large, resolution, look_away) or scenario names");
+                    "Comma-separated groups (5.1, 5.2, default, forest, flythrough, large, scale, resolution, species, look_away, shadows) or scenario names");
     cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
                     "Skip level 0 and the reference of a scenario whose level-0 work is estimated longer "
                     "than this (world::estimateLevel0); its records say so")

@@ -110,13 +110,13 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     // 204 complex pines, every policy.
     s.scenarios.push_back(sceneScenario(assets, "small forest (old default)", "default", "small_forest_default.json", {}));
     // The default forest (assets/scenes/default.json, 10 000 trees of six prototypes, 8.6e9
-    // needles: level 0 is skipped by its estimate), issue #17: auto against the fixed levels
-    // 2, 3 and 4 at the scene's own limits (lim2 100 m, lim3 130 m), their model error against
-    // a cheaper reference, level 2 at 4 spp, stated as such in every record.
-    Scenario forest = sceneScenario(assets, "default forest", "default", "default.json", {});
-    forest.policies = {"level0", "level2", "level3", "level4", "auto"};
-    forest.referenceLevel = "2";
-    forest.referenceSpp = 4;
+    // needles), issue #17, in its own group: auto against level 4 at the scene's own limits
+    // (lim2 100 m, lim3 130 m). Level 0 is skipped by its estimate, and so is its reference:
+    // the check goes by time. Levels 2 and 3 are not run: one level-2 frame at 320x180 did not
+    // finish in 10 min here, so neither can be faster than auto, and they would hold the whole
+    // bench for hours (docs/bench.md).
+    Scenario forest = sceneScenario(assets, "default forest", "forest", "default.json", {});
+    forest.policies = {"level0", "level4", "auto"};
     forest.lim2World = 100; // as the scene file: a policy's own limits replace the scene's
     forest.lim3World = 130;
     s.scenarios.push_back(forest);

@@ -151,19 +151,17 @@ TEST(BenchCpu, SuitesNameExistingScenesAndThePapersTimes) {
     EXPECT_EQ(def->sceneFile.filename(), "small_forest_default.json");
     for (const char* p : {"level0", "level1", "level2", "level3", "auto"})
         EXPECT_NE(std::find(def->policies.begin(), def->policies.end(), p), def->policies.end()) << p;
-    // The default forest (issue 17): auto against levels 2, 3, 4, against a level-2 reference
-    // (its level 0 is skipped by the estimate), at the scene's own limits.
+    // The default forest (issue 17), its own group: auto against level 4 at the scene's own
+    // limits; level 0 and its reference skipped by the estimate (levels 2 and 3 take hours).
     const auto forest = std::find_if(f.scenarios.begin(), f.scenarios.end(), [](auto& s) { return s.name == "default forest"; });
     ASSERT_NE(forest, f.scenarios.end());
-    EXPECT_EQ(forest->group, "default");
+    EXPECT_EQ(forest->group, "forest");
     EXPECT_EQ(forest->sceneFile.filename(), "default.json");
-    EXPECT_EQ(forest->referenceLevel, "2");
-    EXPECT_EQ(forest->policies, (std::vector<std::string>{"level0", "level2", "level3", "level4", "auto"}));
+    EXPECT_EQ(forest->referenceLevel, "0");
+    EXPECT_EQ(forest->policies, (std::vector<std::string>{"level0", "level4", "auto"}));
     const scene::Scene forestScene = scene::loadScene(forest->sceneFile);
     EXPECT_EQ(forest->lim2World, forestScene.lod.lim2World);
     EXPECT_EQ(forest->lim3World, forestScene.lod.lim3World);
-    // A level-2 reference costs level 0 nothing: only the level0 policy's own frames count.
-    EXPECT_EQ(level0SamplesPerPixel(f, *forest), f.warmupFrames + f.timedFrames + 1);
 }
 
 TEST(BenchCpu, SpeciesGroupHasEachTreeTheStandsAndALowReferenceSpp) {
