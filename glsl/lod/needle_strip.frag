@@ -6,7 +6,8 @@
 // which is level 0's pixel average over the same cylinder (docs/lod.md measures it).
 // At least a pixel wide: level 0's per-pixel Phong on the cylinder's cross-section normal.
 // Output premultiplied (blend ONE, ONE_MINUS_SRC_ALPHA), times vFade for cross-fades.
-// uWoodPass: 0 draw everything; 1 only the resolved (opaque) part; 2 only the thin part.
+// uWoodPass: 0 draw everything; 1 only the opaque part (resolved wood's core); 2 the rest
+// (thin wood, resolved wood's edges: the fraction of each pixel the branch covers).
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
 #include "lib/lod_shading.glsl"
@@ -45,6 +46,8 @@ flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 uniform int uWoodPass;
 #if ITEM_KIND == 1
 in float vHeightTree;
+in float vAcrossPixels; // wood: across the strip and the branch's width, pixels (strip.vert)
+in float vWidthPixels;
 uniform vec3 uBarkUpperDiffuse; // kd above uBarkBand.y (tree space, m); uDiffuse below .x
 uniform vec2 uBarkBand;
 #endif
@@ -58,7 +61,19 @@ void main() {
     vec3 kd = uDiffuse * vTint;
 #endif
     bool resolved = vResolved > 0.5;
+#if ITEM_KIND == 1
+    // The wood's coverage across the strip (strip.vert): the fraction of this pixel's width
+    // that the branch (width w, centred d pixels away) covers, box_w * box_1, which sums to w
+    // over a row of pixel centres wherever the branch lies. The opaque pass draws the part
+    // that covers whole pixels (resolved wood's core, with depth writes), the blended pass the
+    // rest: resolved wood's edges and all thin wood.
+    float d = vAcrossPixels, w = vWidthPixels;
+    float acrossFraction = clamp(min(d + 0.5 * w, 0.5) - max(d - 0.5 * w, -0.5), 0.0, 1.0);
+    bool core = resolved && acrossFraction >= 1.0;
+    if ((uWoodPass == 1 && !core) || (uWoodPass == 2 && core)) discard;
+#else
     if ((uWoodPass == 1 && !resolved) || (uWoodPass == 2 && resolved)) discard;
+#endif
     vec4 sunVisible = sunVisibility(vPositionWorld, vec3(0.0));
     if (resolved) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
@@ -69,12 +84,21 @@ void main() {
         if (sv > 1e-4) {
             across /= sv;
             vec3 eV = normalize(V - dot(V, axis) * axis);
+#if ITEM_KIND == 1
+            float t = clamp(d / max(0.5 * w, 1e-6), -1.0, 1.0); // the strip reaches half a pixel past the radius
+#else
             float t = clamp(vAcross, -1.0, 1.0);
+#endif
             N = t * across + sqrt(max(1.0 - t * t, 0.0)) * eV;
         } else {
             N = dot(V, axis) >= 0.0 ? axis : -axis; // end-on: the cap
         }
-        outColor = finishFragment(vFade * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible), 1.0));
+#if ITEM_KIND == 1
+        float edge = acrossFraction; // 1 in the core
+#else
+        float edge = 1.0;
+#endif
+        outColor = finishFragment(vFade * edge * vec4(phongRadiance(N, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible), 1.0));
         return;
     }
     vec3 radiance = lodNeedleRadiance(V, axis, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
@@ -86,12 +110,22 @@ void main() {
     // of the diffuse light and all of the specular (tests/lod, test_lod_isolated).
     float cv = dot(V, axis);
     float lateralArea = 2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V));
+#if ITEM_KIND == 1
+    float capArea = 0.0; // a branch's segments show no caps (their coverage has none, strip.vert)
+#else
     float capArea = PI * vRadiusWorld * vRadiusWorld * abs(cv);
+#endif
     if (capArea > 0.0) {
         vec3 capRadiance = phongRadiance(cv >= 0.0 ? axis : -axis, V, kd, uSpecular, uShininess, sunVisible, vSkyVisible);
         radiance = (lateralArea * radiance + capArea * capRadiance) / (lateralArea + capArea);
     }
     float alpha = clamp(vCoverage, 0.0, 1.0);
+#if ITEM_KIND == 1
+    // Thin wood: the fraction across times the fraction of the strip's length that the
+    // segment spans (vCoverage), so that the strip covers the segment's projected area (seed
+    // Eq 5 without caps) in any pixel position.
+    alpha = clamp(vCoverage * acrossFraction, 0.0, 1.0);
+#endif
 #if ITEM_KIND == 0
     // The needles of one twig overlap below the pixel (at their cones' apexes, across the
     // twig axis), which blending the strips as independent layers does not see: each strip's

@@ -65,6 +65,8 @@ float vSkyVisible;     // 1: no varying without occlusion
 #if ITEM_KIND == 1
 uniform int uWoodPass; // lod/needle_strip.frag: 1, the opaque wood, is drawn at full weight
 out float vHeightTree; // tree-space height, for the bark's colour (lib/bark.glsl)
+out float vAcrossPixels; // wood: offset from the axis across the strip, pixels
+out float vWidthPixels;  // wood: the branch's width 2r, pixels
 #endif
 
 void main() {
@@ -120,16 +122,41 @@ void main() {
     float rMid = 0.5 * (r0Tree + r1Tree) * s;
     float pixelWorld = frame.viewport.z * length(eye - pe);
     float pixelWorldMid = frame.viewport.z * length(eye - 0.5 * (p0 + p1));
+    vResolved = (rMid >= 0.5 * pixelWorldMid) ? 1.0 : 0.0;
     // Widened to half a pixel each side (one pixel across), and the ends dilated alike, so
     // a cylinder seen end-on (sv -> 0) still covers its disc.
     float hw = max(re, 0.5 * pixelWorld);
     float ext = hw;
+#if ITEM_KIND == 1
+    // Wood: the strip reaches half a pixel past the branch's silhouette each side, and the
+    // fragment stage covers the fraction of each pixel that the branch covers (box_w * box_1
+    // across, w the width 2r in pixels: 0 at the strip's edges, and a row of pixel centres a
+    // pixel apart sums to w in any position). A strip one pixel wide at alpha w (thin wood)
+    // or an opaque strip of the branch's width put the coverage on one or two pixel centres
+    // of a row with where its edges fell: at one sample a pixel, a trunk on the image's centre
+    // line, 1-2 px wide, covered twice its width. Thin wood: no end dilation (no caps to show
+    // end-on, and dilated ends of a branch's consecutive segments blended over each other).
+    hw = re + 0.5 * pixelWorld;
+    ext = vResolved > 0.5 ? hw : 0.0;
+    vAcrossPixels = side * hw / pixelWorld;
+    vWidthPixels = 2.0 * re / pixelWorld;
+#endif
     vec3 p = pe + side * hw * across + (top ? ext : -ext) * along;
 
+#if ITEM_KIND == 1
+    // A branch is a chain of segments: a segment's caps lie against its neighbours (or inside
+    // the parent branch), so only its lateral surface shows (seed Eq 5 without the caps).
+    float area = 2.0 * re * len * sv;
+#else
     float area = needleProjectedArea(V, axis, re, len);
+#endif
     float stripArea = 2.0 * hw * (len * sv + 2.0 * ext);
     vCoverage = clamp(area / max(stripArea, 1e-30), 0.0, 1.0);
-    vResolved = (rMid >= 0.5 * pixelWorldMid) ? 1.0 : 0.0;
+#if ITEM_KIND == 1
+    // Thin wood: the fraction of the strip's length that the segment spans (the fragment
+    // stage gives the fraction across).
+    if (vResolved < 0.5) vCoverage = len * sv / max(len * sv + 2.0 * ext, 1e-30);
+#endif
     vAcross = side;
     // A step d along `along` is a step d / s_v along the axis (in projection).
     vAlongWorld = (top ? len : 0.0) + (top ? ext : -ext) / max(sv, 1e-4);
