@@ -36,3 +36,6 @@ conifer_lod_test(test_gpu_lod 300)
 # Level 4's tables cached on disk and shared in memory: read back bit for bit, bad files
 # recomputed, the key, one computation per process, the same image from the cache.
 conifer_lod_test(test_lod_tree_cache 300)
+# Lone trees at low resolution (the species at 320x180): each level's tree signal against
+# level 0 at 8 spp, the wood thinner than a pixel at its true coverage.
+conifer_lod_test(test_lod_wood 600)
