@@ -54,7 +54,9 @@ struct LodPrototype {
     // Per level: the goal of issue #16 (5 %) where it is met, else a regression guard at the
     // measured worst (docs/lod-accuracy.md). Level 1 with the strip overlap table: simple
     // +2.9 %, complex +8.1 % (front; its whorls' order-2 twigs in one plane), Scots +1.5 %,
-    // spruce +2.3 % (before: +14 %, +16 %, ...).
+    // spruce +2.3 % (before: +14 %, +16 %, ...). Level 1's footprint here (needles 0.03 px) is
+    // the old lim1's; auto draws level 1 only down to 0.4 px needles, where
+    // Level1AtLim1MatchesLevel0 below asserts 5 % on every tree.
     double maxTreeCoverage[4];
     double maxTreeRadiance;    // of the tree's mean radiance, every level (docs/species.md)
 };
@@ -208,6 +210,43 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                     }
                 }
             }
+        }
+    }
+}
+
+// Level 1 where auto uses it (issue #16: each level at its switch distance): at lim1, where a
+// needle is kLevel1NeedlePixels (0.4 px) wide and level 1 its thinnest, the whole tree's
+// coverage and light per covered area against level 0 (4 spp at the same pixels: the needles
+// are 0.4 px wide, ~10^5 of them, so the sums over the tree converge), three views; asserted
+// 5 % (issue #16) but the spruce's light (below).
+// CONIFER_LOD_LIM1_SCALE=k measures at k times that pixel (k = 1 / 0.4 / 0.1 ...).
+TEST_P(LodTreeErrorGl, Level1AtLim1MatchesLevel0) {
+    const glm::vec3 views[] = {{0, 0, 1}, {1, 0, 0.2f}, {0.45f, 0.57f, 0.69f}};
+    const char* viewNames[] = {"front", "side", "above35"};
+    const LodPrototype& proto = GetParam();
+    const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+    const world::World w = world::buildWorld(s);
+    const forest::TreeModel& tree = w.prototypes[0].model;
+    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+    const char* scaleText = std::getenv("CONIFER_LOD_LIM1_SCALE");
+    const float scale = scaleText ? static_cast<float>(std::atof(scaleText)) : 1.0f;
+    const float pixel = scale * static_cast<float>(2.0 * tree.needles.needleRadiusWorld / render::kLevel1NeedlePixels);
+    const int size = static_cast<int>(std::ceil(1.15f * height / pixel));
+    for (int v = 0; v < 3; ++v) {
+        const Measure ref = measure(s, w, tree, 0, views[v], 60, pixel, size, 4, 1);
+        const Measure lv = measure(s, w, tree, 1, views[v], 60, pixel, size, 4, 1);
+        const double cov = lv.coverage / ref.coverage - 1, rad = lv.meanRadiance() / ref.meanRadiance() - 1;
+        std::printf("[lod-err] %-13s tree %-7s level 1 at lim1 x %.2f (%dx%d, pixel %.4f m): coverage %+6.1f %%, "
+                    "mean radiance %+6.1f %% (ref %.0f px, mean %.4f)\n", proto.name, viewNames[v], scale, size, size,
+                    pixel, 100 * cov, 100 * rad, ref.coverage, ref.meanRadiance());
+        if (!scaleText) {
+            EXPECT_LT(std::abs(cov), 0.05) << viewNames[v];
+            // The goal (5 %) on the light except the spruce's, measured -5.2 / -5.4 / -4.0 %
+            // (-4.2 / -4.2 / -3.3 % before the wood's blended edges): its wood, brighter than
+            // its needles, is blended before all of the tree's needles, so the needles behind
+            // it are drawn over it too (LodPass's draw order; docs/lod-accuracy.md).
+            const double maxLight = std::string(proto.name) == "norway_spruce" ? 0.06 : 0.05;
+            EXPECT_LT(std::abs(rad), maxLight) << viewNames[v];
         }
     }
 }
