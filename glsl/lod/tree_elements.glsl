@@ -4,7 +4,7 @@
 //       twigUnionFraction(n, dh/l, cos φ_V) · n · coneUnion(cos φ_V) · N r l
 //     (glsl/lod/twig_light.glsl, lodTwigUnionGain: the same tables, lod/lod_overlap.glsl) and
 //     whose light per covered area is the width-averaged twig shader over its opacity;
-//   wood (kind 1): a thin segment, coverage its projected area (seed Eq 5 with caps), light
+//   wood (kind 1): a thin segment, coverage its projected area (seed Eq 5 without caps), light
 //     the needle shader on the bark (Eq 1, 3), as glsl/lod/needle_strip.frag below a pixel.
 // Tree space, instance scale 1 (the light per covered area does not change with the scale,
 // the coverage scales with its square).
@@ -27,7 +27,9 @@ uniform vec4 uNeedles; // N, r, l, phi (tree space)
 // The element's coverage seen from unit direction V (area, tree units^2).
 float treeElementCoverage(TreeElementGpu e, vec3 V) {
     vec3 a = e.axisKind.xyz;
-    if (e.axisKind.w > 0.5) return needleProjectedArea(V, a, e.params.x, e.baseLength.w);
+    // Wood: the lateral area only, as level 3 draws it (glsl/lod/strip.vert: a branch's
+    // segments show no caps between them).
+    if (e.axisKind.w > 0.5) return 2.0 * e.params.x * e.baseLength.w * length(cross(a, V));
     float cv = dot(V, a);
     float n = max(e.params.x, 1.0), l = uNeedles.z;
     return twigUnionFraction(n, e.params.y / l, cv, uNeedles.w) * n * coneUnion(cv) * uNeedles.x * uNeedles.y * l;
