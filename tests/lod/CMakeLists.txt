@@ -37,5 +37,6 @@ conifer_lod_test(test_gpu_lod 300)
 # recomputed, the key, one computation per process, the same image from the cache.
 conifer_lod_test(test_lod_tree_cache 300)
 # Lone trees at low resolution (the species at 320x180): each level's tree signal against
-# level 0 at 8 spp, the wood thinner than a pixel at its true coverage.
-conifer_lod_test(test_lod_wood 600)
+# level 0 at 8 spp, the wood thinner than a pixel at its true coverage (a mature tree's level 0
+# at 8 spp: 2-5 min a species on llvmpipe, loaded).
+conifer_lod_test(test_lod_wood 900)

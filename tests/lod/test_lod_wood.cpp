@@ -3,7 +3,8 @@
 // (src/bench/tree_metrics.hpp: sum of luma(image) - luma(image without trees), each image
 // against the background of its own sample count). The wood of a lone tree is mostly thinner
 // than a pixel there (branches of 1-3 cm at 0.16 m pixels), so the wood's sub-pixel coverage
-// weighs. CONIFER_LOD_WOOD_DECOMPOSE=1 also measures the needles alone and the wood by axis order,
+// weighs. The suite renders the tree at auto and the wood alone at each level;
+// CONIFER_LOD_WOOD_DECOMPOSE=1 the tree at each level, the needles alone and the wood by axis order,
 // CONIFER_LOD_WOOD_PART=trunk (tree, wood, needles, order1, order2) only that part, and
 // CONIFER_LOD_WOOD_IMAGES=dir writes each image there.
 #include "gl/shader_library.hpp"
@@ -78,7 +79,8 @@ TEST_P(LodWoodGl, LoneTreeAtLowResolutionKeepsItsTreeSignal) {
         std::function<void(forest::TreeModel&)> edit;
     };
     std::vector<Part> parts = {{"tree", {}}, {"wood", [](forest::TreeModel& m) { m.twigs.clear(); }}};
-    if (std::getenv("CONIFER_LOD_WOOD_DECOMPOSE") || std::getenv("CONIFER_LOD_WOOD_PART")) {
+    const bool decompose = std::getenv("CONIFER_LOD_WOOD_DECOMPOSE") || std::getenv("CONIFER_LOD_WOOD_PART");
+    if (decompose) {
         parts.push_back({"needles", [](forest::TreeModel& m) { m.segments.clear(); }});
         // The wood by axis order: the trunk (mostly at least a pixel wide here: an opaque core
         // and blended edges) and the branches (thinner than a pixel, blended).
@@ -100,6 +102,9 @@ TEST_P(LodWoodGl, LoneTreeAtLowResolutionKeepsItsTreeSignal) {
             const bool woodPart = part.name != std::string("tree") && part.name != std::string("needles") &&
                                   part.name != std::string("wood");
             if (woodPart && level != std::string("0") && level != std::string("2")) continue;
+            // The suite renders what it asserts (level 0 at 8 spp is most of the time): the
+            // whole tree at auto, the wood at every level.
+            if (!decompose && part.name == std::string("tree") && level != std::string("auto")) continue;
             const image::LinearImage img = render(s, part.edit, level, w, h, 1);
             if (const char* dir = std::getenv("CONIFER_LOD_WOOD_IMAGES"))
                 image::writeImage(std::string(dir) + "/" + part.name + "_" + level + ".png", img, {});
