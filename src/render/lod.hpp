@@ -95,7 +95,11 @@ LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod
 // on (one constant for every prototype: the strictest sets it). The margin is 0.15, not 0.1:
 // at 24 px the march at one ray per pixel aliases (a 16-px tree's coverage moves -26…+16 %
 // between sub-pixel shifts, tests/lod/test_lod_tree) and the reference, level 3 itself,
-// favours level 3. Level 4's clumping index is calibrated at lim3's pixel
+// favours level 3. It is 0.2 since the wood is drawn at its true coverage: on the Scots pine
+// level 3's own one-sample error fell from 0.256 to 0.136 at 48 px (its wood no longer
+// aliases) while level 4's, a volume without sub-pixel detail, stayed 0.26-0.28 (0.32 at 24
+// px against levels 2-3's 0.16 / 0.15): the baseline moved, not level 4, and lim3 stays at 48
+// px (an absolute error target per prototype is left, docs/lod.md). Level 4's clumping index is calibrated at lim3's pixel
 // (level4PixelWorld, render/lod_tree.cpp); it was at 24 px, +13 % signal against level 3 at 48.
 // The density grid has kTreeVolumeGridCells cells along that extent, one per pixel at lim3
 // (two at kTreeVolumeCells pixels): 24 cells blurred the optical depth of the complex pine's
@@ -103,7 +107,7 @@ LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod
 constexpr int kTreeVolumeCells = 24;
 constexpr int kTreeVolumeGridCells = 48;
 constexpr double kLevel4TreePixels = 48;
-constexpr double kLevel4ErrorMargin = 0.15;
+constexpr double kLevel4ErrorMargin = 0.2;
 double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
 // Lim3's pixel in tree space: largest extent / kLevel4TreePixels (the tree's size at lim3).
 double level4PixelWorld(const forest::TreeModel& tree);
