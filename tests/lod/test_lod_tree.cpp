@@ -367,7 +367,11 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             // strips that Ω is calibrated on (render::level3LayeredCoverage) part; level 3 is
             // never drawn for it in auto (lim2 > 10 lim3: level 2 fades into 4), and against
             // level 0 level 4 is +1…+8 % (+13…+18 % with Ω at 24 px): 15 % there, open (docs/lod.md).
-            const double vs3 = std::string(c.name) == "complex pine" ? 0.15 : 0.05;
+            // The species from above: level 4 -5.5 % (spruce, coverage and signal) and -5.8 %
+            // (Scots pine, signal) against level 3 since the wood is drawn without caps at its
+            // true coverage (level 3's wood -4 ... -10 %, docs/lod-accuracy.md) and Ω calibrated
+            // at 48 px: 7 % on the species, 5 % where level 0 checks it too.
+            const double vs3 = std::string(c.name) == "complex pine" ? 0.15 : c.levelZero ? 0.05 : 0.07;
             EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), vs3) << c.name << " " << viewNames[v];
             // Light per covered area: within 5 % on the pines; the Scots pine seen from above was
             // +4.9 %, then +6.1 % after main's species changes (the light table averages 24 of its
@@ -381,7 +385,8 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             // Against the needles, level 4 is no worse than level 3 by more than 5 points (the
             // complex pine's level 3 over-covers by 2-17 %, docs/lod-accuracy.md; what level 3
             // gains, level 4 inherits).
-            EXPECT_LT(std::abs(rel(l4.coverage, ref.coverage)), std::abs(rel(l3.coverage, ref.coverage)) + 0.05);
+            EXPECT_LT(std::abs(rel(l4.coverage, ref.coverage)),
+                      std::abs(rel(l3.coverage, ref.coverage)) + (c.levelZero ? 0.05 : vs3)); // species: ref is level 3
             if (c.levelZero) {
                 EXPECT_LT(std::abs(rel(l4.meanRadiance(), ref.meanRadiance())),
                           std::abs(rel(l3.meanRadiance(), ref.meanRadiance())) + 0.05);
