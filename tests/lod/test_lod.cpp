@@ -3,6 +3,7 @@
 // the image difference of the two levels at each switch distance, the bucket order against
 // the exact order, culling of a forest behind the camera, and no NaN/Inf in any render.
 // The measured figures are printed ("[lod] ...") and copied into docs/lod.md.
+#include "tree_signal.hpp"
 #include "core/error.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_diff.hpp"
@@ -370,13 +371,7 @@ protected:
 
 // The tree's own contribution: sum over pixels of |image - background| (luma), and the
 // relative error of `a`'s against `ref`'s: the error of the tree's integrated colour.
-double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-double treeSignal(const image::LinearImage& img, const image::LinearImage& bg) {
-    double s = 0;
-    for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) s += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
-    return s;
-}
+using lodtest::treeSignal; // tests/lod/tree_signal.hpp
 
 bool allFinite(const image::LinearImage& img) {
     for (float v : img.rgba)

@@ -7,6 +7,7 @@
 // CONIFER_LOD_WOOD_DECOMPOSE=1 the tree at each level, the needles alone and the wood by axis order,
 // CONIFER_LOD_WOOD_PART=trunk (tree, wood, needles, order1, order2) only that part, and
 // CONIFER_LOD_WOOD_IMAGES=dir writes each image there.
+#include "tree_signal.hpp"
 #include "gl/shader_library.hpp"
 #include "image/image_file.hpp"
 #include "render/frame_renderer.hpp"
@@ -30,14 +31,7 @@ using namespace conifer;
 
 namespace {
 
-double luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-
-double treeSignal(const image::LinearImage& img, const image::LinearImage& bg) {
-    double s = 0;
-    for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) s += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
-    return s;
-}
+using lodtest::treeSignal; // tests/lod/tree_signal.hpp
 
 struct LoneTree {
     const char* scene;
