@@ -99,8 +99,9 @@ LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod
 // level 3's own one-sample error fell from 0.256 to 0.136 at 48 px (its wood no longer
 // aliases) while level 4's, a volume without sub-pixel detail, stayed 0.26-0.28 (0.32 at 24
 // px against levels 2-3's 0.16 / 0.15): the baseline moved, not level 4, and lim3 stays at 48
-// px (an absolute error target per prototype is left, docs/lod.md). Level 4's clumping index is calibrated at lim3's pixel
-// (level4PixelWorld, render/lod_tree.cpp); it was at 24 px, +13 % signal against level 3 at 48.
+// px (an absolute error target per prototype is left, docs/lod.md). Level 4's clumping index
+// is calibrated at lim3's pixel (level4PixelWorld, render/lod_tree.cpp); it was at 24 px, +13 %
+// signal against level 3 at 48.
 // The density grid has kTreeVolumeGridCells cells along that extent, one per pixel at lim3
 // (two at kTreeVolumeCells pixels): 24 cells blurred the optical depth of the complex pine's
 // branches over two pixels and covered 6-10 % more than level 3.
