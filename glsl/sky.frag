@@ -1,5 +1,5 @@
 #version 450 core
-// The sky behind everything: drawn first, at the far plane, with alpha 1. With an
+// The sky behind everything: drawn after the terrain where it left the far plane, alpha 1. With an
 // atmosphere (ATMOSPHERE 1) it is the fog at infinite distance (lib/atmosphere.glsl): the
 // gradient dims as the suns set and glows around them, and the terrain fades into it.
 #include "lib/frame.glsl"

@@ -130,17 +130,23 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     glClear(GL_DEPTH_BUFFER_BIT);
     stats_.drawCalls = 0;
 
-    // Sky first, without depth: every pixel gets a background with alpha 1.
-    glDisable(GL_DEPTH_TEST);
-    glUseProgram(skyProgram_.id());
-    glBindVertexArray(emptyVao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    ++stats_.drawCalls;
-
+    // The opaque terrain first, then the sky only where the terrain left the far plane
+    // (depth still the cleared 0): the early depth test keeps the sky's fragments off the
+    // ground, about 0.6 of a fragment a pixel on a forest view. Both have alpha 1, so every
+    // pixel has an opaque background before the trees blend over it.
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_GREATER);
     terrainPass_->draw();
     ++stats_.drawCalls;
+
+    glDepthFunc(GL_GEQUAL); // the sky's triangle lies at depth 0, the far plane
+    glDepthMask(GL_FALSE);
+    glUseProgram(skyProgram_.id());
+    glBindVertexArray(emptyVao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    ++stats_.drawCalls;
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_GREATER);
 
     // Trees after the terrain, same depth test; needles are closed cylinders, so no culling
     // is needed (and none is on: thin geometry of either winding must show).
