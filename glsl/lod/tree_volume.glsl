@@ -27,6 +27,16 @@ vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
     return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }
 
+// The crown's hull (render/lod_tree.hpp treeCrownHull): rings about the trunk's axis,
+// (height, radius of the circumscribed TREE_CROWN_RING_POINTS-gon), lowest first. The
+// proxy of a marched tree is a quad fitted around its projection (lod/tree_volume.vert), and
+// a blended one's rectangle is clipped to the hull's; TREE_HULL_QUAD 0 keeps the grid box's
+// rectangle alone (tests/lod/test_lod_tree draws both: the same pixels, fewer fragments).
+#define TREE_HULL_QUAD 1
+#define TREE_CROWN_RINGS 6
+#define TREE_CROWN_RING_POINTS 8
+uniform vec2 uCrownRings[TREE_CROWN_RINGS];
+
 // Below TREE_RESOLVED_PX0 pixels across (its bounding sphere) the tree is drawn with its
 // integrated coverage (uOpacity) spread over a square of whole pixels, TREE_TINY_FILL of
 // the sphere's diameter (the crown fills about that much of it); above TREE_RESOLVED_PX1 ray

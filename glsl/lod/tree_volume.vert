@@ -31,6 +31,79 @@ flat out vec3 vTwigSky;    // the sky's part of vTwigLight, unoccluded (the frag
 flat out vec3 vWoodSky;
 #endif
 
+vec2 clipToPx(vec4 clip, vec2 viewport) { return (clip.xy / clip.w * 0.5 + 0.5) * viewport; }
+
+// The crown's hull (uCrownRings) projected, in pixels: its points in the frame of the trunk's
+// projected axis (origin at the axis' lowest point, y along the axis, x across; seen along the
+// axis, the screen's axes) and its screen rectangle. False where a point is behind the eye.
+const int kHullPoints = TREE_CROWN_RINGS * TREE_CROWN_RING_POINTS;
+struct CrownHullPx {
+    vec2 origin, axis, across;
+    vec2 q[kHullPoints];
+    vec2 low, high;
+};
+bool projectCrownHull(TreeInstanceGpu t, vec2 viewport, out CrownHullPx h) {
+    vec4 c0 = frame.viewProjection * vec4(treeToWorld(t, vec3(0.0, uCrownRings[0].x, 0.0)), 1.0);
+    vec4 c1 = frame.viewProjection * vec4(treeToWorld(t, vec3(0.0, uCrownRings[TREE_CROWN_RINGS - 1].x, 0.0)), 1.0);
+    if (c0.w <= 0.0 || c1.w <= 0.0) return false;
+    h.origin = clipToPx(c0, viewport);
+    vec2 a = clipToPx(c1, viewport) - h.origin;
+    h.axis = length(a) > 2.0 ? normalize(a) : vec2(0.0, 1.0);
+    h.across = vec2(h.axis.y, -h.axis.x);
+    h.low = vec2(1e30);
+    h.high = vec2(-1e30);
+    for (int r = 0; r < TREE_CROWN_RINGS; ++r)
+        for (int k = 0; k < TREE_CROWN_RING_POINTS; ++k) {
+            float phi = 6.28318530718 * float(k) / float(TREE_CROWN_RING_POINTS);
+            vec3 p = vec3(uCrownRings[r].y * cos(phi), uCrownRings[r].x, uCrownRings[r].y * sin(phi));
+            vec4 clip = frame.viewProjection * vec4(treeToWorld(t, p), 1.0);
+            if (clip.w <= 0.0) return false;
+            vec2 px = clipToPx(clip, viewport);
+            h.low = min(h.low, px);
+            h.high = max(h.high, px);
+            vec2 d = px - h.origin;
+            h.q[r * TREE_CROWN_RING_POINTS + k] = vec2(dot(d, h.across), dot(d, h.axis));
+        }
+    return true;
+}
+
+// Corner `corner` (0, 1 bottom left and right, 2, 3 top) of a quad that holds the projected
+// hull with a tenth of a pixel to spare (float rounding); false where it is not smaller than rectArea. Each side is
+// the line x = ±(c + s (y − y0)) of least area over a few slopes s (a conifer narrows upwards:
+// s < 0), c the least that keeps every hull point inside.
+bool crownQuad(CrownHullPx h, int corner, float rectArea, out vec2 cornerPx) {
+    const float slopes[9] = float[9](-0.8, -0.6, -0.45, -0.3, -0.2, -0.1, 0.0, 0.2, 0.5);
+    float y0 = 1e30, y1 = -1e30;
+    for (int i = 0; i < kHullPoints; ++i) {
+        y0 = min(y0, h.q[i].y);
+        y1 = max(y1, h.q[i].y);
+    }
+    float len = y1 - y0;
+    // Each side alone: the area between it and the axis is c len + s len² / 2.
+    vec2 best = vec2(1e30), c = vec2(0.0), s = vec2(0.0); // (left, right)
+    for (int j = 0; j < 9; ++j) {
+        vec2 cj = vec2(-1e30);
+        for (int i = 0; i < kHullPoints; ++i) {
+            float dy = slopes[j] * (h.q[i].y - y0);
+            cj = max(cj, vec2(-h.q[i].x - dy, h.q[i].x - dy));
+        }
+        vec2 area = cj * len + 0.5 * slopes[j] * len * len;
+        if (area.x < best.x) { best.x = area.x; c.x = cj.x; s.x = slopes[j]; }
+        if (area.y < best.y) { best.y = area.y; c.y = cj.y; s.y = slopes[j]; }
+    }
+    // A tenth of a pixel outwards on every side (the margin on c, measured across the slanted side,
+    // keeps both ends' widths positive).
+    const float margin = 0.1;
+    c += margin * sqrt(1.0 + s * s);
+    float yb = y0 - margin, yt = y1 + margin;
+    float wb = c.x + c.y + (s.x + s.y) * (yb - y0), wt = c.x + c.y + (s.x + s.y) * (yt - y0);
+    if (0.5 * (wb + wt) * (yt - yb) >= rectArea) return false;
+    float y = corner >= 2 ? yt : yb;
+    float x = (corner & 1) == 1 ? c.y + s.y * (y - y0) : -(c.x + s.x * (y - y0));
+    cornerPx = h.origin + h.across * x + h.axis * y;
+    return true;
+}
+
 void main() {
     // Consecutive trees of one draw: records base instance + 0, 1, ... (4 vertices each).
     LodDrawRecord d = lodDraws[lodDrawIndex() + gl_VertexID / 4];
@@ -63,7 +136,8 @@ void main() {
     vResolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
     vec2 lowPx, highPx;
     vec4 clipNear = clipFront;
-    bool boxInFront = true;
+    bool boxInFront = true, hullInFront = false;
+    CrownHullPx hull;
     if (vResolved > 0.0) {
         lowPx = vec2(1e30);
         highPx = vec2(-1e30);
@@ -78,6 +152,12 @@ void main() {
             lowPx = min(lowPx, px);
             highPx = max(highPx, px);
             if (clip.w < clipNear.w) clipNear = clip;
+        }
+        // Both the box's and the crown hull's rectangles hold the crown: their overlap.
+        hullInFront = TREE_HULL_QUAD != 0 && boxInFront && projectCrownHull(t, viewport, hull);
+        if (hullInFront) {
+            lowPx = max(lowPx, hull.low);
+            highPx = min(highPx, hull.high);
         }
         lowPx = floor(lowPx);
         highPx = ceil(highPx);
@@ -95,6 +175,13 @@ void main() {
         clipNear = clipFront;
     }
     vec2 cornerPx = mix(lowPx, highPx, vec2((corner & 1) == 1 ? 1.0 : 0.0, corner >= 2 ? 1.0 : 0.0));
+    // A marched tree's pixels are those whose centre's ray meets density, all inside the
+    // crown hull's projection: a quad around it, where smaller than the rectangle, spares the
+    // fragments of the box's corners (a conifer's cone in its box: about half of them).
+    if (vResolved >= 1.0 && hullInFront) {
+        vec2 quadPx;
+        if (crownQuad(hull, corner, (highPx.x - lowPx.x) * (highPx.y - lowPx.y), quadPx)) cornerPx = quadPx;
+    }
     vec2 ndc = cornerPx / viewport * 2.0 - 1.0;
     gl_Position = vec4(ndc * clipNear.w, clipNear.z, clipNear.w);
 

@@ -99,6 +99,47 @@ TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells) {
     return o;
 }
 
+TreeCrownHull treeCrownHull(const TreeVolumeGrid& grid) {
+    TreeCrownHull hull;
+    const glm::vec3 cell = (grid.max - grid.min) / glm::max(glm::vec3(grid.size), glm::vec3(1.0f));
+    // Where a lookup reads cell c (its centre ± one cell on each axis, within the grid box):
+    // the height range and the largest distance from the axis of each non-zero cell's region.
+    struct Region { float y0, y1, r; };
+    std::vector<Region> regions;
+    float yLow = 1e30f, yHigh = -1e30f;
+    for (int z = 0; z < grid.size.z; ++z)
+        for (int y = 0; y < grid.size.y; ++y)
+            for (int x = 0; x < grid.size.x; ++x) {
+                const glm::vec2 d = grid.density[(static_cast<std::size_t>(z) * grid.size.y + y) * grid.size.x + x];
+                if (!(d.x > 0 || d.y > 0)) continue;
+                const glm::vec3 centre = grid.min + (glm::vec3(x, y, z) + 0.5f) * cell;
+                const glm::vec3 lo = glm::max(centre - cell, grid.min), hi = glm::min(centre + cell, grid.max);
+                const float rx = std::max(std::abs(lo.x), std::abs(hi.x)), rz = std::max(std::abs(lo.z), std::abs(hi.z));
+                regions.push_back({lo.y, hi.y, std::sqrt(rx * rx + rz * rz)});
+                yLow = std::min(yLow, lo.y);
+                yHigh = std::max(yHigh, hi.y);
+            }
+    if (regions.empty()) return hull;
+    hull.empty = false;
+    constexpr int slabs = kTreeCrownRings - 1;
+    const float dy = std::max(yHigh - yLow, 1e-6f) / slabs;
+    std::array<float, slabs> slab{};
+    for (const Region& g : regions) {
+        const int s0 = std::clamp(static_cast<int>(std::floor((g.y0 - yLow) / dy)), 0, slabs - 1);
+        const int s1 = std::clamp(static_cast<int>(std::floor((g.y1 - yLow) / dy)), 0, slabs - 1);
+        for (int s = s0; s <= s1; ++s) slab[static_cast<std::size_t>(s)] = std::max(slab[static_cast<std::size_t>(s)], g.r);
+    }
+    // The N-gon around a circle of radius r has its vertices at r / cos(π / N); a hair more
+    // for the float rounding of the shader's projection.
+    const float circumscribe = 1.0001f / std::cos(3.14159265358979323846f / kTreeCrownRingPoints);
+    for (int i = 0; i < kTreeCrownRings; ++i) {
+        const float below = i > 0 ? slab[static_cast<std::size_t>(i - 1)] : 0.0f;
+        const float above = i < slabs ? slab[static_cast<std::size_t>(i)] : 0.0f;
+        hull.rings[static_cast<std::size_t>(i)] = {yLow + dy * i, std::max(below, above) * circumscribe};
+    }
+    return hull;
+}
+
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel) {
     const int cells = kTreeDirAzimuth * kTreeDirCos;
@@ -350,6 +391,7 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
     gridMax_ = glGetUniformLocation(id, "uGridMax");
     gridCell_ = glGetUniformLocation(id, "uGridCell");
     sphere_ = glGetUniformLocation(id, "uSphere");
+    crownRings_ = glGetUniformLocation(id, "uCrownRings");
     needleDiffuse_ = glGetUniformLocation(id, "uNeedleDiffuse");
     needleSpecular_ = glGetUniformLocation(id, "uNeedleSpecular");
     barkDiffuse_ = glGetUniformLocation(id, "uBarkDiffuse");
@@ -380,6 +422,7 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         p.bark = in.bark;
         p.sphere = glm::vec4(glm::vec3(m.sphereCentre), static_cast<float>(m.sphereRadiusWorld));
         p.grid = t.grid;
+        p.crownHull = treeCrownHull(p.grid);
         p.directionTable = t.directionTable;
         p.opacityTable = t.opacityTable;
         p.layeredCoverage = t.layeredCoverage;
@@ -446,6 +489,7 @@ void TreeVolumePass::usePrototype(std::size_t index) {
         glProgramUniform3fv(id, gridMax_, 1, &p.grid.max.x);
         glProgramUniform1f(id, gridCell_, p.grid.cellWorld);
         glProgramUniform4fv(id, sphere_, 1, &p.sphere.x);
+        glProgramUniform2fv(id, crownRings_, kTreeCrownRings, &p.crownHull.rings[0].x);
         glProgramUniform3fv(id, needleDiffuse_, 1, &p.needle.diffuse.x);
         glProgramUniform3fv(id, needleSpecular_, 1, &p.needle.specular.x);
         glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);

@@ -85,6 +85,20 @@ struct TreeOccupancy {
 constexpr int kTreeOccupancyBlock = 4;
 TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells = kTreeOccupancyBlock);
 
+// A convex hull of the crown's density for level 4's proxy (glsl/lod/tree_volume.vert): rings
+// about the trunk's axis (tree space x = z = 0) at kTreeCrownRings heights from the lowest to
+// the highest point where a trilinear lookup reads density, each ring the circumscribed
+// kTreeCrownRingPoints-gon of radius `radius` (the same in the shader). Between two rings the
+// frustum they span holds every point of density between their heights: a ring's radius is the
+// largest of the slabs on either side. So a pixel whose ray meets density lies inside the
+// hull's projection (the proxy's quad is fitted around it).
+constexpr int kTreeCrownRings = 6, kTreeCrownRingPoints = 8;
+struct TreeCrownHull {
+    std::array<glm::vec2, kTreeCrownRings> rings{}; // (height, circumscribed radius), tree units
+    bool empty = true;
+};
+TreeCrownHull treeCrownHull(const TreeVolumeGrid& grid);
+
 // Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
 // of the direction tables, composited as level 3 draws it: every element a strip along its
 // projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
@@ -139,6 +153,7 @@ struct TreeVolumePrototype {
     std::vector<double> layeredCoverage;   // level 3's own composite per direction (step 6)
     std::vector<float> clumping;           // Ω(V) per direction cell
     glm::vec4 sphere{0.0f};        // tree space centre, radius
+    TreeCrownHull crownHull;       // the proxy's hull (treeCrownHull of the grid)
     scene::Material needle, bark;
     std::int64_t bytes = 0;
     // Start-up time of these tables: made (computed or read, maybe for an earlier pass of this
@@ -166,7 +181,7 @@ public:
 
 private:
     gl::Program program_;
-    GLint firstTree_ = -1, fade_ = -1, gridMin_ = -1, gridMax_ = -1, gridCell_ = -1, sphere_ = -1, needleDiffuse_ = -1,
+    GLint firstTree_ = -1, fade_ = -1, gridMin_ = -1, gridMax_ = -1, gridCell_ = -1, sphere_ = -1, crownRings_ = -1, needleDiffuse_ = -1,
           needleSpecular_ = -1, barkDiffuse_ = -1, barkSpecular_ = -1, occupancyBlock_ = -1;
     std::size_t current_ = SIZE_MAX; // the prototype whose uniforms the program holds
     GLint lodDraw_ = -1;             // uLodDraw, without GL_ARB_shader_draw_parameters

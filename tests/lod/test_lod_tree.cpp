@@ -24,6 +24,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -88,13 +91,14 @@ struct LevelRenderer {
 
 class LodTreeGl : public conifer::testing::GlSuite {
 protected:
-    std::unique_ptr<LevelRenderer> levelRenderer(const scene::Scene& base, const world::World& grown, int level) {
+    std::unique_ptr<LevelRenderer> levelRenderer(const scene::Scene& base, const world::World& grown, int level,
+                                                 const gl::ShaderLibrary* shaders = nullptr) {
         auto r = std::make_unique<LevelRenderer>();
         r->scene = base;
         world::World w = grown;
         w.instances.resize(1);
         w.instances[0].position.y += kLift;
-        r->renderer = std::make_unique<render::FrameRenderer>(*shaders_, r->scene, std::move(w));
+        r->renderer = std::make_unique<render::FrameRenderer>(shaders ? *shaders : *shaders_, r->scene, std::move(w));
         scene::LodSettings lod = r->scene.lod;
         lod.level = std::to_string(level);
         r->renderer->setLod(lod);
@@ -269,6 +273,85 @@ TEST(LodTreeCpu, OccupancyMarksEveryBlockTheDensityReaches) {
     // beyond its y range: marked. Block (0, 3, 2): cells 0-3, 12-15, 8: nothing within a cell.
     EXPECT_EQ(o.occupied[(static_cast<std::size_t>(0) * o.size.y + 4) * o.size.x + 1], 1);
     EXPECT_EQ(o.occupied[(static_cast<std::size_t>(2) * o.size.y + 3) * o.size.x + 0], 0);
+}
+
+// The crown hull (level 4's proxy, render::treeCrownHull) holds every point where a trilinear
+// lookup of the grid reads density: a cone of cells, lone cells off the axis, at the grid's
+// faces and its top and bottom layers; points drawn at random in the grid, each checked
+// against the inscribed circle of the rings' frustum at its height.
+TEST(LodTreeCpu, CrownHullHoldsEveryPointWithDensity) {
+    render::TreeVolumeGrid g;
+    g.size = {14, 30, 12};
+    g.cellWorld = 0.5f;
+    g.min = glm::vec3(-3.5f, 0.0f, -3.0f);
+    g.max = g.min + glm::vec3(g.size) * g.cellWorld;
+    g.density.assign(static_cast<std::size_t>(g.size.x) * g.size.y * g.size.z, glm::vec2(0.0f));
+    auto at = [&](int x, int y, int z) -> glm::vec2& {
+        return g.density[(static_cast<std::size_t>(z) * g.size.y + y) * g.size.x + x];
+    };
+    auto cellCentre = [&](glm::ivec3 c) { return g.min + (glm::vec3(c) + 0.5f) * g.cellWorld; };
+    for (int z = 0; z < g.size.z; ++z)
+        for (int y = 4; y < 26; ++y)
+            for (int x = 0; x < g.size.x; ++x) {
+                const glm::vec3 p = cellCentre({x, y, z});
+                if (std::hypot(p.x, p.z) < 3.0f * (26 - y) / 22.0f) at(x, y, z).x = 1;
+            }
+    at(0, 2, 11).y = 0.3f;  // a lone branch low and off the axis, at two faces
+    at(13, 29, 0).x = 0.1f; // at the top layer, a corner
+    at(7, 0, 6).y = 1;      // the trunk's foot
+    const render::TreeCrownHull h = render::treeCrownHull(g);
+    ASSERT_FALSE(h.empty);
+    auto density = [&](glm::dvec3 u) { // continuous texel coordinates, as the shader's lookup
+        const glm::dvec3 q = u - 0.5;
+        const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
+        const glm::dvec3 f = q - glm::dvec3(i0);
+        double sum = 0;
+        for (int corner = 0; corner < 8; ++corner) {
+            const glm::ivec3 c(corner & 1, (corner >> 1) & 1, corner >> 2);
+            const glm::ivec3 j = glm::clamp(i0 + c, glm::ivec3(0), g.size - 1);
+            const double w = (c.x ? f.x : 1 - f.x) * (c.y ? f.y : 1 - f.y) * (c.z ? f.z : 1 - f.z);
+            sum += w * (at(j.x, j.y, j.z).x + at(j.x, j.y, j.z).y);
+        }
+        return sum;
+    };
+    const double inscribed = std::cos(3.14159265358979323846 / render::kTreeCrownRingPoints);
+    Rng rng(11);
+    int inside = 0;
+    double worst = -1e9; // largest (radius / allowed radius - 1) over the points with density
+    for (int k = 0; k < 300000; ++k) {
+        const glm::dvec3 u(rng.uniform() * g.size.x, rng.uniform() * g.size.y, rng.uniform() * g.size.z);
+        if (!(density(u) > 0)) continue;
+        ++inside;
+        const glm::dvec3 p = glm::dvec3(g.min) + u * double(g.cellWorld);
+        ASSERT_GE(p.y, h.rings.front().x - 1e-5) << "below the lowest ring";
+        ASSERT_LE(p.y, h.rings.back().x + 1e-5) << "above the highest ring";
+        int i = 0;
+        while (i + 2 < render::kTreeCrownRings && p.y > h.rings[static_cast<std::size_t>(i + 1)].x) ++i;
+        const glm::vec2 a = h.rings[static_cast<std::size_t>(i)], b = h.rings[static_cast<std::size_t>(i + 1)];
+        const double f = std::clamp((p.y - a.x) / std::max(1e-9, double(b.x - a.x)), 0.0, 1.0);
+        const double allowed = inscribed * (a.y + f * (b.y - a.y));
+        worst = std::max(worst, std::hypot(p.x, p.z) / allowed - 1);
+        ASSERT_LE(std::hypot(p.x, p.z), allowed * (1 + 1e-5))
+            << "density " << density(u) << " at " << p.x << ", " << p.y << ", " << p.z << " outside the hull";
+    }
+    EXPECT_GT(inside, 10000);
+    std::printf("[lod4] crown hull: %d points with density, the farthest at %+.3f of the hull's radius\n", inside, worst);
+    // Not a box: the cone narrows upwards (rings 2 and 3 hold only the cone's slabs).
+    EXPECT_LT(h.rings[3].y, 0.9f * h.rings[2].y);
+}
+
+// glsl/lod/tree_volume.glsl reads the hull with the sizes render/lod_tree.hpp makes it with.
+TEST(LodTreeCpu, CrownHullSizesAgreeWithTheShader) {
+    std::ifstream in(CONIFER_TEST_SCENES "/../../glsl/lod/tree_volume.glsl");
+    ASSERT_TRUE(in) << "glsl/lod/tree_volume.glsl";
+    std::string line;
+    int rings = -1, points = -1;
+    while (std::getline(in, line)) {
+        std::sscanf(line.c_str(), "#define TREE_CROWN_RINGS %d", &rings);
+        std::sscanf(line.c_str(), "#define TREE_CROWN_RING_POINTS %d", &points);
+    }
+    EXPECT_EQ(rings, render::kTreeCrownRings);
+    EXPECT_EQ(points, render::kTreeCrownRingPoints);
 }
 
 TEST(LodTreeCpu, GridHoldsEverySplattedCoverage) {
@@ -446,6 +529,88 @@ TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
             EXPECT_LT((hi - lo) / refArea, 0.03) << across << " px";
         }
     }
+}
+
+// Level 4's proxy fitted to the crown hull (TREE_HULL_QUAD, lod/tree_volume.vert) against the
+// grid box's rectangle (the same glsl with TREE_HULL_QUAD 0): a marched tree (24 and 64 px)
+// the same pixels, bit for bit, with fewer fragments; a blended one (6 px, the integrated
+// coverage spread over a smaller rectangle) the same coverage. Two crowns, views from the
+// side, above (the axis seen end-on), below and oblique, the tree turned.
+TEST_F(LodTreeGl, HullProxyDrawsThePixelsOfTheBox) {
+    const std::filesystem::path boxRoot = std::filesystem::temp_directory_path() / "conifer_test_box_proxy_glsl";
+    std::filesystem::remove_all(boxRoot);
+    std::filesystem::copy(shaders_->root(), boxRoot, std::filesystem::copy_options::recursive);
+    {
+        const std::filesystem::path f = boxRoot / "lod" / "tree_volume.glsl";
+        std::ifstream in(f);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string on = "#define TREE_HULL_QUAD 1";
+        const std::size_t at = text.find(on);
+        ASSERT_NE(at, std::string::npos) << f;
+        text.replace(at, on.size(), "#define TREE_HULL_QUAD 0");
+        std::ofstream(f) << text;
+    }
+    const gl::ShaderLibrary boxShaders(boxRoot);
+    render::Supersampler ss(*shaders_);
+    const glm::vec3 views[] = {{1.0f, 0.05f, 0.3f}, {0.02f, 1.0f, 0.01f}, {0.8f, -0.35f, 0.2f}, {0.5f, 0.7f, -0.6f}};
+    for (int ci : {0, 2}) {
+        const TreeCase& c = kTreeCases[ci];
+        const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 33 })"));
+        const world::World w = world::buildWorld(s);
+        const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+        auto hull = levelRenderer(s, w, 4), box = levelRenderer(s, w, 4, &boxShaders);
+        double sideRatio = -1; // fragments hull / box, from the side at 64 px (-1: not counted)
+        long long hullFragments = 0, boxFragments = 0;
+        for (const glm::vec3& dir : views) {
+            for (float across : {64.0f, 24.0f, 6.0f}) {
+                const int size = static_cast<int>(across) + 8;
+                const float d = 30.0f * height, pixel = 1.3f * height / across;
+                const glm::vec3 target(0, kLift + 0.5f * height, 0);
+                const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixel / d * size));
+                const render::CameraView cam{target + d * glm::normalize(dir), target, fov, 0.5f * d, 2.0f * d};
+                const image::LinearImage a = ss.render(*hull->renderer, cam, size, size, 1);
+                const long long fa = hull->renderer->stats().fragmentsShaded;
+                const image::LinearImage b = ss.render(*box->renderer, cam, size, size, 1);
+                const long long fb = box->renderer->stats().fragmentsShaded;
+                double maxAbs = 0, sumA = 0, sumB = 0, bg = 0;
+                for (int y = 0; y < size; ++y)
+                    for (int x = 0; x < size; ++x) {
+                        maxAbs = std::max(maxAbs, std::abs(luma(a.pixel(x, y)) - luma(b.pixel(x, y))));
+                        sumA += luma(a.pixel(x, y));
+                        sumB += luma(b.pixel(x, y));
+                    }
+                bg = luma(b.pixel(0, 0));
+                std::printf("[lod4] %s (%.2f, %.2f, %.2f) %2.0f px: fragments %lld hull, %lld box (%+.1f %%), "
+                            "max |difference| %.2e, sum %+.2e\n", c.name, dir.x, dir.y, dir.z, across, fa, fb,
+                            fb > 0 ? 100.0 * (double(fa) / double(fb) - 1) : 0.0, maxAbs, sumA / sumB - 1);
+                if (fa >= 0 && fb >= 0) {
+                    hullFragments += fa;
+                    boxFragments += fb;
+                    if (&dir == &views[0] && across == 64.0f) sideRatio = double(fa) / double(fb);
+                }
+                if (across >= 24) {
+                    // Marched: the same rays; what differs is the float rounding of the
+                    // blending (1e-8), far below a dropped pixel's light.
+                    EXPECT_LT(maxAbs, 1e-6) << c.name << " " << across << " px: a marched pixel dropped";
+                    EXPECT_NEAR(sumA, sumB, 1e-6 * sumB) << c.name << " " << across << " px";
+                } else {
+                    // Blended: the tree's light over the background, the same in sum.
+                    const double light = sumB - bg * size * size;
+                    EXPECT_NEAR(sumA, sumB, 1e-4 * std::max(std::abs(light), 1e-3 * sumB)) << c.name << " " << across << " px";
+                }
+            }
+        }
+        // llvmpipe counts fragments by whole 4x4 blocks, so a smaller proxy may touch one
+        // more block; over the twelve frames the hull draws fewer, and the simple pine's cone
+        // seen from the side at least 5 % fewer than its box (10 % measured).
+        if (sideRatio >= 0) {
+            EXPECT_LT(hullFragments, boxFragments) << c.name;
+            if (ci == 0) {
+                EXPECT_LT(sideRatio, 0.95) << c.name;
+            }
+        }
+    }
+    std::filesystem::remove_all(boxRoot);
 }
 
 // The jump at lim3 (default limits, a 64-px image, the simple pine ~24 px tall): level 3 vs
