@@ -121,6 +121,23 @@ protected:
     }
 };
 
+// The grid's (ρ_twig + ρ_wood) at continuous texel coordinates u, as the shader's trilinear
+// lookup reads it (clamped to the edge).
+double trilinearDensity(const render::TreeVolumeGrid& g, glm::dvec3 u) {
+    const glm::dvec3 q = u - 0.5;
+    const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
+    const glm::dvec3 f = q - glm::dvec3(i0);
+    double sum = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::ivec3 c(corner & 1, (corner >> 1) & 1, corner >> 2);
+        const glm::ivec3 j = glm::clamp(i0 + c, glm::ivec3(0), g.size - 1);
+        const double w = (c.x ? f.x : 1 - f.x) * (c.y ? f.y : 1 - f.y) * (c.z ? f.z : 1 - f.z);
+        const glm::vec2 d = g.density[(static_cast<std::size_t>(j.z) * g.size.y + j.y) * g.size.x + j.x];
+        sum += w * (d.x + d.y);
+    }
+    return sum;
+}
+
 } // namespace
 
 // --- CPU ---------------------------------------------------------------------------------
@@ -241,20 +258,7 @@ TEST(LodTreeCpu, OccupancyMarksEveryBlockTheDensityReaches) {
     for (int i = 0; i < 20; ++i) at(8 + static_cast<int>(rng.uniform() * 3), 2 + static_cast<int>(rng.uniform() * 4), 5).x = 1;
     const render::TreeOccupancy o = render::treeOccupancy(g, 4);
     ASSERT_EQ(o.size, glm::ivec3(4, 6, 3));
-    auto density = [&](glm::dvec3 u) { // continuous texel coordinates
-        const glm::dvec3 q = u - 0.5;
-        const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
-        const glm::dvec3 f = q - glm::dvec3(i0);
-        double sum = 0;
-        for (int corner = 0; corner < 8; ++corner) {
-            const glm::ivec3 c(corner & 1, (corner >> 1) & 1, corner >> 2);
-            const glm::ivec3 j = glm::clamp(i0 + c, glm::ivec3(0), g.size - 1);
-            const double w = (c.x ? f.x : 1 - f.x) * (c.y ? f.y : 1 - f.y) * (c.z ? f.z : 1 - f.z);
-            const glm::vec2 d = at(j.x, j.y, j.z);
-            sum += w * (d.x + d.y);
-        }
-        return sum;
-    };
+    auto density = [&](glm::dvec3 u) { return trilinearDensity(g, u); };
     int nonZero = 0;
     for (int k = 0; k < 200000; ++k) {
         const glm::dvec3 u(rng.uniform() * g.size.x, rng.uniform() * g.size.y, rng.uniform() * g.size.z);
@@ -301,19 +305,7 @@ TEST(LodTreeCpu, CrownHullHoldsEveryPointWithDensity) {
     at(7, 0, 6).y = 1;      // the trunk's foot
     const render::TreeCrownHull h = render::treeCrownHull(g);
     ASSERT_FALSE(h.empty);
-    auto density = [&](glm::dvec3 u) { // continuous texel coordinates, as the shader's lookup
-        const glm::dvec3 q = u - 0.5;
-        const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
-        const glm::dvec3 f = q - glm::dvec3(i0);
-        double sum = 0;
-        for (int corner = 0; corner < 8; ++corner) {
-            const glm::ivec3 c(corner & 1, (corner >> 1) & 1, corner >> 2);
-            const glm::ivec3 j = glm::clamp(i0 + c, glm::ivec3(0), g.size - 1);
-            const double w = (c.x ? f.x : 1 - f.x) * (c.y ? f.y : 1 - f.y) * (c.z ? f.z : 1 - f.z);
-            sum += w * (at(j.x, j.y, j.z).x + at(j.x, j.y, j.z).y);
-        }
-        return sum;
-    };
+    auto density = [&](glm::dvec3 u) { return trilinearDensity(g, u); };
     const double inscribed = std::cos(3.14159265358979323846 / render::kTreeCrownRingPoints);
     Rng rng(11);
     int inside = 0;
