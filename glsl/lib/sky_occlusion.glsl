@@ -37,7 +37,9 @@ layout(std430, binding = 9) readonly buffer SkyVisibilityBoxes {
 // S at the cell centres of each prototype's grid (texel centres), prototype k in slices
 // [k nz, (k + 1) nz), nz = depth / skyBoxes.length().
 layout(binding = 4) uniform sampler3D uSkyVisibility;
+#ifndef uSkyPrototype // lod/lod_prototype.glsl: the drawn tree's
 uniform int uSkyPrototype;
+#endif
 
 // S at tree-space point p of the current prototype (trilinear; clamped to the grid's outer
 // cell centres, so prototypes never bleed into each other and outside the box keeps the

@@ -11,6 +11,9 @@
 
 layout(local_size_x = 64) in;
 
+// Per instance, resident: its prototype (render::LodPass, lod/lod_prototype.glsl).
+layout(std430, binding = 19) readonly buffer TreePrototypes { uint treePrototypes[]; };
+
 // render::LodDrawRecord (lod/lod_items.glsl)
 struct LodDrawRecord {
     uint instance;
@@ -21,7 +24,8 @@ struct LodDrawRecord {
 layout(std430, binding = 21) writeonly buffer LodDraws { LodDrawRecord lodDraws[]; };
 // DrawElementsIndirectCommand (count, instanceCount, firstIndex, baseVertex, baseInstance):
 // sections of uInstanceCount commands, wood of programs 1-4, then the items of programs 1, 3
-// and 4, each section the prototypes' ranges (LodPrototypeGpu::limitsGiven.w) in turn.
+// and 4, each its group's draws of every prototype in order: the base vertex selects the
+// prototype's bucket order in LodPass's merged buffers (LodPrototypeGpu::orderFirst).
 layout(std430, binding = 16) writeonly buffer ElementCommands { uint elementCommands[]; };
 // DrawArraysIndirectCommand (count, instanceCount, first, baseInstance): level 2's sprites.
 layout(std430, binding = 17) writeonly buffer ArrayCommands { uint arrayCommands[]; };
@@ -40,10 +44,10 @@ void elementCommand(uint index, uint count, uint baseVertex, uint baseInstance) 
 
 void main() {
     uint p = gl_GlobalInvocationID.x;
-    if (p >= counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_DRAWS]) return;
+    if (p >= counters[LOD_STATS + LOD_STAT_DRAWS]) return;
     uvec2 key = drawKeys[p];
-    uint g = lodKeyGroup(key), P = uint(uPrototypeCount);
-    uint program = g / P, proto = g % P;
+    uint g = lodKeyGroup(key);
+    uint program = lodGroupProgram(g);
     uint start = 0u;
     for (uint h = 0u; h < g; ++h) start += counters[h];
     uint local = p - start;
@@ -52,6 +56,7 @@ void main() {
     lodDraws[p] = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
                                 crossing && uClusterCulling != 0 ? -2 : -1);
     if (program == uint(LOD_PROGRAM_VOLUME)) {
+        uint proto = g;
         if (local == 0u) {
             volumeCommands[5u * proto] = 6u * counters[g];
             volumeCommands[5u * proto + 1u] = 1u;
@@ -61,19 +66,22 @@ void main() {
         }
         return;
     }
-    LodPrototypeGpu pr = prototypes[proto];
-    uint N = uint(uInstanceCount), slot = pr.limitsGiven.w + local, bucket = info.w & 31u;
+    LodPrototypeGpu pr = prototypes[treePrototypes[info.x]];
+    uint N = uint(uInstanceCount), slot = local, bucket = info.w & 31u;
+    // A kind's order for bucket b: entries orderFirst + b * items (lod/lod_items.glsl).
     uint wood = pr.items.y;
-    elementCommand((program - 1u) * N + slot, (info.w & LOD_FLAG_WOOD) != 0u ? 6u * wood : 0u, 4u * bucket * wood, p);
+    elementCommand((program - 1u) * N + slot, (info.w & LOD_FLAG_WOOD) != 0u ? 6u * wood : 0u,
+                   4u * (pr.orderFirst.y + bucket * wood), p);
     if (program == uint(LOD_PROGRAM_SPRITES)) {
         uint cones = pr.items.z;
         arrayCommands[4u * slot] = cones;
         arrayCommands[4u * slot + 1u] = 1u;
-        arrayCommands[4u * slot + 2u] = bucket * cones;
+        arrayCommands[4u * slot + 2u] = pr.orderFirst.z + bucket * cones;
         arrayCommands[4u * slot + 3u] = p;
         return;
     }
     uint items = program == uint(LOD_PROGRAM_TWIGS) ? pr.items.w : program == uint(LOD_PROGRAM_RESOLVED) ? pr.items.z : pr.items.x;
+    uint first = program == uint(LOD_PROGRAM_TWIGS) ? pr.orderFirst.w : program == uint(LOD_PROGRAM_RESOLVED) ? pr.orderFirst.z : pr.orderFirst.x;
     uint section = program == uint(LOD_PROGRAM_TWIGS) ? 4u : program == uint(LOD_PROGRAM_RESOLVED) ? 5u : 6u;
-    elementCommand(section * N + slot, 6u * items, 4u * bucket * items, p);
+    elementCommand(section * N + slot, 6u * items, 4u * (first + bucket * items), p);
 }

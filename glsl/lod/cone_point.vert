@@ -60,10 +60,12 @@ float coneHalfOpacity(vec3 V, vec3 axis, float phi, bool front) {
          + needleConeQuadrature(2, V, V, axis, e1, e2, phi, 1.0, h0 + HALF_PI, h0 + PI, CONE_NODES);
 }
 
+#ifndef uDiffuse // lod/lod_prototype.glsl: the prototype's record
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+#endif
 
 // Front over back with the cone's true union (replaces needleConeComposite, which treats
 // the needles as independent over the sprite and so misses their own overlap: +92 % in side
@@ -96,6 +98,9 @@ ConeShading coneCompositeUnion(ConeShading f, ConeShading b, float unionHalfUnit
 flat out vec4 vColor;
 
 void main() {
+#if LOD_PROTOTYPES
+    vLodPrototype = lodPrototypeIndex();
+#endif
     uint id = lodItem();
     if (lodItemCulled(id)) {
         lodCullVertex();

@@ -9,6 +9,7 @@
 // which integrated over the cone's image is N 2 r l <|T x V|>, the needles' own projected
 // area (seed Eq 5, 10). The light there is the needle shader of that needle (seed Eq 1, 3),
 // as at level 1; front over back. Premultiplied, times vFade; depth of the nearer hit.
+#include "lod/lod_prototype.glsl"
 #include "lib/frame.glsl"
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
@@ -28,11 +29,13 @@ const float vSkyVisible = 1.0;
 #endif
 layout(location = 0) out vec4 outColor;
 
+#ifndef uDiffuse // lod/lod_prototype.glsl: the prototype's record
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
-flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+#endif
+flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
 // One hit: its distance along the ray, coverage and (unpremultiplied) radiance.
 struct ConeHit {

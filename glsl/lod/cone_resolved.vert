@@ -18,7 +18,9 @@ struct ConeGpu {
 };
 layout(std430, binding = 2) readonly buffer Items { ConeGpu items[]; };
 
+#ifndef uNeedles // lod/lod_prototype.glsl: the prototype's record
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+#endif
 
 flat out vec3 vApexWorld;
 flat out vec3 vAxisWorld;
@@ -30,6 +32,9 @@ flat out float vSkyVisible; // the sky's visibility through the crown over the c
 #endif
 
 void main() {
+#if LOD_PROTOTYPES
+    vLodPrototype = lodPrototypeIndex();
+#endif
     vFade = lodDraw().fade;
     uint id = lodItem();
     if (lodItemCulled(id)) {

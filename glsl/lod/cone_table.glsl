@@ -15,8 +15,12 @@
 #define CONE_TABLE_AZIMUTH 16
 #define CONE_TABLE_BINDING 5
 
+#ifndef CONE_TABLE_BASE // lod/lod_prototype.glsl: the prototype's first cell
+#define CONE_TABLE_BASE 0
+#endif
+
 int coneTableIndex(int iv, int il, int ia) {
-    return (ia * CONE_TABLE_LIGHT + il) * CONE_TABLE_VIEW + iv;
+    return CONE_TABLE_BASE + (ia * CONE_TABLE_LIGHT + il) * CONE_TABLE_VIEW + iv;
 }
 
 // Continuous cell coordinates of (theta_V, theta_L, dAzimuth), clamped to the table.

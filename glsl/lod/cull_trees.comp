@@ -98,12 +98,12 @@ void main() {
     for (int k = 0; k < 6; ++k) {
         float s = dot(uFrustum[k].xyz, centre) + uFrustum[k].w;
         if (s < -reach) {
-            atomicAdd(counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_CULLED], 1u);
+            atomicAdd(counters[LOD_STATS + LOD_STAT_CULLED], 1u);
             return;
         }
         if (s < reach) inside = false;
     }
-    uint stats = uint(uPrototypeCount * LOD_PROGRAMS);
+    uint stats = LOD_STATS;
     if (!inside) atomicAdd(counters[stats + LOD_STAT_CROSSING], 1u);
 
     // The level(s): forced, or by distance with the limits scaled with the tree.
@@ -134,8 +134,8 @@ void main() {
         // The far level with the wood; level 4's volume has its own wood, so a nearer level
         // fading into it draws its wood at its own weight (FrameRenderer::drawTreesLod).
         bool nearWood = c.farLevel == 4;
-        uint gFar = programOf(c.farLevel, resolved) * uint(uPrototypeCount) + proto;
-        uint gNear = programOf(c.nearLevel, resolved) * uint(uPrototypeCount) + proto;
+        uint pFar = programOf(c.farLevel, resolved), pNear = programOf(c.nearLevel, resolved);
+        uint gFar = lodGroup(pFar, proto), gNear = lodGroup(pNear, proto);
         drawInfo[2u * i] = uvec4(i, floatBitsToUint(c.weightFar), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
         float wNear = 1.0 - c.weightFar;
         drawInfo[2u * i + 1u] = uvec4(i, floatBitsToUint(wNear), floatBitsToUint(nearWood ? wNear : 1.0),
@@ -145,13 +145,16 @@ void main() {
         drawKeys[k + 1u] = lodDrawKey(gNear, distance, 2u * i + 1u);
         atomicAdd(counters[gFar], 1u);
         atomicAdd(counters[gNear], 1u);
-        if (c.farLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
-        if (nearWood) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
+        atomicAdd(counters[LOD_PROGRAM_COUNTS + pFar * uint(uPrototypeCount) + proto], 1u);
+        atomicAdd(counters[LOD_PROGRAM_COUNTS + pNear * uint(uPrototypeCount) + proto], 1u);
+        if (c.farLevel != 4 || uWholeTrees == 0) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);
+        if (nearWood) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);
     } else {
-        uint g = programOf(c.nearLevel, resolved) * uint(uPrototypeCount) + proto;
+        uint program = programOf(c.nearLevel, resolved), g = lodGroup(program, proto);
         drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
         drawKeys[atomicAdd(counters[stats + LOD_STAT_DRAWS], 1u)] = lodDrawKey(g, distance, 2u * i);
         atomicAdd(counters[g], 1u);
-        if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[stats + LOD_STATS_COUNT + proto], 1u);
+        atomicAdd(counters[LOD_PROGRAM_COUNTS + program * uint(uPrototypeCount) + proto], 1u);
+        if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);
     }
 }

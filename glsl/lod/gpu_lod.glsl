@@ -7,13 +7,13 @@
 // sorted order does not) and counts the draws of each group; sort_draws sorts the keys
 // (bitonic over the next power of two of the draws appended, at least one block; the keys
 // are unique: deterministic); build_draws turns sorted position p into draw record p and the
-// indirect commands of its group. A group is a
-// level's program and a prototype, g = program * prototypes + prototype, the programs in the
-// order they are drawn (far levels first):
-//   0 level 4 (the whole tree), 1 level 3 (twigs), 2 level 2 sprites, 3 level 2 resolved
-//   cones, 4 level 1 (needle strips);
+// indirect commands of its group. A group is one multi-draw's draws, in the order they are
+// drawn (far levels first): groups 0 .. P - 1 level 4 (the whole tree) of prototype g (its
+// volume tables are the prototype's textures), then one per program of levels 1-3 for every
+// prototype (their constants are the prototype's record, lod/lod_prototype.glsl):
+//   P level 3 (twigs), P + 1 level 2 sprites, P + 2 level 2 resolved cones, P + 3 level 1;
 // so the sorted keys are the frame's blended draws in drawing order, back to front within
-// each group, as the CPU path orders them within each level and prototype.
+// each group across prototypes, as the CPU path orders the trees of one level.
 #ifndef CONIFER_GPU_LOD_GLSL
 #define CONIFER_GPU_LOD_GLSL
 
@@ -24,14 +24,15 @@
 #define LOD_PROGRAM_RESOLVED 3
 #define LOD_PROGRAM_NEEDLES 4
 
-// Per prototype, per frame (render::LodPrototypeGpu, 96 bytes).
+// Per prototype, per frame (render::LodPrototypeGpu, 128 bytes).
 struct LodPrototypeGpu {
     dvec4 limits;      // lim1, lim2, lim3 at instance scale 1 (render::resolveLodLimits), lod scale
     vec4 sphere;       // xyz centre (tree space), w radius: the tree's bounding sphere
     vec4 cone;         // x the needle cone's rim radius (tree space)
-    uvec4 limitsGiven; // xyz: the scene gives lim1, lim2, lim3 (not scaled with the tree); w: the
-                       // prototype's first command in each program's section
+    uvec4 limitsGiven; // xyz: the scene gives lim1, lim2, lim3 (not scaled with the tree)
     uvec4 items;       // needles, wood segments, cones, twigs
+    uvec4 orderFirst;  // the same kinds' first order entry in LodPass's merged buffers
+    uvec4 pad;         // the array stride, a multiple of the dvec4's 32 bytes
 };
 layout(std430, binding = 12) readonly buffer LodPrototypes { LodPrototypeGpu prototypes[]; };
 
@@ -65,9 +66,9 @@ layout(std430, binding = 14) buffer DrawInfo { uvec4 drawInfo[]; };
 #define LOD_FLAG_WOOD 32u
 #define LOD_FLAG_CROSSING 64u
 
-// The frame's counters: [0, G) draws per group (the multi-draws' counts,
+// The frame's counters: [0, LOD_GROUPS) draws per group (the multi-draws' counts,
 // GL_PARAMETER_BUFFER), then LOD_STATS_COUNT statistics, then per prototype the draws with
-// wood (render::GpuLodCounters reads them back).
+// wood, then per (program, prototype) the draws (render::GpuLod::readCounters: the stats).
 layout(std430, binding = 15) buffer Counters { uint counters[]; };
 #define LOD_STAT_LEVEL0 0   // five: trees per (nearer) level
 #define LOD_STAT_FADING 5
@@ -78,5 +79,19 @@ layout(std430, binding = 15) buffer Counters { uint counters[]; };
 
 uniform int uInstanceCount;
 uniform int uPrototypeCount;
+
+#define LOD_GROUPS (uint(uPrototypeCount) + 4u)
+#define LOD_STATS LOD_GROUPS
+#define LOD_WOOD_COUNTS (LOD_STATS + uint(LOD_STATS_COUNT))
+#define LOD_PROGRAM_COUNTS (LOD_WOOD_COUNTS + uint(uPrototypeCount))
+
+// The group of a program's draws of prototype `proto` (above).
+uint lodGroup(uint program, uint proto) {
+    return program == uint(LOD_PROGRAM_VOLUME) ? proto : uint(uPrototypeCount) + program - 1u;
+}
+// The program of group g.
+uint lodGroupProgram(uint g) {
+    return g < uint(uPrototypeCount) ? uint(LOD_PROGRAM_VOLUME) : g - uint(uPrototypeCount) + 1u;
+}
 
 #endif

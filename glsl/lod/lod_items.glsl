@@ -46,6 +46,12 @@ int lodDrawIndex() { return uLodDraw; }
 #endif
 
 LodDrawRecord lodDraw() { return lodDraws[lodDrawIndex()]; }
+
+// The prototype's constants and first entries in the merged buffers (render::LodPass).
+#include "lod/lod_prototype.glsl"
+#ifndef LOD_CLUSTER_BASE
+#define LOD_CLUSTER_BASE 0
+#endif
 TreeInstanceGpu lodTree() { return trees[lodDraw().instance]; }
 uint lodItem() { return itemOrder[gl_VertexID / LOD_VERTICES_PER_ITEM]; }
 
@@ -71,7 +77,7 @@ bool lodItemCulled(uint item) {
     if (d.clusterMaskOffset >= 0)
         return (clusterMask[d.clusterMaskOffset + int(c >> 5u)] & (1u << (c & 31u))) == 0u;
     TreeInstanceGpu t = trees[d.instance];
-    vec4 s = clusterSpheres[c];
+    vec4 s = clusterSpheres[LOD_CLUSTER_BASE + c];
     vec3 centre = treeToWorld(t, s.xyz);
     float radius = t.positionScale.w * s.w;
     float reach = radius + LOD_PROXY_REACH_PIXELS * frame.viewport.z * (length(centre - frame.eyeWorld.xyz) + radius);

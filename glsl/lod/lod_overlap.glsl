@@ -10,7 +10,9 @@
 #define CONIFER_LOD_OVERLAP_GLSL
 
 #define CONE_UNION_ENTRIES 33
+#ifndef uConeUnion // lod/lod_prototype.glsl: the prototype's record
 uniform float uConeUnion[CONE_UNION_ENTRIES];
+#endif
 
 float coneUnion(float cosPhiV) {
     float x = clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * float(CONE_UNION_ENTRIES - 1);
@@ -25,7 +27,9 @@ float coneUnion(float cosPhiV) {
 #define TWIG_OVERLAP_SPACING0 0.025
 #define TWIG_OVERLAP_MAX_REACH 32
 #define TWIG_OVERLAP_MAX_CONES 48
+#ifndef uTwigOverlap
 uniform float uTwigOverlap[3 * TWIG_OVERLAP_VIEWS * TWIG_OVERLAP_SPACINGS];
+#endif
 
 // render::twigOverlapReach: the cones one cone's needles reach over at spacing row `row`.
 int twigOverlapReach(float phi, int row) {
@@ -65,7 +69,9 @@ float twigUnionFraction(float n, float dhOverL, float cosPhiV, float phi) {
 // twig's exact union (render::stripOverlapTable), per needle width in pixels.
 #define STRIP_OVERLAP_WIDTHS 15
 #define STRIP_OVERLAP_WIDTH0 0.0078125
+#ifndef uStripOverlap
 uniform float uStripOverlap[STRIP_OVERLAP_WIDTHS];
+#endif
 
 // render::stripOverlapScale: linear in log2 of the width, clamped to the table.
 float stripOverlapScale(float widthPixels) {

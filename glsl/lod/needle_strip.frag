@@ -12,6 +12,7 @@
 // wood) is never opaque: its resolved part is blended with the thin part, at its weight.
 // (Drawn opaque at full weight it hid level 4's march behind it: auto across lim3 was RMSE
 // 0.019 on a 48-px tree where level 4 alone moves by 0.0009, tests/lod/test_lod_tree.)
+#include "lod/lod_prototype.glsl"
 #include "lib/phong.glsl"
 #include "lib/needle.glsl"
 #include "lib/lod_shading.glsl"
@@ -43,17 +44,21 @@ const float vSkyVisible = 1.0;
 #endif
 layout(location = 0) out vec4 outColor;
 
+#ifndef uDiffuse // lod/lod_prototype.glsl: the prototype's record
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
+#endif
 flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 uniform int uWoodPass;
 #if ITEM_KIND == 1
 in float vHeightTree;
 in float vAcrossPixels; // wood: across the strip and the branch's width, pixels (strip.vert)
 in float vWidthPixels;
+#ifndef uBarkBand
 uniform vec3 uBarkUpperDiffuse; // kd above uBarkBand.y (tree space, m); uDiffuse below .x
 uniform vec2 uBarkBand;
+#endif
 #endif
 
 void main() {

@@ -27,7 +27,7 @@ shared uvec2 block[LOCAL_KEYS];
 bool keyGreater(uvec2 a, uvec2 b) { return a.x != b.x ? a.x > b.x : a.y > b.y; }
 
 void prepare() {
-    uint n = counters[uint(uPrototypeCount * LOD_PROGRAMS) + LOD_STAT_DRAWS];
+    uint n = counters[LOD_STATS + LOD_STAT_DRAWS];
     uint sorted = n <= 2u ? 2u : 1u << uint(findMSB(n - 1u) + 1);
     sorted = clamp(sorted, min(uKeyCount, LOCAL_KEYS), uKeyCount);
     sortDispatch[0] = sorted;

@@ -38,7 +38,9 @@ struct TwigGpu {
     vec4 axisSpacing; // xyz unit axis, w cone spacing dh
 };
 layout(std430, binding = 2) readonly buffer Items { TwigGpu items[]; };
+#ifndef uTwigRadius // lod/lod_prototype.glsl: the prototype's record
 uniform float uTwigRadius; // R = l sin(phi), tree space
+#endif
 // A twig narrower than a pixel is shaded here, once per vertex (lod/twig_strip.frag).
 #include "lod/twig_light.glsl"
 out vec4 vTwigLight;
@@ -70,6 +72,9 @@ out float vWidthPixels;  // wood: the branch's width 2r, pixels
 #endif
 
 void main() {
+#if LOD_PROTOTYPES
+    vLodPrototype = lodPrototypeIndex();
+#endif
     TreeInstanceGpu tree = lodTree();
 #if ITEM_KIND == 1
     vFade = lodDraw().woodFade; // < 1 only for a level fading into level 4 (its own wood)

@@ -22,7 +22,9 @@ struct TreeElementGpu {
     vec4 params;     // twig: x cone count n, y cone spacing dh; wood: x mean radius
 };
 
+#ifndef uNeedles
 uniform vec4 uNeedles; // N, r, l, phi (tree space)
+#endif
 
 // The element's coverage seen from unit direction V (area, tree units^2).
 float treeElementCoverage(TreeElementGpu e, vec3 V) {

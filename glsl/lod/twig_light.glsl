@@ -21,10 +21,12 @@
 #include "lod/twig_table.glsl"
 #include "lod/lod_overlap.glsl"
 
+#ifndef uDiffuse // lod/lod_prototype.glsl: the prototype's record
 uniform vec3 uDiffuse;
 uniform vec3 uSpecular;
 uniform float uShininess;
 uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
+#endif
 
 #if !TWIG_SELF_SHADOWING
 // A resolved chord's opacity: the medium's chord profile across the width (twigChordOpacity,

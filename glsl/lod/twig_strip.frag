@@ -6,6 +6,7 @@
 // Narrower than a pixel, a fragment stands for the whole width: the width average, which does
 // not change along the strip, comes from the vertices (vTwigLight, vTwigGain), times the
 // cylinder's share of the strip (vCoverage) normalised to the twig's true union.
+#include "lod/lod_prototype.glsl"
 #include "lod/twig_light.glsl"
 #include "lib/fragment_out.glsl"
 #include "lib/sky_occlusion.glsl"

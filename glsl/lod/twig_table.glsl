@@ -13,6 +13,9 @@
 #define TWIG_LIGHT_STRIDE (1 + 5 * TWIG_LIGHT_BINS)
 #define TWIG_LIGHT_TABLE_BINDING 8
 #define TWIG_VISIBILITY_TABLE 1
+#ifndef TWIG_LIGHT_TABLE_BASE // lod/lod_prototype.glsl: the prototype's first word
+#define TWIG_LIGHT_TABLE_BASE 0
+#endif
 
 #include "lib/twig.glsl"
 
@@ -33,7 +36,7 @@ TwigVisibility twigVisibility(float cosPhiV, float dhOverL, float edge) {
     int i = min(int(x), TWIG_LIGHT_VIEWS - 2), j = min(int(y), TWIG_LIGHT_SPACINGS - 2);
     float fx = x - float(i), fy = y - float(j);
     TwigVisibility vis;
-    vis.entry[0] = (j * TWIG_LIGHT_VIEWS + i) * TWIG_LIGHT_STRIDE;
+    vis.entry[0] = TWIG_LIGHT_TABLE_BASE + (j * TWIG_LIGHT_VIEWS + i) * TWIG_LIGHT_STRIDE;
     vis.entry[1] = vis.entry[0] + TWIG_LIGHT_STRIDE;                    // next view
     vis.entry[2] = vis.entry[0] + TWIG_LIGHT_VIEWS * TWIG_LIGHT_STRIDE; // next spacing
     vis.entry[3] = vis.entry[2] + TWIG_LIGHT_STRIDE;

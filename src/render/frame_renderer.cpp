@@ -209,7 +209,9 @@ void FrameRenderer::ensureLodPass() {
         const GpuLod& g = lodPass_->gpuLod();
         stats_.lodInstanceBytes += static_cast<std::size_t>(g.residentBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
         stats_.lodFrameBytes = static_cast<std::size_t>(g.frameBytes());
-        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes());
+        // Its per-frame constants and level-4 command, and the level programs' constants
+        // (lod/lod_prototype.glsl, resident).
+        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes()) + sizeof(LodPrototypeShadingGpu);
     }
 }
 

@@ -109,9 +109,10 @@ public:
     void setClusterCulling(bool on);
     // Which path chooses and draws the levels: Auto, the GPU-driven frames (render/gpu_lod.hpp)
     // where the driver allows (gpuLodSupported) and the scene has one prototype, else the CPU
-    // path (a draw per tree and kind): the GPU path draws each level prototype by prototype,
-    // which on a scene of several prototypes blends far trees of one over near trees of
-    // another (docs/lod.md "GPU-driven frames", measured); Cpu (tests, `--cpu-lod`); Gpu
+    // path (a draw per tree and kind): the GPU path draws level 4's volumes prototype by
+    // prototype, and each level's thin wood before its foliage for every prototype at once,
+    // which on the default scene (every tree at level 4) and the stand blends far trees over
+    // near ones (docs/lod.md "GPU-driven frames", measured); Cpu (tests, `--cpu-lod`); Gpu
     // (tests, `--gpu-lod`: every scene). setExactOrder(true) implies the CPU path.
     enum class LodPath { Auto, Cpu, Gpu };
     void setLodPath(LodPath path) { lodPath_ = path; }

@@ -22,7 +22,6 @@ constexpr unsigned kCounterBinding = 15;
 constexpr unsigned kElementCommandBinding = 16;
 constexpr unsigned kArrayCommandBinding = 17;
 constexpr unsigned kVolumeCommandBinding = 18;
-constexpr unsigned kTreePrototypeBinding = 19;
 constexpr int kLocalSize = 64;
 // lod/sort_draws.comp: LOCAL_KEYS keys per block, half as many invocations per work group.
 constexpr std::uint32_t kSortLocalKeys = 1024;
@@ -69,34 +68,25 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     buildCulling_ = loc(build_, "uClusterCulling");
 
     // Resident: each instance's world bounding sphere, computed as the CPU path computes it
-    // (treePointToWorld), and its prototype.
+    // (treePointToWorld); its prototype is LodPass's (GpuLodFrame::prototypes).
     const std::size_t n = world.instances.size(), protos = world.prototypes.size();
     std::vector<glm::vec4> spheres;
-    std::vector<std::uint32_t> prototypeOf;
     spheres.reserve(n);
-    prototypeOf.reserve(n);
-    instancesOf_.assign(protos, 0);
     for (const forest::TreeInstance& t : world.instances) {
         const forest::TreeModel& m = world.prototypes[t.prototype].model;
         spheres.emplace_back(treePointToWorld(t, glm::vec3(m.sphereCentre)), t.scale * static_cast<float>(m.sphereRadiusWorld));
-        prototypeOf.push_back(static_cast<std::uint32_t>(t.prototype));
-        ++instancesOf_[t.prototype];
     }
     spheres_ = gl::staticBuffer(spheres, residentBytes_);
-    prototypeOf_ = gl::staticBuffer(prototypeOf, residentBytes_);
 
-    // Per prototype: its constants (rewritten each frame with the frame's limits) and where
-    // its commands start in each section.
-    firstOf_.assign(protos, 0);
-    for (std::size_t p = 1; p < protos; ++p) firstOf_[p] = firstOf_[p - 1] + instancesOf_[p - 1];
+    // Per prototype: its constants (rewritten each frame with the frame's limits).
     prototypeData_.resize(protos);
     for (std::size_t p = 0; p < protos; ++p) {
         const forest::TreeModel& m = world.prototypes[p].model;
         LodPrototypeGpu& g = prototypeData_[p];
         g.sphere = glm::vec4(glm::vec3(m.sphereCentre), static_cast<float>(m.sphereRadiusWorld));
         g.cone = glm::vec4(static_cast<float>(m.cone.rimRadiusWorld), 0, 0, 0);
-        g.limitsGiven.w = firstOf_[p];
         g.items = {items[p].needles, items[p].wood, items[p].cones, items[p].twigs};
+        g.orderFirst = items[p].orderFirst;
     }
     prototypes_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(std::max<std::size_t>(protos, 1) * sizeof(LodPrototypeGpu)));
     prototypeBytes_ = static_cast<std::int64_t>(sizeof(LodPrototypeGpu) + kElementCommandBytes);
@@ -108,7 +98,10 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     // then per longer run its global steps and one for the blocks.
     sortPasses_ = log2Keys <= log2Local ? log2Keys * (log2Keys + 1) / 2
                                         : 1 + (log2Keys - log2Local) * (log2Keys - log2Local + 1) / 2 + (log2Keys - log2Local);
-    counterWords_ = static_cast<std::uint32_t>(kLodPrograms * protos + kStatsCount + protos);
+    // lod/gpu_lod.glsl Counters: the groups (level 4 per prototype, then levels 3-1), the
+    // statistics, the wood draws per prototype, the draws per (program, prototype).
+    const std::size_t groups = protos + (kLodPrograms - 1);
+    counterWords_ = static_cast<std::uint32_t>(groups + kStatsCount + protos + kLodPrograms * protos);
     auto frameBuffer = [&](GLsizeiptr bytes) {
         frameBytes_ += bytes;
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
@@ -116,7 +109,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 8);
     sortDispatch_ = frameBuffer(static_cast<GLsizeiptr>(4 * (1 + 3 * (log2Keys + 2))));
     // The keys' bits (lod/gpu_lod.glsl): the group below all ones, every draw id.
-    groupBits_ = std::max(2, static_cast<int>(std::bit_width(static_cast<unsigned>(kLodPrograms * protos))));
+    groupBits_ = std::max(2, static_cast<int>(std::bit_width(static_cast<unsigned>(groups))));
     if (std::bit_width(static_cast<std::uint64_t>(2 * n)) > static_cast<unsigned>(33 - groupBits_))
         throw std::runtime_error("GpuLod: " + std::to_string(n) + " instances and " + std::to_string(protos) +
                                  " prototypes do not fit the 64-bit draw keys");
@@ -145,13 +138,14 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     }
 }
 
-GLintptr GpuLod::elementOffset(int section, std::size_t p) const {
-    return (static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) + firstOf_[p]) * kElementCommandBytes;
+GLintptr GpuLod::elementOffset(int section) const {
+    return static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) * kElementCommandBytes;
 }
-GLintptr GpuLod::arrayOffset(std::size_t p) const { return static_cast<GLintptr>(firstOf_[p]) * kArrayCommandBytes; }
 GLintptr GpuLod::volumeOffset(std::size_t p) const { return static_cast<GLintptr>(p) * kElementCommandBytes; }
 GLintptr GpuLod::countOffset(LodProgramKind program, std::size_t p) const {
-    return static_cast<GLintptr>((static_cast<std::size_t>(program) * world_.prototypes.size() + p) * sizeof(std::uint32_t));
+    // lod/gpu_lod.glsl lodGroup.
+    const std::size_t group = program == LodProgramKind::Volume ? p : world_.prototypes.size() + static_cast<std::size_t>(program) - 1;
+    return static_cast<GLintptr>(group * sizeof(std::uint32_t));
 }
 
 void GpuLod::run(const GpuLodFrame& f) {
@@ -194,7 +188,7 @@ void GpuLod::run(const GpuLodFrame& f) {
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, f.instances);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSphereBinding, spheres_.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, prototypeOf_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, f.prototypes);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kPrototypeBinding, prototypes_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawKeyBinding, keys_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortDispatchBinding, sortDispatch_.id());
@@ -287,8 +281,9 @@ std::vector<GpuLod::Draw> GpuLod::readDraws() const {
         const glm::uvec4 d = info.at(k.y & idMask);
         Draw draw;
         draw.instance = d.x;
-        draw.prototype = group % protos;
-        draw.program = static_cast<LodProgramKind>(group / protos);
+        draw.prototype = static_cast<std::uint32_t>(world_.instances.at(d.x).prototype);
+        // lod/gpu_lod.glsl lodGroupProgram.
+        draw.program = static_cast<LodProgramKind>(group < protos ? 0u : group - protos + 1u);
         draw.fade = std::bit_cast<float>(d.y);
         draw.woodFade = std::bit_cast<float>(d.z);
         draw.wood = (d.w & 32u) != 0;
@@ -299,13 +294,15 @@ std::vector<GpuLod::Draw> GpuLod::readDraws() const {
 
 void GpuLod::readCounters(int ring) {
     glGetNamedBufferSubData(counterRing_[static_cast<std::size_t>(ring)].id(), 0, counterWords_ * 4, counterData_.data());
-    const std::size_t groups = counts_.groupDraws.size(), protos = counts_.woodDraws.size();
-    std::copy_n(counterData_.begin(), groups, counts_.groupDraws.begin());
+    // lod/gpu_lod.glsl Counters.
+    const std::size_t protos = counts_.woodDraws.size(), groups = protos + (kLodPrograms - 1);
     for (int l = 0; l < 5; ++l) counts_.treesPerLevel[static_cast<std::size_t>(l)] = counterData_[groups + static_cast<std::size_t>(l)];
     counts_.fading = counterData_[groups + 5];
     counts_.culled = counterData_[groups + 6];
     counts_.crossing = counterData_[groups + 7];
-    std::copy_n(counterData_.begin() + static_cast<std::ptrdiff_t>(groups + kStatsCount), protos, counts_.woodDraws.begin());
+    const auto wood = counterData_.begin() + static_cast<std::ptrdiff_t>(groups + kStatsCount);
+    std::copy_n(wood, protos, counts_.woodDraws.begin());
+    std::copy_n(wood + static_cast<std::ptrdiff_t>(protos), counts_.groupDraws.size(), counts_.groupDraws.begin());
     counts_.valid = true;
 }
 

@@ -7,9 +7,10 @@
 //   lod/cull_trees.comp   frustum, level and fade, order bucket, sprites or resolved cones;
 //   lod/sort_draws.comp   a bitonic sort of the draws by (group, distance, id): deterministic;
 //   lod/build_draws.comp  the draw records and the indirect commands, per group in order;
-// and LodPass::drawGpu issues one glMultiDraw*IndirectCount per program, prototype and kind
-// (glMultiDraw*Indirect over the whole section, its unused commands cleared, where
-// GL_ARB_indirect_parameters is absent). The counters the compute steps write (trees per
+// and LodPass::drawGpu issues one glMultiDraw*IndirectCount per program and kind for every
+// prototype at once (LodPass's merged buffers, lod/lod_prototype.glsl), one per prototype for
+// level 4's volumes (glMultiDraw*Indirect over the whole section, its unused commands cleared,
+// where GL_ARB_indirect_parameters is absent). The counters the compute steps write (trees per
 // level, draws per group) come back through a ring of kCounterFrames buffers, kCounterFrames
 // - 1 frames late, unless setWaitForCounts(true) (a single `conifer render` frame, tests).
 #include <array>
@@ -35,6 +36,9 @@ bool gpuLodSupported(std::string* whyNot = nullptr);
 // glsl/lod/lod_items.glsl: the draw records, and each prototype's cluster spheres.
 constexpr unsigned kLodDrawRecordBinding = 21; // not 9: lib/sky_occlusion.glsl's boxes
 constexpr unsigned kClusterSphereBinding = 10;
+// glsl/lod/lod_prototype.glsl: each instance's prototype (resident), the prototypes' constants.
+constexpr unsigned kTreePrototypeBinding = 19;
+constexpr unsigned kLodPrototypeShadingBinding = 22;
 
 // The programs of glsl/lod/gpu_lod.glsl, in drawing order.
 enum class LodProgramKind : int { Volume = 0, Twigs = 1, Sprites = 2, Resolved = 3, Needles = 4 };
@@ -54,19 +58,23 @@ struct LodPrototypeGpu {
     glm::dvec4 limits{0.0};       // lim1, lim2, lim3 (scale 1), lod scale
     glm::vec4 sphere{0.0f};       // tree space
     glm::vec4 cone{0.0f};         // x rim radius
-    glm::uvec4 limitsGiven{0u};   // xyz given by the scene; w first command of the prototype
+    glm::uvec4 limitsGiven{0u};   // xyz given by the scene
     glm::uvec4 items{0u};         // needles, wood, cones, twigs
+    glm::uvec4 orderFirst{0u};    // their first order entry in LodPass's merged buffers
+    glm::uvec4 pad{0u};           // std430: the dvec4 makes the array stride a multiple of 32
 };
-static_assert(sizeof(LodPrototypeGpu) == 96, "LodPrototypeGpu must match glsl/lod/gpu_lod.glsl");
+static_assert(sizeof(LodPrototypeGpu) == 128, "LodPrototypeGpu must match glsl/lod/gpu_lod.glsl");
 
-// Item counts of one prototype's kinds (LodPass's buffers).
+// Item counts of one prototype's kinds, and where their orders start (LodPass's merged buffers).
 struct LodPrototypeItems {
     std::uint32_t needles = 0, wood = 0, cones = 0, twigs = 0;
+    glm::uvec4 orderFirst{0u}; // needles, wood, cones, twigs
 };
 
 // The inputs of one frame's choice.
 struct GpuLodFrame {
     GLuint instances = 0; // the resident TreeInstanceGpu of every World instance (LodPass)
+    GLuint prototypes = 0; // the resident prototype of every World instance (LodPass)
     Frustum frustum;
     int forcedLevel = 0; // 1-4, or 0 for auto
     const scene::LodSettings* lod = nullptr; // the limits given and the fade band
@@ -81,7 +89,7 @@ struct GpuLodCounts {
     std::uint64_t frame = 0;       // the frame they belong to (frames counted from 1)
     std::array<std::uint32_t, 5> treesPerLevel{};
     std::uint32_t fading = 0, culled = 0, crossing = 0;
-    std::vector<std::uint32_t> groupDraws; // [program * prototypes + prototype]
+    std::vector<std::uint32_t> groupDraws; // [program * prototypes + prototype] (stats)
     std::vector<std::uint32_t> woodDraws;  // per prototype
 };
 
@@ -116,14 +124,14 @@ public:
     GLuint counters() const { return counters_.id(); }
     bool indirectCount() const { return indirectCount_; }
     // Byte offsets: the element commands of section s (0-3 wood of programs 1-4, 4 twigs,
-    // 5 resolved cones, 6 needles) for prototype p; its sprites; its level-4 command; the count
-    // of group (program, p) in counters().
-    GLintptr elementOffset(int section, std::size_t prototype) const;
-    GLintptr arrayOffset(std::size_t prototype) const;
+    // 5 resolved cones, 6 needles), every prototype's; level 4's command of prototype p; the
+    // count of the group of `program` (prototype p's for level 4, every prototype's else) in
+    // counters(). Level 2's sprites are at offset 0 of arrayCommands().
+    GLintptr elementOffset(int section) const;
     GLintptr volumeOffset(std::size_t prototype) const;
-    GLintptr countOffset(LodProgramKind program, std::size_t prototype) const;
-    // The most commands a (program, prototype) group can hold: the prototype's instances.
-    GLsizei capacity(std::size_t prototype) const { return static_cast<GLsizei>(instancesOf_[prototype]); }
+    GLintptr countOffset(LodProgramKind program, std::size_t prototype = 0) const;
+    // The most commands a group can hold: every instance.
+    GLsizei capacity() const { return static_cast<GLsizei>(world_.instances.size()); }
 
     // GPU memory: resident per instance (the spheres and prototypes here, not the
     // TreeInstanceGpu), per-frame working buffers (keys, records, commands, counters), per
@@ -143,12 +151,11 @@ private:
           cullResolved_ = -1, cullBuckets_ = -1;
     GLint sortK_ = -1, sortJ_ = -1, sortPrepare_ = -1;
     GLint buildCulling_ = -1;
-    gl::Buffer spheres_, prototypeOf_, prototypes_, keys_, drawInfo_, counters_, records_;
+    gl::Buffer spheres_, prototypes_, keys_, drawInfo_, counters_, records_;
     gl::Buffer elementCommands_, arrayCommands_, volumeCommands_, sortDispatch_;
     int groupBits_ = 2;
     std::array<gl::Buffer, kCounterFrames> counterRing_;
     std::vector<LodPrototypeGpu> prototypeData_;
-    std::vector<std::uint32_t> instancesOf_, firstOf_;
     std::vector<std::uint32_t> counterData_; // reserved: read back without allocating
     bool wholeTrees_ = false;
     bool indirectCount_ = false;

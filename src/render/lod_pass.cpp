@@ -39,13 +39,22 @@ std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree) {
 
 namespace {
 
-// The kind's items, their clusters, and its back-to-front orders for every bucket direction.
+// A kind's items of every prototype, gathered at start-up (LodPass::KindBuffers).
+template <class T> struct KindStaging {
+    std::vector<T> items;
+    std::vector<std::uint32_t> orders, clusters;
+};
+
+// Appends one prototype's items of a kind, their clusters, and its back-to-front orders for
+// every bucket direction (of the merged item indices).
 template <class T, class Kind>
 void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, const std::vector<std::uint32_t>& clusters,
-               std::uint32_t clusterCount, std::int64_t& bytes, Kind& kind) {
-    kind.items = gl::staticBuffer(items, bytes);
+               std::uint32_t clusterCount, KindStaging<T>& staging, Kind& kind) {
+    kind.first = static_cast<GLint>(staging.items.size());
+    kind.orderFirst = static_cast<GLint>(staging.orders.size());
     kind.count = static_cast<GLint>(items.size());
-    kind.clusters = gl::staticBuffer(clusters, bytes);
+    staging.items.insert(staging.items.end(), items.begin(), items.end());
+    staging.clusters.insert(staging.clusters.end(), clusters.begin(), clusters.end());
     kind.perCluster.assign(clusterCount, 0);
     for (std::uint32_t c : clusters) ++kind.perCluster[c];
     // The 26 sorts (linear-time counting sorts, render/lod.hpp) are independent: one per
@@ -63,7 +72,8 @@ void buildKind(const std::vector<T>& items, std::vector<glm::vec3> keyPoints, co
     for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
     work();
     for (std::thread& t : pool) t.join();
-    kind.orders = gl::staticBuffer(orders, bytes);
+    for (std::uint32_t& o : orders) o += static_cast<std::uint32_t>(kind.first);
+    staging.orders.insert(staging.orders.end(), orders.begin(), orders.end());
     kind.keyPoints = std::move(keyPoints);
 }
 
@@ -90,6 +100,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     const std::map<std::string, std::string> items = lodItemDefines();
     auto withItems = [&](std::map<std::string, std::string> d) {
         d.insert(items.begin(), items.end());
+        d.emplace("LOD_PROTOTYPES", "1"); // the constants from the prototype's record (lod/lod_prototype.glsl)
         return variant.defines(d);
     };
     needleProgram_ = LodProgram(shaders.program({"lod/strip.vert", "lod/needle_strip.frag"},
@@ -111,42 +122,61 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     const gl::Program coneTableProgram = shaders.program({"lod/cone_table.comp"}, {{"CONE_NODES", "8"}});
 
     std::size_t maxItems = 1;
+    KindStaging<NeedleGpu> needles;
+    KindStaging<SegmentGpu> wood;
+    KindStaging<ConeGpu> cones;
+    KindStaging<TwigGpu> twigs;
+    std::vector<LodPrototypeShadingGpu> shading;
+    std::vector<float> twigLight;
+    std::vector<glm::vec4> clusterSpheres;
+    // The cone halves' tables, one per prototype in turn (lod/cone_table.comp writes each).
+    coneTables_ = gl::Buffer::create();
+    const GLsizeiptr coneTableBytes = static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4));
+    glNamedBufferStorage(coneTables_.id(), std::max<GLsizeiptr>(1, static_cast<GLsizeiptr>(world.prototypes.size())) * coneTableBytes,
+                         nullptr, 0);
+    geometryBytes_ += static_cast<std::int64_t>(world.prototypes.size()) * coneTableBytes;
     for (const world::Prototype& src : world.prototypes) {
         const forest::TreeModel& m = src.model;
+        const std::size_t index = prototypes_.size();
         PrototypeGpu p;
+        LodPrototypeShadingGpu s;
         const forest::NeedleParams& np = m.cone.params;
-        p.needleParams = glm::vec4(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
-                                   static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
-        p.twigRadius = static_cast<float>(m.cone.rimRadiusWorld);
+        s.needles = glm::vec4(static_cast<float>(np.needlesPerCone), static_cast<float>(np.needleRadiusWorld),
+                              static_cast<float>(np.needleLengthWorld), static_cast<float>(np.needleAngleRad));
+        s.shape.z = static_cast<float>(m.cone.rimRadiusWorld);
         // 512 x 4 and 128 rows x 2 rolls (render/table_cache.cpp): the one-twig test needs both
         // (64 x 1 gave +29 % at level 3). Cached on disk, shared by prototypes of equal needles.
         const NeedleTables& tables = tableCache.get(np);
         p.coneUnion = tables.coneUnion;
         p.twigOverlap = tables.twigOverlap;
+        s.coneUnion = tables.coneUnion;
+        s.twigOverlap = tables.twigOverlap;
         // Level 1's strip overlap (render::stripOverlapTable) for a twig of this prototype's
         // mean cone count and spacing; a tree without twigs has no needle strips to scale.
-        p.stripOverlap.fill(1.0f);
+        s.stripOverlap.fill(1.0f);
         if (!m.twigs.empty()) {
-            double cones = 0, dh = 0;
+            double coneCount = 0, dh = 0;
             for (const forest::TwigPlacement& t : m.twigs) {
-                cones += t.coneCount;
+                coneCount += t.coneCount;
                 dh += forest::twigConeSpacingWorld(m.cone, t);
             }
             const double n = static_cast<double>(m.twigs.size());
-            p.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
+            s.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(coneCount / n)), dh / n);
         }
-        p.needle = src.needle;
-        p.coneTable = gl::Buffer::create();
-        glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
-        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uPhi"), p.needleParams.w);
-        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uShininess"), p.needle.shininess);
+        s.needleDiffuse = glm::vec4(src.needle.diffuse, src.needle.shininess);
+        s.needleSpecular = glm::vec4(src.needle.specular, 0.0f);
+        s.barkDiffuse = glm::vec4(src.bark.diffuse, src.bark.shininess);
+        s.barkSpecular = glm::vec4(src.bark.specular, 0.0f);
+        s.barkUpperDiffuse = glm::vec4(src.barkUpperDiffuse, 0.0f);
+        s.shape.x = src.barkBandTree.x;
+        s.shape.y = src.barkBandTree.y;
+        s.bases.y = static_cast<std::uint32_t>(index * kConeTableCells);
+        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uPhi"), s.needles.w);
+        glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uShininess"), src.needle.shininess);
         glUseProgram(coneTableProgram.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
+        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, coneTables_.id(),
+                          static_cast<GLintptr>(index) * coneTableBytes, coneTableBytes);
         glDispatchCompute((kConeTableCells + 63) / 64, 1, 1);
-        geometryBytes_ += static_cast<std::int64_t>(kConeTableCells * sizeof(glm::vec4));
-        p.bark = src.bark;
-        p.barkUpperDiffuse = src.barkUpperDiffuse;
-        p.barkBandTree = src.barkBandTree;
         // Level 3's light: which needles of this prototype's twigs the eye sees, ray cast once
         // from its explicit needles over the cone spacings its twigs use (docs/twig.md).
         {
@@ -161,43 +191,55 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
             const forest::TwigLightTable table =
                 forest::twigLightTable(np, minDh / np.needleLengthWorld, maxDh / np.needleLengthWorld, 12000, 150000, 1,
                                        0, forest::defaultTwigLightCacheDir());
-            p.twigLightTable = gl::staticBuffer(table.entries, geometryBytes_);
+            s.bases.z = static_cast<std::uint32_t>(twigLight.size());
+            twigLight.insert(twigLight.end(), table.entries.begin(), table.entries.end());
         }
 
         p.clusters = treeClusters(m);
-        {
-            std::vector<glm::vec4> spheres;
-            for (const ClusterSphere& c : p.clusters.spheres) spheres.emplace_back(c.centreTree, c.radiusTree);
-            p.clusterSpheres = gl::staticBuffer(spheres, geometryBytes_);
-        }
+        s.bases.x = static_cast<std::uint32_t>(clusterSpheres.size());
+        for (const ClusterSphere& c : p.clusters.spheres) clusterSpheres.emplace_back(c.centreTree, c.radiusTree);
         std::vector<glm::vec3> keys;
         std::size_t needleCount = 0;
         if (needleStrips) {
-            const std::vector<NeedleGpu> needles = explicitNeedles(m);
-            for (const NeedleGpu& n : needles) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
-            buildKind(needles, keys, p.clusters.needleCluster, p.clusters.count(), geometryBytes_, p.needles);
-            needleCount = needles.size();
+            const std::vector<NeedleGpu> items = explicitNeedles(m);
+            for (const NeedleGpu& n : items) keys.push_back(glm::vec3(n.baseLength) + glm::vec3(n.directionRadius) * (0.5f * n.baseLength.w));
+            buildKind(items, keys, p.clusters.needleCluster, p.clusters.count(), needles, p.needles);
+            needleCount = items.size();
         }
 
-        const std::vector<SegmentGpu> wood = branchSegments(m);
+        const std::vector<SegmentGpu> segments = branchSegments(m);
         keys.clear();
-        for (const SegmentGpu& s : wood) keys.push_back(glm::vec3(s.baseLength) + glm::vec3(s.axisRadiusBase) * (0.5f * s.baseLength.w));
-        buildKind(wood, keys, p.clusters.woodCluster, p.clusters.count(), geometryBytes_, p.wood);
+        for (const SegmentGpu& w : segments) keys.push_back(glm::vec3(w.baseLength) + glm::vec3(w.axisRadiusBase) * (0.5f * w.baseLength.w));
+        buildKind(segments, keys, p.clusters.woodCluster, p.clusters.count(), wood, p.wood);
 
-        const std::vector<ConeGpu> cones = needleCones(m);
+        const std::vector<ConeGpu> coneItems = needleCones(m);
         keys.clear();
         const float reach = static_cast<float>(0.5 * m.cone.axialReachWorld);
-        for (const ConeGpu& c : cones) keys.push_back(glm::vec3(c.apex) + glm::vec3(c.axis) * reach);
-        buildKind(cones, keys, p.clusters.coneCluster, p.clusters.count(), geometryBytes_, p.cones);
+        for (const ConeGpu& c : coneItems) keys.push_back(glm::vec3(c.apex) + glm::vec3(c.axis) * reach);
+        buildKind(coneItems, keys, p.clusters.coneCluster, p.clusters.count(), cones, p.cones);
 
-        const std::vector<TwigGpu> twigs = twigCylinders(m);
+        const std::vector<TwigGpu> twigItems = twigCylinders(m);
         keys.clear();
-        for (const TwigGpu& t : twigs) keys.push_back(glm::vec3(t.baseLength) + glm::vec3(t.axisSpacing) * (0.5f * t.baseLength.w));
-        buildKind(twigs, keys, p.clusters.twigCluster, p.clusters.count(), geometryBytes_, p.twigs);
+        for (const TwigGpu& t : twigItems) keys.push_back(glm::vec3(t.baseLength) + glm::vec3(t.axisSpacing) * (0.5f * t.baseLength.w));
+        buildKind(twigItems, keys, p.clusters.twigCluster, p.clusters.count(), twigs, p.twigs);
 
-        maxItems = std::max({maxItems, needleCount, wood.size(), cones.size(), twigs.size()});
+        maxItems = std::max({maxItems, needleCount, segments.size(), coneItems.size(), twigItems.size()});
         prototypes_.push_back(std::move(p));
+        shading.push_back(s);
     }
+    // The merged buffers: one per kind and table, whatever the number of prototypes.
+    auto upload = [&](const auto& staging, KindBuffers& b) {
+        b.items = gl::staticBuffer(staging.items, geometryBytes_);
+        b.orders = gl::staticBuffer(staging.orders, geometryBytes_);
+        b.clusters = gl::staticBuffer(staging.clusters, geometryBytes_);
+    };
+    upload(needles, needles_);
+    upload(wood, wood_);
+    upload(cones, cones_);
+    upload(twigs, twigs_);
+    shading_ = gl::staticBuffer(shading, geometryBytes_);
+    twigLightTables_ = gl::staticBuffer(twigLight, geometryBytes_);
+    clusterSpheres_ = gl::staticBuffer(clusterSpheres, geometryBytes_);
     // Level 4: the whole tree, integrated from level 3's twigs and wood (the same tables).
     if (wholeTrees) {
         std::vector<TreeVolumeInputs> volumeInputs;
@@ -231,6 +273,10 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     for (const forest::TreeInstance& t : world.instances)
         instances.push_back({glm::vec4(t.position, t.scale), glm::vec4(t.tint, t.rotationY)});
     instances_ = gl::staticBuffer(instances, instanceBytes_);
+    std::vector<std::uint32_t> prototypeOf;
+    prototypeOf.reserve(world.instances.size());
+    for (const forest::TreeInstance& t : world.instances) prototypeOf.push_back(static_cast<std::uint32_t>(t.prototype));
+    instancePrototypes_ = gl::staticBuffer(prototypeOf, instanceBytes_);
     // The CPU path: two records per tree, a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
     recordData_.reserve(slots);
@@ -239,71 +285,46 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     // The GPU-driven frames (not the sun's view, which stays on the CPU path).
     if (!variant.shadowCaster && gpuLodSupported()) {
         std::vector<LodPrototypeItems> counts;
+        auto u = [](GLint v) { return static_cast<std::uint32_t>(v); };
         for (const PrototypeGpu& p : prototypes_)
-            counts.push_back({static_cast<std::uint32_t>(p.needles.count), static_cast<std::uint32_t>(p.wood.count),
-                              static_cast<std::uint32_t>(p.cones.count), static_cast<std::uint32_t>(p.twigs.count)});
+            counts.push_back({u(p.needles.count), u(p.wood.count), u(p.cones.count), u(p.twigs.count),
+                              glm::uvec4(u(p.needles.orderFirst), u(p.wood.orderFirst), u(p.cones.orderFirst), u(p.twigs.orderFirst))});
         gpu_ = std::make_unique<GpuLod>(shaders, world, counts, treeVolumes_ != nullptr);
     }
 }
 
 LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     const GLuint id = program.id();
-    diffuse = glGetUniformLocation(id, "uDiffuse");
-    specular = glGetUniformLocation(id, "uSpecular");
-    shininess = glGetUniformLocation(id, "uShininess");
     fade = glGetUniformLocation(id, "uFade");
     lodDraw = glGetUniformLocation(id, "uLodDraw");
     frustum = glGetUniformLocation(id, "uFrustum");
     woodPass = glGetUniformLocation(id, "uWoodPass");
-    needles = glGetUniformLocation(id, "uNeedles");
-    twigRadius = glGetUniformLocation(id, "uTwigRadius");
-    coneUnion = glGetUniformLocation(id, "uConeUnion");
-    twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
-    stripOverlap = glGetUniformLocation(id, "uStripOverlap");
-    skyPrototype = glGetUniformLocation(id, "uSkyPrototype");
-    barkUpperDiffuse = glGetUniformLocation(id, "uBarkUpperDiffuse");
-    barkBand = glGetUniformLocation(id, "uBarkBand");
 }
 
-void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Material& m, float weight) const {
-    const GLuint id = lp.program.id();
-    glProgramUniform1f(id, lp.fade, weight);
-    if (lp.prototype == index) return;
-    lp.prototype = index;
-    const PrototypeGpu& p = prototypes_[index];
-    glProgramUniform3fv(id, lp.diffuse, 1, &m.diffuse.x);
-    glProgramUniform3fv(id, lp.specular, 1, &m.specular.x);
-    glProgramUniform1f(id, lp.shininess, m.shininess);
-    // Only the programs that declare them (a location of -1 is not sent).
-    if (lp.needles >= 0) glProgramUniform4fv(id, lp.needles, 1, &p.needleParams.x);
-    if (lp.twigRadius >= 0) glProgramUniform1f(id, lp.twigRadius, p.twigRadius);
-    if (lp.skyPrototype >= 0) glProgramUniform1i(id, lp.skyPrototype, static_cast<GLint>(index));
-    if (lp.coneUnion >= 0) glProgramUniform1fv(id, lp.coneUnion, kConeUnionEntries, p.coneUnion.data());
-    if (lp.twigOverlap >= 0)
-        glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
-    if (lp.stripOverlap >= 0) glProgramUniform1fv(id, lp.stripOverlap, kStripOverlapWidths, p.stripOverlap.data());
-    if (lp.barkUpperDiffuse >= 0) { // the wood program: the bark by height (lib/bark.glsl)
-        glProgramUniform3fv(id, lp.barkUpperDiffuse, 1, &p.barkUpperDiffuse.x);
-        glProgramUniform2fv(id, lp.barkBand, 1, &p.barkBandTree.x);
-    }
-}
-
-void LodPass::bindKind(const Kind& kind, const PrototypeGpu& p) const {
+void LodPass::bindKind(const KindBuffers& kind) const {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeItemBinding, kind.items.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kItemClusterBinding, kind.clusters.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kClusterSphereBinding, p.clusterSpheres.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, kind.orders.id());
 }
 
-void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int bucket, GLenum mode,
-                       const forest::TreeInstance& tree, glm::vec3 eye) {
+void LodPass::bindShared() const {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, instancePrototypes_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodPrototypeShadingBinding, shading_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kClusterSphereBinding, clusterSpheres_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, coneTables_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, twigLightTables_.id());
+}
+
+void LodPass::drawKind(const LodProgram& lp, const KindBuffers& buffers, const Kind& kind, int slot, int bucket,
+                       GLenum mode, const forest::TreeInstance& tree, glm::vec3 eye) {
     if (kind.count <= 0) return;
     const GLuint id = lp.program.id();
     glUseProgram(id);
     // The record through the base instance (or the uniform without draw parameters).
     if (lp.lodDraw >= 0) glProgramUniform1i(id, lp.lodDraw, slot);
-    bindKind(kind, prototypes_[tree.prototype]);
-    GLint first = bucket * kind.count; // the bucket's order, through the first vertex
+    bindKind(buffers);
+    GLint first = kind.orderFirst + bucket * kind.count; // the bucket's order, through the first vertex
     if (exactOrder_) {
         // Exact: the items' own distances to the eye, farthest first.
         std::vector<glm::vec3> world(kind.keyPoints.size());
@@ -313,6 +334,7 @@ void LodPass::drawKind(const LodProgram& lp, const Kind& kind, int slot, int buc
         std::vector<float> d2(world.size());
         for (std::size_t i = 0; i < world.size(); ++i) d2[i] = glm::dot(world[i] - eye, world[i] - eye);
         std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return d2[a] > d2[b]; });
+        for (std::uint32_t& o : order) o += static_cast<std::uint32_t>(kind.first); // merged item indices
         glNamedBufferSubData(exactOrder_Buffer_.id(), 0, static_cast<GLsizeiptr>(order.size() * sizeof(std::uint32_t)), order.data());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodOrderBinding, exactOrder_Buffer_.id());
         first = 0;
@@ -370,7 +392,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     }
     glNamedBufferSubData(records_.id(), 0, static_cast<GLsizeiptr>(recordData_.size() * sizeof(LodDrawRecord)), recordData_.data());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, records_.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
+    bindShared();
     setFrustum(frustum);
     if (!maskData_.empty()) {
         // Grown (doubling) only when a frame has more crossing trees than any before.
@@ -410,8 +432,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         if (!draws[i].drawWood || draws[i].level == 4) continue;
         const forest::TreeInstance& tree = world_.instances[draws[i].instance];
         const PrototypeGpu& p = prototypes_[tree.prototype];
-        usePrototype(woodProgram_, tree.prototype, p.bark, 1.0f);
-        drawKind(woodProgram_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, tree, eye);
+        drawKind(woodProgram_, wood_, p.wood, static_cast<int>(i), bucketOf(draws[i]), GL_TRIANGLES, tree, eye);
     }
 
     // Everything else blended back to front (premultiplied), without depth writes.
@@ -447,29 +468,22 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             continue;
         }
         if (d.drawWood) {
-            usePrototype(woodProgram_, tree.prototype, p.bark, d.woodWeight);
-            drawKind(woodProgram_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye);
+            drawKind(woodProgram_, wood_, p.wood, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.wood, frame_.woodStrips);
         }
         if (d.level == 1) {
-            usePrototype(needleProgram_, tree.prototype, p.needle, d.weight);
-            drawKind(needleProgram_, p.needles, slot, bucket, GL_TRIANGLES, tree, eye);
+            drawKind(needleProgram_, needles_, p.needles, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.needles, frame_.needleStrips);
         } else if (d.level == 2 && coneResolved(d, pixelAngle, eye)) {
-            usePrototype(coneResolvedProgram_, tree.prototype, p.needle, d.weight);
-            drawKind(coneResolvedProgram_, p.cones, slot, bucket, GL_TRIANGLES, tree, eye);
+            drawKind(coneResolvedProgram_, cones_, p.cones, slot, bucket, GL_TRIANGLES, tree, eye);
             const std::int64_t before = frame_.conePoints;
             countDrawn(p.cones, frame_.conePoints);
             frame_.conesResolved += frame_.conePoints - before;
         } else if (d.level == 2) {
-            usePrototype(coneProgram_, tree.prototype, p.needle, d.weight);
-            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, p.coneTable.id());
-            drawKind(coneProgram_, p.cones, slot, bucket, GL_POINTS, tree, eye);
+            drawKind(coneProgram_, cones_, p.cones, slot, bucket, GL_POINTS, tree, eye);
             countDrawn(p.cones, frame_.conePoints);
         } else {
-            usePrototype(twigProgram_, tree.prototype, p.needle, d.weight);
-            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, p.twigLightTable.id());
-            drawKind(twigProgram_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye);
+            drawKind(twigProgram_, twigs_, p.twigs, slot, bucket, GL_TRIANGLES, tree, eye);
             countDrawn(p.twigs, frame_.twigStrips);
         }
     }
@@ -482,15 +496,15 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
 
 namespace conifer::render {
 
-void LodPass::multiDraw(const LodProgram& lp, GLenum mode, GLintptr commands, LodProgramKind group, std::size_t prototype) {
-    const GLsizei capacity = gpu_->capacity(prototype);
+void LodPass::multiDraw(const LodProgram& lp, GLenum mode, GLintptr commands, LodProgramKind group) {
+    const GLsizei capacity = gpu_->capacity();
     if (capacity <= 0) return;
     glUseProgram(lp.program.id());
     const void* indirect = reinterpret_cast<const void*>(commands);
-    // The group's draws, back to front, as many as the compute pass counted (or its whole
-    // section, the unused commands empty, without GL_ARB_indirect_parameters).
+    // The group's draws, back to front across prototypes, as many as the compute pass counted
+    // (or its whole section, the unused commands empty, without GL_ARB_indirect_parameters).
     if (gpu_->indirectCount()) {
-        const GLintptr count = gpu_->countOffset(group, prototype);
+        const GLintptr count = gpu_->countOffset(group);
         if (mode == GL_POINTS) glMultiDrawArraysIndirectCountARB(GL_POINTS, indirect, count, capacity, 0);
         else glMultiDrawElementsIndirectCountARB(GL_TRIANGLES, GL_UNSIGNED_INT, indirect, count, capacity, 0);
     } else {
@@ -504,9 +518,10 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     frame_ = {};
     GpuLodFrame in = f;
     in.instances = instances_.id();
+    in.prototypes = instancePrototypes_.id();
     gpu_->run(in);
 
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeInstanceBinding, instances_.id());
+    bindShared();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, gpu_->records());
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
     if (gpu_->indirectCount()) glBindBuffer(GL_PARAMETER_BUFFER_ARB, gpu_->counters());
@@ -522,15 +537,13 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
-    for (std::size_t p = 0; p < protos; ++p) {
-        usePrototype(woodProgram_, p, prototypes_[p].bark, 1.0f);
-        bindKind(prototypes_[p].wood, prototypes_[p]);
-        for (int s = 0; s < 4; ++s) multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s, p), itemPrograms[s], p);
-    }
+    bindKind(wood_);
+    for (int s = 0; s < 4; ++s) multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s), itemPrograms[s]);
 
-    // Then the blended levels far to near (4, 3, 2, 1), each prototype's draws back to front:
-    // per group its thin wood, then its items (docs/lod.md, "GPU-driven frames", on how this
-    // differs from the CPU path's per-tree interleaving).
+    // Then the blended levels far to near (4, 3, 2, 1), each level's draws of every prototype
+    // back to front: per program its thin wood, then its items (docs/lod.md, "GPU-driven
+    // frames", on how this differs from the CPU path's per-tree interleaving). Level 4's
+    // volumes are one draw per prototype (its textures), its trees back to front.
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -544,40 +557,31 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
         }
         glBindVertexArray(emptyVao_.id());
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
+        bindShared(); // the volumes bind their own tables
     }
     for (int s = 0; s < 4; ++s) {
         const LodProgramKind group = itemPrograms[s];
-        for (std::size_t p = 0; p < protos; ++p) {
-            const PrototypeGpu& pg = prototypes_[p];
-            usePrototype(woodProgram_, p, pg.bark, 1.0f);
-            bindKind(pg.wood, pg);
-            multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s, p), group, p);
-            switch (group) {
-            case LodProgramKind::Twigs:
-                usePrototype(twigProgram_, p, pg.needle, 1.0f);
-                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTwigLightTableBinding, pg.twigLightTable.id());
-                bindKind(pg.twigs, pg);
-                multiDraw(twigProgram_, GL_TRIANGLES, gpu_->elementOffset(4, p), group, p);
-                break;
-            case LodProgramKind::Sprites:
-                usePrototype(coneProgram_, p, pg.needle, 1.0f);
-                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, pg.coneTable.id());
-                bindKind(pg.cones, pg);
-                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->arrayCommands());
-                multiDraw(coneProgram_, GL_POINTS, gpu_->arrayOffset(p), group, p);
-                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
-                break;
-            case LodProgramKind::Resolved:
-                usePrototype(coneResolvedProgram_, p, pg.needle, 1.0f);
-                bindKind(pg.cones, pg);
-                multiDraw(coneResolvedProgram_, GL_TRIANGLES, gpu_->elementOffset(5, p), group, p);
-                break;
-            default:
-                usePrototype(needleProgram_, p, pg.needle, 1.0f);
-                bindKind(pg.needles, pg);
-                multiDraw(needleProgram_, GL_TRIANGLES, gpu_->elementOffset(6, p), group, p);
-                break;
-            }
+        bindKind(wood_);
+        multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s), group);
+        switch (group) {
+        case LodProgramKind::Twigs:
+            bindKind(twigs_);
+            multiDraw(twigProgram_, GL_TRIANGLES, gpu_->elementOffset(4), group);
+            break;
+        case LodProgramKind::Sprites:
+            bindKind(cones_);
+            glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->arrayCommands());
+            multiDraw(coneProgram_, GL_POINTS, 0, group);
+            glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
+            break;
+        case LodProgramKind::Resolved:
+            bindKind(cones_);
+            multiDraw(coneResolvedProgram_, GL_TRIANGLES, gpu_->elementOffset(5), group);
+            break;
+        default:
+            bindKind(needles_);
+            multiDraw(needleProgram_, GL_TRIANGLES, gpu_->elementOffset(6), group);
+            break;
         }
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);

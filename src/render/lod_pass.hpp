@@ -6,15 +6,19 @@
 //   level 3: every twig a strip over its cylinder (glsl/lod/strip.vert + twig_strip.frag);
 //   the trunk and branches at every level: strips; those at least a pixel wide are opaque and
 //   drawn first with depth writes, the thinner ones blended with their tree.
-// Built once per World: per prototype the needles, wood segments, cones and twigs (SSBOs),
-// and for each of kOrderBuckets view directions a back-to-front order of each kind (a uint
-// per item); every instance's TreeInstanceGpu, resident. A draw of a tree at a level reads
+// Built once per World: per kind (needles, wood segments, cones, twigs) one SSBO of every
+// prototype's items in turn, and for each of kOrderBuckets view directions a back-to-front
+// order of each prototype's items (a uint per item, the merged item index); per prototype its
+// constants (LodPrototypeShadingGpu, one SSBO, lod/lod_prototype.glsl) and tables (cone
+// halves, twig light, cluster spheres: one buffer each, the prototypes' in turn); every
+// instance's TreeInstanceGpu and prototype, resident. So a draw of any prototype's trees
+// needs no state of its own, and one multi-draw covers every prototype. A draw of a tree at a level reads
 // its draw record (render::LodDrawRecord: instance, fade weights, cluster culling) through
 // its base instance, and its bucket's order through its first vertex (glsl/lod/lod_items.glsl).
 // Two ways to fill them per frame:
 //   drawGpu (the default, render/gpu_lod.hpp): compute passes choose, sort and write the
-//     records and indirect commands; the CPU issues one multi-draw per level program,
-//     prototype and kind, whatever the number of trees;
+//     records and indirect commands; the CPU issues one multi-draw per level program and
+//     kind (level 4: per prototype), whatever the number of trees and prototypes;
 //   draw (the CPU path, kept to check the GPU one and for the sun's view): the records of
 //     the given draws (16 bytes per tree and level) and a draw call per tree and kind; the CPU
 //     vectors are reserved at construction, so a steady frame allocates nothing.
@@ -68,6 +72,25 @@ struct TwigGpu {
     glm::vec4 axisSpacing; // xyz unit axis, w cone spacing dh
 };
 static_assert(sizeof(TwigGpu) == 32, "TwigGpu must match glsl/lod/strip.vert");
+
+// One prototype's constants for the level programs 1-3 (glsl/lod/lod_prototype.glsl).
+struct LodPrototypeShadingGpu {
+    glm::vec4 needleDiffuse{0.0f};    // xyz kd, w shininess
+    glm::vec4 needleSpecular{0.0f};   // xyz ks
+    glm::vec4 barkDiffuse{0.0f};      // xyz kd below the bark band, w shininess
+    glm::vec4 barkSpecular{0.0f};     // xyz ks
+    glm::vec4 barkUpperDiffuse{0.0f}; // xyz kd above the band
+    glm::vec4 needles{0.0f};          // N, r, l, phi
+    glm::vec4 shape{0.0f};            // xy the bark band (tree space), z twig radius
+    glm::uvec4 bases{0u};             // x first cluster sphere, y first cone-table cell, z first twig-light word
+    std::array<float, kConeUnionEntries> coneUnion{};
+    TwigOverlapTable twigOverlap{};
+    StripOverlapTable stripOverlap{};
+    std::array<float, 3> pad{}; // std430: the struct's size a multiple of 16
+};
+static_assert(sizeof(LodPrototypeShadingGpu) == 1760, "LodPrototypeShadingGpu must match glsl/lod/lod_prototype.glsl");
+static_assert(kConeUnionEntries == 33 && std::tuple_size_v<TwigOverlapTable> == 357 && kStripOverlapWidths == 15,
+              "the table sizes of glsl/lod/lod_prototype.glsl");
 
 std::vector<ConeGpu> needleCones(const forest::TreeModel& tree);
 std::vector<TwigGpu> twigCylinders(const forest::TreeModel& tree);
@@ -144,54 +167,46 @@ public:
     bool hasNeedleStrips() const { return needleStrips_; }
 
 private:
+    // One kind's items of every prototype: the prototypes' items in turn, the clusters of
+    // each (the prototype's cluster index), the orders (kOrderBuckets per prototype).
+    struct KindBuffers {
+        gl::Buffer items, orders, clusters;
+    };
+    // One prototype's share of a kind.
     struct Kind {
-        gl::Buffer items, orders; // orders: kOrderBuckets x count
-        gl::Buffer clusters;      // the cluster of each item
-        std::vector<std::uint32_t> perCluster; // items in each cluster (stats)
+        GLint first = 0;      // its first item in KindBuffers::items
+        GLint orderFirst = 0; // its first order entry: bucket b's order at orderFirst + b count
         GLint count = 0;
+        std::vector<std::uint32_t> perCluster; // items in each cluster (stats)
         std::vector<glm::vec3> keyPoints; // tree space, for the exact order
     };
-    // A level program, its uniform locations (looked up once), and the prototype whose material
-    // and tables it holds: uniforms persist in the program, so they are sent again only when a
-    // draw's prototype differs from the last one's (once in all for a one-prototype scene).
+    // A level program and its uniform locations (looked up once); the per-prototype
+    // constants are the prototype's record (lod/lod_prototype.glsl), not uniforms.
     struct LodProgram {
         gl::Program program;
-        GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
-              woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1, lodDraw = -1,
-              frustum = -1, stripOverlap = -1, barkUpperDiffuse = -1, barkBand = -1,
-              skyPrototype = -1; // lib/sky_occlusion.glsl (per prototype: each GPU-driven multi-draw is one prototype's)
-        std::size_t prototype = SIZE_MAX;
+        GLint fade = -1, woodPass = -1, lodDraw = -1, frustum = -1;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
     };
     struct PrototypeGpu {
         Kind needles, wood, cones, twigs;
-        scene::Material needle, bark;
-        glm::vec3 barkUpperDiffuse{0.0f}; // the bark's colour by height (world::Prototype)
-        glm::vec2 barkBandTree{0.0f};
-        glm::vec4 needleParams; // N, r, l, phi
-        float twigRadius = 0;
-        std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
+        std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable (level 4's inputs)
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
-        StripOverlapTable stripOverlap{};                 // render::stripOverlapTable (level 1)
-        gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
-        gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;
-        gl::Buffer clusterSpheres; // glsl/lod/lod_items.glsl: (centre, radius) per cluster, tree space
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
     // mode GL_POINTS: one vertex per item; GL_TRIANGLES: strips, through stripIndices_.
-    void drawKind(const LodProgram& program, const Kind& kind, int slot, int bucket, GLenum mode,
-                  const forest::TreeInstance& tree, glm::vec3 eye);
-    // Binds the item, cluster and order buffers of `kind` of prototype `p` (both paths).
-    void bindKind(const Kind& kind, const PrototypeGpu& p) const;
+    void drawKind(const LodProgram& program, const KindBuffers& buffers, const Kind& kind, int slot, int bucket,
+                  GLenum mode, const forest::TreeInstance& tree, glm::vec3 eye);
+    // Binds the item, cluster and order buffers of a kind (both paths).
+    void bindKind(const KindBuffers& kind) const;
+    // Binds what every level program reads whatever its kind: the instances, their prototypes,
+    // the prototypes' constants and tables (both paths).
+    void bindShared() const;
     // GPU path: the multi-draw of one group's commands (render/gpu_lod.hpp).
-    void multiDraw(const LodProgram& program, GLenum mode, GLintptr commands, LodProgramKind group, std::size_t prototype);
+    void multiDraw(const LodProgram& program, GLenum mode, GLintptr commands, LodProgramKind group);
     // Every program's frustum planes (the GPU path's cluster test, lod_items.glsl).
     void setFrustum(const Frustum& frustum);
-    // Makes `program` hold prototype `index` (material `m`, needle parameters, tables) and the
-    // cross-fade weight.
-    void usePrototype(LodProgram& program, std::size_t index, const scene::Material& m, float weight) const;
     // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
     bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
@@ -201,6 +216,10 @@ private:
     LodProgram needleProgram_, woodProgram_, coneProgram_, coneResolvedProgram_, twigProgram_;
     gl::VertexArray emptyVao_;
     gl::Buffer instances_;              // every World instance's TreeInstanceGpu, resident
+    gl::Buffer instancePrototypes_;     // every World instance's prototype, resident
+    KindBuffers needles_, wood_, cones_, twigs_; // every prototype's items of each kind
+    gl::Buffer shading_;                // LodPrototypeShadingGpu per prototype
+    gl::Buffer coneTables_, twigLightTables_, clusterSpheres_; // the prototypes' in turn
     gl::Buffer records_, exactOrder_Buffer_; // the CPU path's draw records
     gl::Buffer stripIndices_;           // 6 per item of the largest kind: (0, 1, 2), (2, 1, 3) + 4i
     gl::Buffer maskBuffer_;             // the frame's cluster masks (grown when a frame needs more)

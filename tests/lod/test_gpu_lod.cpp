@@ -2,9 +2,10 @@
 // (FrameRenderer::setCpuLod): on the seed's scenes, at the scene's camera, inside the forest
 // and where the frustum cuts trees, at auto and forced levels, the GPU path draws the same
 // trees at the same levels with the same weights, in the CPU path's back-to-front order
-// within each level and prototype, counts the same per level, and gives the same image but
-// for the pixels where the GPU path's per-group order (a group's thin wood before its
-// foliage, docs/lod.md "GPU-driven frames") blends overlapping trees in another order.
+// within each level across prototypes (level 4: within each prototype), counts the same per
+// level, and gives the same image but for the pixels where the GPU path's per-program order
+// (a level's thin wood before its foliage, docs/lod.md "GPU-driven frames") blends
+// overlapping trees in another order.
 // The differences are printed ("[gpu-lod] ...") and copied into docs/lod.md.
 #include "render/frame_renderer.hpp"
 #include "render/gpu_lod.hpp"
@@ -44,8 +45,10 @@ int levelOf(render::LodProgramKind k) {
 
 // One draw as both paths describe it: instance, weight, thin wood and its weight.
 using DrawKey = std::tuple<std::uint32_t, float, bool, float>;
-// (level, prototype) -> its draws in drawing order.
+// (level, group) -> its draws in drawing order; a group is one multi-draw of the GPU path:
+// levels 1-3 every prototype's trees (0), level 4 each prototype's (its volume tables).
 using Groups = std::map<std::pair<int, std::uint32_t>, std::vector<DrawKey>>;
+std::uint32_t groupOf(int level, std::uint32_t prototype) { return level == 4 ? prototype : 0u; }
 
 Groups cpuGroups(const render::FrameRenderer& r) {
     Groups g;
@@ -53,7 +56,7 @@ Groups cpuGroups(const render::FrameRenderer& r) {
         const std::uint32_t proto = static_cast<std::uint32_t>(r.world().instances[d.instance].prototype);
         // The wood of a level-4 draw is in its volume: neither path draws it as strips.
         const bool wood = d.drawWood && d.level != 4;
-        g[{d.level, proto}].emplace_back(d.instance, d.weight, wood, wood ? d.woodWeight : 1.0f);
+        g[{d.level, groupOf(d.level, proto)}].emplace_back(d.instance, d.weight, wood, wood ? d.woodWeight : 1.0f);
     }
     return g;
 }
@@ -63,7 +66,8 @@ Groups gpuGroups(const render::FrameRenderer& r) {
     for (const render::GpuLod::Draw& d : r.lodPass()->gpuLod().readDraws()) {
         const int level = levelOf(d.program);
         const bool wood = d.wood && level != 4;
-        g[{level, d.prototype}].emplace_back(d.instance, d.fade, wood, wood ? d.woodFade : 1.0f);
+        EXPECT_EQ(d.prototype, r.world().instances.at(d.instance).prototype);
+        g[{level, groupOf(level, d.prototype)}].emplace_back(d.instance, d.fade, wood, wood ? d.woodFade : 1.0f);
     }
     return g;
 }
@@ -98,6 +102,8 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         {"single_simple_pine.json", "4", "scene"},    {"paper_5_2_204_trees.json", "auto", "scene"},
         {"paper_5_2_204_trees.json", "auto", "inside"}, {"paper_5_2_204_trees.json", "auto", "cut"},
         {"paper_5_2_204_trees.json", "3", "cut"},    {"small_forest.json", "auto", "scene"},
+        {"small_forest.json", "3", "scene"},         {"small_forest.json", "2", "cut"},
+        {"forest_stand_100.json", "auto", "scene"},
     };
     std::map<std::string, scene::Scene> scenes;
     for (const Case& c : cases) {
@@ -110,7 +116,9 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         ASSERT_TRUE(r.lodPass() && r.lodPass()->hasGpuLod()) << "the driver lacks what the GPU path needs";
         r.setWaitForLodCounts(true);
         const render::CameraView cam = viewOf(s, r, c.view);
-        render::RenderTarget target(240, 135);
+        // The dense stand (6 species prototypes, ~10^8 fragments at 320x180) smaller.
+        const bool stand = c.sceneFile == "forest_stand_100.json";
+        render::RenderTarget target(stand ? 160 : 240, stand ? 90 : 135);
         const std::string what = c.sceneFile + " level " + c.level + " view " + c.view;
 
         r.setCpuLod(true);
@@ -118,10 +126,9 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         const image::LinearImage cpu = target.read();
         const render::FrameStats cs = r.stats();
         const Groups cg = cpuGroups(r);
-        // The GPU path on every scene: a scene of several prototypes too (where Auto keeps the
-        // CPU path: the GPU path orders each level prototype by prototype).
-        const bool prototypes = r.world().prototypes.size() > 1;
-        r.setLodPath(prototypes ? render::FrameRenderer::LodPath::Gpu : render::FrameRenderer::LodPath::Auto);
+        // The GPU path on every scene, several prototypes too (where Auto keeps the CPU path:
+        // level 4's volumes are drawn prototype by prototype, docs/lod.md).
+        r.setLodPath(render::FrameRenderer::LodPath::Gpu);
         r.render(cam, target);
         const image::LinearImage gpu = target.read();
         const render::FrameStats gs = r.stats();
@@ -139,11 +146,23 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // drawn, the CPU path those its masks keep plus those they cull.
         EXPECT_EQ(gs.proxiesDrawn, cs.proxiesDrawn + cs.proxiesCulled) << what;
         EXPECT_EQ(gs.conesResolved, cs.conesResolved) << what;
-        // Same draws, same weights, same order within each level and prototype.
+        // Same draws, same weights, same order within each level across prototypes (level 4:
+        // within each prototype).
         EXPECT_EQ(gg.size(), cg.size()) << what;
+        // The fade weights within 1e-6: the GPU's double division (the fade band's weight)
+        // need not round as the CPU's does (llvmpipe: 1 float ulp on the stand's fading trees).
         for (const auto& [key, draws] : cg) {
             ASSERT_TRUE(gg.count(key)) << what << ": no GPU draws at level " << key.first;
-            EXPECT_EQ(gg.at(key), draws) << what << ": level " << key.first << " prototype " << key.second;
+            const std::vector<DrawKey>& g = gg.at(key);
+            ASSERT_EQ(g.size(), draws.size()) << what << ": level " << key.first << " group " << key.second;
+            for (std::size_t i = 0; i < draws.size(); ++i) {
+                const auto& [ci, cw, cwood, cww] = draws[i];
+                const auto& [gi, gw, gwood, gww] = g[i];
+                EXPECT_EQ(gi, ci) << what << ": level " << key.first << " group " << key.second << " draw " << i;
+                EXPECT_EQ(gwood, cwood) << what << ": level " << key.first << " draw " << i;
+                EXPECT_NEAR(gw, cw, 1e-6) << what << ": level " << key.first << " draw " << i;
+                EXPECT_NEAR(gww, cww, 1e-6) << what << ": level " << key.first << " draw " << i;
+            }
         }
         // The image.
         ASSERT_EQ(cpu.rgba.size(), gpu.rgba.size());
@@ -167,11 +186,13 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // group order only permutes the blending of overlapping layers.
         if (c.sceneFile == "single_simple_pine.json") {
             EXPECT_EQ(differ, 0u) << what;
-        } else if (prototypes) {
-            // Printed only: the prototype-by-prototype order is why Auto keeps the CPU path here.
-            r.setLodPath(render::FrameRenderer::LodPath::Auto);
-            r.render(cam, target);
-            EXPECT_FALSE(r.stats().gpuLod) << what;
+        } else if (stand) {
+            // 100 interleaved crowns of 6 prototypes: each level's thin wood is drawn before its
+            // foliage (not tree by tree), which in a stand this dense shows wherever a near
+            // tree's thin branches lie over a farther crown; the same stand of one prototype
+            // measures 8.9 % of pixels over 2/255 at 320x180 (docs/lod.md "GPU-driven frames").
+            EXPECT_LE(static_cast<double>(over), 0.15 * pixels) << what;
+            EXPECT_LE(maxAbs, 0.25) << what;
         } else {
             EXPECT_LE(static_cast<double>(over), 0.001 * pixels) << what;
             EXPECT_LE(maxAbs, 0.25) << what;
@@ -297,5 +318,44 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
         // The bitonic sort's dispatches grow with log^2 of the key capacity, not with the trees:
         // at most 48 up to 2^24 keys (render/gpu_lod.cpp).
         EXPECT_LE(work[i].sortPasses, 48);
+    }
+}
+
+// One multi-draw per program and kind covers the trees of every prototype (LodPass's merged
+// buffers): the GPU path's draw calls do not grow with the prototype count, but for level 4's
+// volumes, one draw per prototype (its textures). One prototype against two, forced level 3
+// (no volumes) and auto (the volumes' tables built).
+TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
+    struct Count { std::size_t prototypes = 0, level3 = 0, autoDraws = 0; bool volumes = false; };
+    std::vector<Count> counts;
+    for (const char* file : {"single_simple_pine.json", "small_forest.json"}) {
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setWaitForLodCounts(true);
+        r.setLodPath(render::FrameRenderer::LodPath::Gpu);
+        render::RenderTarget target(96, 54);
+        Count c;
+        c.prototypes = r.world().prototypes.size();
+        for (const char* level : {"3", "auto"}) {
+            scene::LodSettings lod = s.lod;
+            lod.level = level;
+            r.setLod(lod);
+            r.render(render::sceneCamera(s), target);
+            ASSERT_TRUE(r.stats().gpuLod) << file;
+            EXPECT_GT(r.stats().trees, 0u) << file;
+            (std::string(level) == "3" ? c.level3 : c.autoDraws) = r.stats().treeDrawCalls;
+        }
+        c.volumes = r.lodPass()->hasTreeVolumes();
+        std::printf("[gpu-lod-prototypes] %s: %zu prototypes, draw calls level 3 %zu, auto %zu\n", file, c.prototypes,
+                    c.level3, c.autoDraws);
+        counts.push_back(c);
+    }
+    ASSERT_EQ(counts.size(), 2u);
+    EXPECT_EQ(counts[0].prototypes, 1u);
+    EXPECT_EQ(counts[1].prototypes, 2u);
+    EXPECT_EQ(counts[1].level3, counts[0].level3) << "levels 1-3: one multi-draw per program and kind for every prototype";
+    for (const Count& c : counts) {
+        ASSERT_TRUE(c.volumes);
+        EXPECT_EQ(c.autoDraws, c.level3 + c.prototypes) << "level 4: one volume draw per prototype";
     }
 }
