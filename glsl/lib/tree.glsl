@@ -114,9 +114,10 @@ TreeMarch treeVolumeMarchUntil(sampler3D density, TreeVolume v, vec3 origin, vec
 // blocks (Amanatides & Woo 1987). The density is exactly zero outside the occupied blocks, so
 // marching only this stretch changes nothing but where the steps fall; the rays through a
 // conifer's grid box mostly cross empty corners and the air around a bare bole.
-vec2 treeOccupiedSpan(sampler3D occupancy, TreeVolume v, int block, vec3 origin, vec3 dir, vec2 span) {
+// treeOccupiedSpanIn: the grid's blocks at `base` of a texture holding several (`blocks` of them).
+vec2 treeOccupiedSpanIn(sampler3D occupancy, ivec3 base, ivec3 blocks, TreeVolume v, int block, vec3 origin, vec3 dir,
+                        vec2 span) {
     if (!(span.y > span.x)) return span;
-    ivec3 blocks = textureSize(occupancy, 0);
     float blockWorld = v.cell * float(block);
     vec3 p = (origin + span.x * dir - v.gridMin) / blockWorld;
     ivec3 cell = clamp(ivec3(floor(p)), ivec3(0), blocks - 1);
@@ -130,7 +131,7 @@ vec2 treeOccupiedSpan(sampler3D occupancy, TreeVolume v, int block, vec3 origin,
     float tEnter = span.x, first = 1e30, last = -1e30;
     for (int k = 0; k < 256; ++k) {
         float tLeave = min(min(tMax.x, tMax.y), min(tMax.z, span.y));
-        if (texelFetch(occupancy, cell, 0).r > 0.0) { // R8 UNORM: 1/255 where occupied
+        if (texelFetch(occupancy, base + cell, 0).r > 0.0) { // R8 UNORM: 1/255 where occupied
             first = min(first, tEnter);
             last = tLeave;
         }
@@ -149,6 +150,9 @@ vec2 treeOccupiedSpan(sampler3D occupancy, TreeVolume v, int block, vec3 origin,
         if (any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, blocks))) break;
     }
     return vec2(max(first, span.x), min(last, span.y));
+}
+vec2 treeOccupiedSpan(sampler3D occupancy, TreeVolume v, int block, vec3 origin, vec3 dir, vec2 span) {
+    return treeOccupiedSpanIn(occupancy, ivec3(0), textureSize(occupancy, 0), v, block, origin, dir, span);
 }
 
 TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {

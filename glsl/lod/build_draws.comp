@@ -4,8 +4,8 @@
 // section of the command buffers: a group's commands are its draws back to front, as one
 // glMultiDraw*IndirectCount draws them (render::GpuLod). Per draw: the wood (every level but
 // level 4; a zero count where the tree's wood is drawn with its other level) and the level's
-// items; level 4: one command per prototype covering all its trees (4 vertices per tree, the
-// records consecutive), the CPU path's batching of consecutive level-4 trees. One invocation
+// items; level 4: one command covering all its trees of every prototype (4 vertices per tree,
+// the records consecutive, back to front), the CPU path's batching of consecutive level-4 trees. One invocation
 // per key appended (the sort's prepare step sizes the dispatch).
 #include "lod/gpu_lod.glsl"
 
@@ -29,7 +29,7 @@ layout(std430, binding = 21) writeonly buffer LodDraws { LodDrawRecord lodDraws[
 layout(std430, binding = 16) writeonly buffer ElementCommands { uint elementCommands[]; };
 // DrawArraysIndirectCommand (count, instanceCount, first, baseInstance): level 2's sprites.
 layout(std430, binding = 17) writeonly buffer ArrayCommands { uint arrayCommands[]; };
-// Level 4: one DrawElementsIndirectCommand per prototype.
+// Level 4: one DrawElementsIndirectCommand.
 layout(std430, binding = 18) writeonly buffer VolumeCommands { uint volumeCommands[]; };
 
 uniform int uClusterCulling; // crossing trees test their items' clusters (lod_items.glsl)
@@ -56,13 +56,12 @@ void main() {
     lodDraws[p] = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
                                 crossing && uClusterCulling != 0 ? -2 : -1);
     if (program == uint(LOD_PROGRAM_VOLUME)) {
-        uint proto = g;
         if (local == 0u) {
-            volumeCommands[5u * proto] = 6u * counters[g];
-            volumeCommands[5u * proto + 1u] = 1u;
-            volumeCommands[5u * proto + 2u] = 0u;
-            volumeCommands[5u * proto + 3u] = 0u;
-            volumeCommands[5u * proto + 4u] = p;
+            volumeCommands[0] = 6u * counters[g];
+            volumeCommands[1] = 1u;
+            volumeCommands[2] = 0u;
+            volumeCommands[3] = 0u;
+            volumeCommands[4] = p;
         }
         return;
     }

@@ -8,12 +8,12 @@
 // (bitonic over the next power of two of the draws appended, at least one block; the keys
 // are unique: deterministic); build_draws turns sorted position p into draw record p and the
 // indirect commands of its group. A group is one multi-draw's draws, in the order they are
-// drawn (far levels first): groups 0 .. P - 1 level 4 (the whole tree) of prototype g (its
-// volume tables are the prototype's textures), then one per program of levels 1-3 for every
-// prototype (their constants are the prototype's record, lod/lod_prototype.glsl):
-//   P level 3 (twigs), P + 1 level 2 sprites, P + 2 level 2 resolved cones, P + 3 level 1;
-// so the sorted keys are the frame's blended draws in drawing order, back to front within
-// each group across prototypes, as the CPU path orders the trees of one level.
+// drawn (far levels first), one per program for every prototype (the programs read each tree's
+// constants through its prototype: lod/lod_prototype.glsl, lod/tree_volume.glsl's records and
+// atlases): 0 level 4 (the whole tree), 1 level 3 (twigs), 2 level 2 sprites, 3 level 2
+// resolved cones, 4 level 1; so the sorted keys are the frame's blended draws in drawing
+// order, back to front within each group across prototypes, as the CPU path orders the trees
+// of one level.
 #ifndef CONIFER_GPU_LOD_GLSL
 #define CONIFER_GPU_LOD_GLSL
 
@@ -80,18 +80,14 @@ layout(std430, binding = 15) buffer Counters { uint counters[]; };
 uniform int uInstanceCount;
 uniform int uPrototypeCount;
 
-#define LOD_GROUPS (uint(uPrototypeCount) + 4u)
+#define LOD_GROUPS uint(LOD_PROGRAMS)
 #define LOD_STATS LOD_GROUPS
 #define LOD_WOOD_COUNTS (LOD_STATS + uint(LOD_STATS_COUNT))
 #define LOD_PROGRAM_COUNTS (LOD_WOOD_COUNTS + uint(uPrototypeCount))
 
-// The group of a program's draws of prototype `proto` (above).
-uint lodGroup(uint program, uint proto) {
-    return program == uint(LOD_PROGRAM_VOLUME) ? proto : uint(uPrototypeCount) + program - 1u;
-}
+// The group of a program's draws of prototype `proto` (above): the program's, whatever the prototype.
+uint lodGroup(uint program, uint proto) { return program; }
 // The program of group g.
-uint lodGroupProgram(uint g) {
-    return g < uint(uPrototypeCount) ? uint(LOD_PROGRAM_VOLUME) : g - uint(uPrototypeCount) + 1u;
-}
+uint lodGroupProgram(uint g) { return g; }
 
 #endif

@@ -6,6 +6,8 @@
 // fragment's depth is the proxy's (the grid box's nearest corner), which the atmosphere reads.
 // In the sun's view (SHADOW_CASTER) the optical depth's moments along the light instead.
 #include "lod/tree_volume.glsl"
+flat in int vPrototype; // the tree's prototype (lod/tree_volume.vert)
+#define uSkyPrototype vPrototype
 #include "lib/fragment_out.glsl"
 #include "lib/sky_occlusion.glsl"
 #if SKY_OCCLUSION
@@ -20,7 +22,18 @@ flat in vec2 vGain;
 flat in vec2 vOpacity;
 flat in float vResolved;
 flat in int vTree;
+flat in vec4 vBoxMin; // the prototype's volume (lod/tree_volume.vert)
+flat in vec3 vBoxMax;
+flat in vec3 vAtlasMin;
+flat in vec3 vAtlasMax;
+flat in ivec4 vOccupancy;
+flat in ivec3 vBlocks;
 layout(location = 0) out vec4 outColor;
+
+// The grid's box, for the rays' spans; and the same cells seen through the density atlas, for
+// lib/tree.glsl's treeDensity (the atlas' box maps the grid's box onto its own texels).
+TreeVolume treeVolumeBox() { return TreeVolume(vBoxMin.xyz, vBoxMax, vBoxMin.w); }
+TreeVolume treeVolumeAtlas() { return TreeVolume(vAtlasMin, vAtlasMax, vBoxMin.w); }
 
 flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
@@ -43,7 +56,7 @@ vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
     vec3 b = worldDirToTree(t, pFar.xyz / pFar.w - t.positionScale.xyz) / scale;
     float len = length(b - a);
     vec3 dir = (b - a) / len;
-    TreeVolume v = treeVolume();
+    TreeVolume v = treeVolumeBox(), atlas = treeVolumeAtlas();
     vec2 span = treeBoxInterval(v.gridMin, v.gridMax, a, dir);
     if (!(span.y > span.x)) return vec3(0.0);
     int steps = clamp(int(ceil((span.y - span.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
@@ -52,7 +65,7 @@ vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
     vec3 m = vec3(0.0);
     for (int k = 0; k < steps; ++k) {
         float s = span.x + (float(k) + 0.5) * ds;
-        float dTau = dot(treeDensity(uDensity, v, a + s * dir), vGain) * ds;
+        float dTau = dot(treeDensity(uDensity, atlas, a + s * dir), vGain) * ds;
         float z = (s / len - 0.5) * range; // window depth 1 - s / len (orthographic: linear)
         m += dTau * vec3(1.0, z, z * z);
     }
@@ -89,17 +102,18 @@ void main() {
         float scale = t.positionScale.w;
         vec3 origin = worldDirToTree(t, frame.eyeWorld.xyz - t.positionScale.xyz) / scale;
         vec3 dirTree = worldDirToTree(t, dir);
+        TreeVolume box = treeVolumeBox(), atlas = treeVolumeAtlas();
         // Only the stretch between the first and the last occupied block (lib/tree.glsl).
-        vec2 span = treeBoxInterval(uGridMin, uGridMax, origin, dirTree);
-        span = treeOccupiedSpan(uOccupancy, treeVolume(), uOccupancyBlock, origin, dirTree, span);
+        vec2 span = treeBoxInterval(box.gridMin, box.gridMax, origin, dirTree);
+        span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
 #if SKY_OCCLUSION
         TreeMarchSky ms =
-            treeVolumeMarchSkySpan(uDensity, treeVolume(), origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
+            treeVolumeMarchSkySpan(uDensity, atlas, origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
         TreeMarch m = ms.march;
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight + ms.sky.x * vTwigSky + ms.sky.y * vWoodSky,
                        1.0 - m.transmittance);
 #else
-        TreeMarch m = treeVolumeMarchSpan(uDensity, treeVolume(), origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
+        TreeMarch m = treeVolumeMarchSpan(uDensity, atlas, origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
 #endif
     }

@@ -7,19 +7,43 @@
 #include "lib/tree.glsl"
 #include "tree/tree_instances.glsl"
 
-layout(binding = 0) uniform sampler3D uDensity;    // (ρ_twig, ρ_wood), area per volume
-layout(binding = 1) uniform sampler2D uDirections; // (G_twig, sky_twig, G_wood, sky_wood)(V)
-layout(binding = 2) uniform sampler2D uOpacity;    // (A(V) tree units^2, twig share of it)
-layout(binding = 3) uniform sampler3D uLight;      // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
-layout(binding = 5) uniform sampler3D uOccupancy;  // non-zero where a block of the density grid holds density (unit 4: sky occlusion)
+// Every prototype's tables in one texture each (render::TreeVolumePass), so that one draw covers
+// the level-4 trees of every prototype in one back-to-front stream (render/gpu_lod.hpp):
+// the density and occupancy grids side by side along x (each grid's empty border cell keeps
+// its neighbour's out of its trilinear reach), the light tables one above the other along z
+// (each with a copy of its end rows on either side, so that filtering never reaches the
+// next one), the direction tables one layer each.
+layout(binding = 0) uniform sampler3D uDensity;         // (ρ_twig, ρ_wood), area per volume
+layout(binding = 1) uniform sampler2DArray uDirections; // (G_twig, sky_twig, G_wood, sky_wood)(V)
+layout(binding = 2) uniform sampler2DArray uOpacity;    // (A(V) tree units^2, twig share of it)
+layout(binding = 3) uniform sampler3D uLight;           // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
+layout(binding = 5) uniform sampler3D uOccupancy;       // non-zero where a block of the density grid holds density (unit 4: sky occlusion)
 
-uniform vec3 uGridMin;
-uniform vec3 uGridMax;
-uniform float uGridCell;
-uniform vec4 uSphere; // xyz centre (tree space), w radius
-uniform int uOccupancyBlock; // density cells per occupancy block, on a side
+// Per prototype (render::TreeVolumeRecordGpu, std430, 192 bytes).
+struct TreeVolumeRecord {
+    vec4 gridMin;        // xyz the density grid's box (tree space), w its cell size
+    vec4 gridMax;        // xyz
+    vec4 atlasMin;       // xyz the box whose [0, 1]^3 is the whole density atlas: the affine
+    vec4 atlasMax;       // map of lib/tree.glsl's treeDensity lands on this grid's texels
+    vec4 sphere;         // xyz centre (tree space), w radius
+    vec4 needleDiffuse;  // xyz
+    vec4 needleSpecular; // xyz
+    vec4 barkDiffuse;    // xyz
+    vec4 barkSpecular;   // xyz
+    ivec4 occupancy;     // xyz its first block in the occupancy atlas, w density cells per block
+    ivec4 blocks;        // xyz its blocks, w its layer of the direction tables
+    vec4 light;          // x its first row in the light atlas (after its copied end row), y the atlas' rows, z its own
+};
+layout(std430, binding = 23) readonly buffer TreeVolumeRecords { TreeVolumeRecord treeVolumeRecords[]; };
+// Each instance's prototype (render::LodPass, resident).
+layout(std430, binding = 19) readonly buffer TreeVolumePrototypes { uint treeVolumePrototypes[]; };
 
-TreeVolume treeVolume() { return TreeVolume(uGridMin, uGridMax, uGridCell); }
+// lib/tree.glsl's treeLightCoord, on this prototype's rows of the light atlas.
+vec3 treeLightAtlasCoord(TreeVolumeRecord r, vec3 V, vec3 L) {
+    ivec3 own = ivec3(textureSize(uLight, 0).xy, int(r.light.z));
+    vec3 c = treeLightCoord(V, L, own);
+    return vec3(c.xy, (c.z * r.light.z + r.light.x) / r.light.y);
+}
 
 // World direction -> tree space (the inverse of treeDirToWorld).
 vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {

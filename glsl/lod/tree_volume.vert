@@ -9,15 +9,13 @@
 // prototype's light and direction tables, summed over the suns and the sky; the fragments
 // only march the coverage (lod/tree_volume.frag).
 #include "lod/tree_volume.glsl"
+flat out int vPrototype; // the tree's prototype: its record and its sky grid (lib/sky_occlusion.glsl)
+// (Read through the record, not vPrototype: an output read before main writes it.)
+#define uSkyPrototype int(treeVolumePrototypes[lodDraws[lodDrawIndex() + gl_VertexID / 4].instance])
 #include "lib/phong.glsl"
 #include "lib/shadow.glsl"
 #include "lod/lod_items.glsl"
 #include "lib/sky_occlusion.glsl"
-
-uniform vec3 uNeedleDiffuse;
-uniform vec3 uNeedleSpecular;
-uniform vec3 uBarkDiffuse;
-uniform vec3 uBarkSpecular;
 
 flat out vec3 vTwigLight;  // per covered area
 flat out vec3 vWoodLight;
@@ -26,6 +24,14 @@ flat out vec2 vOpacity;    // (integrated coverage over the proxy's area, twig s
 flat out float vResolved;  // weight of the marched coverage
 flat out int vTree;
 flat out float vFade;
+// The fragments' volume (lod/tree_volume.frag), from the prototype's record once per vertex:
+// flat varyings, not a record read per fragment.
+flat out vec4 vBoxMin;     // xyz the density grid's box (tree space), w its cell
+flat out vec3 vBoxMax;
+flat out vec3 vAtlasMin;   // the same cells through the density atlas (TreeVolumeRecord)
+flat out vec3 vAtlasMax;
+flat out ivec4 vOccupancy; // xyz its first block in the occupancy atlas, w cells per block
+flat out ivec3 vBlocks;
 #if SKY_OCCLUSION
 flat out vec3 vTwigSky;    // the sky's part of vTwigLight, unoccluded (the fragments weight it by S)
 flat out vec3 vWoodSky;
@@ -37,10 +43,19 @@ void main() {
     vTree = int(d.instance);
     vFade = d.fade;
     TreeInstanceGpu t = trees[vTree];
+    vPrototype = int(treeVolumePrototypes[vTree]);
+    TreeVolumeRecord r = treeVolumeRecords[vPrototype];
+    vec3 gridMin = r.gridMin.xyz, gridMax = r.gridMax.xyz;
+    vBoxMin = r.gridMin;
+    vBoxMax = gridMax;
+    vAtlasMin = r.atlasMin.xyz;
+    vAtlasMax = r.atlasMax.xyz;
+    vOccupancy = r.occupancy;
+    vBlocks = r.blocks.xyz;
     int corner = gl_VertexID % 4;
     float scale = t.positionScale.w;
-    vec3 centre = treeToWorld(t, uSphere.xyz);
-    float radius = scale * uSphere.w;
+    vec3 centre = treeToWorld(t, r.sphere.xyz);
+    float radius = scale * r.sphere.w;
     vec3 toEye = frame.eyeWorld.xyz - centre;
     float dist = length(toEye);
     vec3 V = toEye / max(dist, 1e-30);
@@ -68,7 +83,7 @@ void main() {
         lowPx = vec2(1e30);
         highPx = vec2(-1e30);
         for (int k = 0; k < 8; ++k) {
-            vec3 c = mix(uGridMin, uGridMax, vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
+            vec3 c = mix(gridMin, gridMax, vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
             vec4 clip = frame.viewProjection * vec4(treeToWorld(t, c), 1.0);
             if (clip.w <= 1e-6 * dist) {
                 boxInFront = false;
@@ -100,9 +115,9 @@ void main() {
 
     // Light per covered area (twigs, wood): the tables are in tree space.
     vec3 Vt = worldDirToTree(t, V);
-    vec4 dirs = texture(uDirections, treeDirectionCoord(Vt));
+    vec4 dirs = texture(uDirections, vec3(treeDirectionCoord(Vt), float(r.blocks.w)));
     vec3 tint = t.tintRotation.rgb;
-    vec3 kdN = uNeedleDiffuse * tint, kdB = uBarkDiffuse * tint;
+    vec3 kdN = r.needleDiffuse.xyz * tint, kdB = r.barkDiffuse.xyz * tint;
     vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
     vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
 #if SKY_OCCLUSION
@@ -117,14 +132,14 @@ void main() {
     vec4 sunVisible = sunVisibility(centre, vec3(0.0));
     for (int i = 0; i < frame.counts.x; ++i) {
         vec3 Lt = worldDirToTree(t, frame.sunDirToLight[i].xyz);
-        vec4 l = texture(uLight, treeLightCoord(Vt, Lt, textureSize(uLight, 0)));
+        vec4 l = texture(uLight, treeLightAtlasCoord(r, Vt, Lt));
         vec3 E = frame.sunRadiance[i].rgb * sunVisible[i];
-        vTwigLight += E * (kdN * (PHONG_INV_PI * l.x) + uNeedleSpecular * l.y);
-        vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + uBarkSpecular * l.w);
+        vTwigLight += E * (kdN * (PHONG_INV_PI * l.x) + r.needleSpecular.xyz * l.y);
+        vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + r.barkSpecular.xyz * l.w);
     }
     vGain = dirs.xz;
     // The integrated coverage spread evenly over the proxy (its pixels at this distance).
-    vec2 opacity = texture(uOpacity, treeDirectionCoord(Vt)).rg;
+    vec2 opacity = texture(uOpacity, vec3(treeDirectionCoord(Vt), float(r.blocks.w))).rg;
     vec2 proxyPx = highPx - lowPx;
     vOpacity = vec2(min(opacity.x * scale * scale / (proxyPx.x * proxyPx.y * pixelWorld * pixelWorld), 1.0), opacity.y);
 }

@@ -66,6 +66,10 @@ struct Texture2DTraits {
     static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_2D, 1, &id); return id; }
     static void destroy(GLuint id) { glDeleteTextures(1, &id); }
 };
+struct Texture2DArrayTraits {
+    static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id); return id; }
+    static void destroy(GLuint id) { glDeleteTextures(1, &id); }
+};
 struct Texture3DTraits {
     static GLuint create() { GLuint id = 0; glCreateTextures(GL_TEXTURE_3D, 1, &id); return id; }
     static void destroy(GLuint id) { glDeleteTextures(1, &id); }
@@ -85,6 +89,7 @@ using Renderbuffer = Handle<RenderbufferTraits>;
 using Program = Handle<ProgramTraits>;
 using Shader = Handle<ShaderTraits>;
 using Texture2D = Handle<Texture2DTraits>;
+using Texture2DArray = Handle<Texture2DArrayTraits>;
 using Texture3D = Handle<Texture3DTraits>;
 using TimerQuery = Handle<QueryTraits<GL_TIME_ELAPSED>>;
 using TimestampQuery = Handle<QueryTraits<GL_TIMESTAMP>>;

@@ -205,13 +205,17 @@ void FrameRenderer::ensureLodPass() {
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
     stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;
+    stats_.lodGeometryBytes = static_cast<std::size_t>(lodPass_->geometryBytes());
+    stats_.lodVolumeAtlasBytes =
+        lodPass_->hasTreeVolumes() ? static_cast<std::size_t>(lodPass_->treeVolumes().atlasBytes()) : 0;
     if (lodPass_->hasGpuLod()) {
         const GpuLod& g = lodPass_->gpuLod();
         stats_.lodInstanceBytes += static_cast<std::size_t>(g.residentBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
         stats_.lodFrameBytes = static_cast<std::size_t>(g.frameBytes());
-        // Its per-frame constants and level-4 command, and the level programs' constants
-        // (lod/lod_prototype.glsl, resident).
-        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes()) + sizeof(LodPrototypeShadingGpu);
+        // Its per-frame constants, the level programs' constants (lod/lod_prototype.glsl) and
+        // level 4's (lod/tree_volume.glsl), resident; not the tables (geometry bytes).
+        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes()) + sizeof(LodPrototypeShadingGpu) +
+                                   (lodPass_->hasTreeVolumes() ? sizeof(TreeVolumeRecordGpu) : 0);
     }
 }
 

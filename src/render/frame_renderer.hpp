@@ -67,8 +67,10 @@ struct FrameStats {
     double submitMs = 0;
     // GPU memory of the level frames: resident per instance (TreeInstanceGpu, the GPU path's
     // spheres and prototypes), the GPU path's per-frame working buffers (keys, records,
-    // commands), per prototype (its constants and level-4 command).
+    // commands), per prototype (its constants, levels 1-4).
     std::size_t lodInstanceBytes = 0, lodFrameBytes = 0, lodPrototypeBytes = 0;
+    // The level pass's items, orders and tables (all prototypes), of which level 4's atlases.
+    std::size_t lodGeometryBytes = 0, lodVolumeAtlasBytes = 0;
 };
 
 class FrameRenderer {
@@ -109,11 +111,9 @@ public:
     void setClusterCulling(bool on);
     // Which path chooses and draws the levels: Auto, the GPU-driven frames (render/gpu_lod.hpp)
     // where the driver allows (gpuLodSupported) and the scene has one prototype, else the CPU
-    // path (a draw per tree and kind): the GPU path draws level 4's volumes prototype by
-    // prototype, and each level's thin wood before its foliage for every prototype at once,
-    // which on the default scene (every tree at level 4) and the stand blends far trees over
-    // near ones (docs/lod.md "GPU-driven frames", measured); Cpu (tests, `--cpu-lod`); Gpu
-    // (tests, `--gpu-lod`: every scene). setExactOrder(true) implies the CPU path.
+    // path (a draw per tree and kind); Cpu (tests, `--cpu-lod`); Gpu (tests, `--gpu-lod`:
+    // every scene, level 4's volumes of every prototype in one draw). setExactOrder(true)
+    // implies the CPU path.
     enum class LodPath { Auto, Cpu, Gpu };
     void setLodPath(LodPath path) { lodPath_ = path; }
     void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }

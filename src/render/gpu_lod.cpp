@@ -89,7 +89,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
         g.orderFirst = items[p].orderFirst;
     }
     prototypes_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(std::max<std::size_t>(protos, 1) * sizeof(LodPrototypeGpu)));
-    prototypeBytes_ = static_cast<std::int64_t>(sizeof(LodPrototypeGpu) + kElementCommandBytes);
+    prototypeBytes_ = static_cast<std::int64_t>(sizeof(LodPrototypeGpu));
 
     // Per frame: two draws per tree at most, sorted in a power of two.
     keyCount_ = std::bit_ceil(static_cast<std::uint32_t>(std::max<std::size_t>(2 * n, 2)));
@@ -98,9 +98,9 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     // then per longer run its global steps and one for the blocks.
     sortPasses_ = log2Keys <= log2Local ? log2Keys * (log2Keys + 1) / 2
                                         : 1 + (log2Keys - log2Local) * (log2Keys - log2Local + 1) / 2 + (log2Keys - log2Local);
-    // lod/gpu_lod.glsl Counters: the groups (level 4 per prototype, then levels 3-1), the
+    // lod/gpu_lod.glsl Counters: the groups (one per program, every prototype's draws), the
     // statistics, the wood draws per prototype, the draws per (program, prototype).
-    const std::size_t groups = protos + (kLodPrograms - 1);
+    const std::size_t groups = kLodPrograms;
     counterWords_ = static_cast<std::uint32_t>(groups + kStatsCount + protos + kLodPrograms * protos);
     auto frameBuffer = [&](GLsizeiptr bytes) {
         frameBytes_ += bytes;
@@ -119,7 +119,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     for (gl::Buffer& b : counterRing_) b = frameBuffer(counterWords_ * 4);
     elementCommands_ = frameBuffer(kElementSections * static_cast<GLsizeiptr>(n) * kElementCommandBytes);
     arrayCommands_ = frameBuffer(static_cast<GLsizeiptr>(n) * kArrayCommandBytes);
-    volumeCommands_ = frameBuffer(static_cast<GLsizeiptr>(protos) * kElementCommandBytes);
+    volumeCommands_ = frameBuffer(kElementCommandBytes);
     counterData_.assign(counterWords_, 0);
     counts_.groupDraws.assign(kLodPrograms * protos, 0);
     counts_.woodDraws.assign(protos, 0);
@@ -141,11 +141,9 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
 GLintptr GpuLod::elementOffset(int section) const {
     return static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) * kElementCommandBytes;
 }
-GLintptr GpuLod::volumeOffset(std::size_t p) const { return static_cast<GLintptr>(p) * kElementCommandBytes; }
-GLintptr GpuLod::countOffset(LodProgramKind program, std::size_t p) const {
-    // lod/gpu_lod.glsl lodGroup.
-    const std::size_t group = program == LodProgramKind::Volume ? p : world_.prototypes.size() + static_cast<std::size_t>(program) - 1;
-    return static_cast<GLintptr>(group * sizeof(std::uint32_t));
+GLintptr GpuLod::countOffset(LodProgramKind program) const {
+    // lod/gpu_lod.glsl lodGroup: the program's.
+    return static_cast<GLintptr>(static_cast<std::size_t>(program) * sizeof(std::uint32_t));
 }
 
 void GpuLod::run(const GpuLodFrame& f) {
@@ -272,7 +270,6 @@ std::vector<GpuLod::Draw> GpuLod::readDraws() const {
     glGetNamedBufferSubData(keys_.id(), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec2)), keys.data());
     if (!info.empty())
         glGetNamedBufferSubData(drawInfo_.id(), 0, static_cast<GLsizeiptr>(info.size() * sizeof(glm::uvec4)), info.data());
-    const std::uint32_t protos = static_cast<std::uint32_t>(world_.prototypes.size());
     const std::uint32_t gb = static_cast<std::uint32_t>(groupBits_), idMask = (1u << (33 - gb)) - 1u;
     std::vector<Draw> out;
     for (const glm::uvec2& k : keys) {
@@ -283,7 +280,7 @@ std::vector<GpuLod::Draw> GpuLod::readDraws() const {
         draw.instance = d.x;
         draw.prototype = static_cast<std::uint32_t>(world_.instances.at(d.x).prototype);
         // lod/gpu_lod.glsl lodGroupProgram.
-        draw.program = static_cast<LodProgramKind>(group < protos ? 0u : group - protos + 1u);
+        draw.program = static_cast<LodProgramKind>(group);
         draw.fade = std::bit_cast<float>(d.y);
         draw.woodFade = std::bit_cast<float>(d.z);
         draw.wood = (d.w & 32u) != 0;
@@ -295,7 +292,7 @@ std::vector<GpuLod::Draw> GpuLod::readDraws() const {
 void GpuLod::readCounters(int ring) {
     glGetNamedBufferSubData(counterRing_[static_cast<std::size_t>(ring)].id(), 0, counterWords_ * 4, counterData_.data());
     // lod/gpu_lod.glsl Counters.
-    const std::size_t protos = counts_.woodDraws.size(), groups = protos + (kLodPrograms - 1);
+    const std::size_t protos = counts_.woodDraws.size(), groups = kLodPrograms;
     for (int l = 0; l < 5; ++l) counts_.treesPerLevel[static_cast<std::size_t>(l)] = counterData_[groups + static_cast<std::size_t>(l)];
     counts_.fading = counterData_[groups + 5];
     counts_.culled = counterData_[groups + 6];

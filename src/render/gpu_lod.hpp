@@ -8,9 +8,9 @@
 //   lod/sort_draws.comp   a bitonic sort of the draws by (group, distance, id): deterministic;
 //   lod/build_draws.comp  the draw records and the indirect commands, per group in order;
 // and LodPass::drawGpu issues one glMultiDraw*IndirectCount per program and kind for every
-// prototype at once (LodPass's merged buffers, lod/lod_prototype.glsl), one per prototype for
-// level 4's volumes (glMultiDraw*Indirect over the whole section, its unused commands cleared,
-// where GL_ARB_indirect_parameters is absent). The counters the compute steps write (trees per
+// prototype at once (LodPass's merged buffers, lod/lod_prototype.glsl; glMultiDraw*Indirect
+// over the whole section, its unused commands cleared, where GL_ARB_indirect_parameters is
+// absent), and one draw for level 4's volumes of every prototype (TreeVolumePass's atlases). The counters the compute steps write (trees per
 // level, draws per group) come back through a ring of kCounterFrames buffers, kCounterFrames
 // - 1 frames late, unless setWaitForCounts(true) (a single `conifer render` frame, tests).
 #include <array>
@@ -124,12 +124,11 @@ public:
     GLuint counters() const { return counters_.id(); }
     bool indirectCount() const { return indirectCount_; }
     // Byte offsets: the element commands of section s (0-3 wood of programs 1-4, 4 twigs,
-    // 5 resolved cones, 6 needles), every prototype's; level 4's command of prototype p; the
-    // count of the group of `program` (prototype p's for level 4, every prototype's else) in
-    // counters(). Level 2's sprites are at offset 0 of arrayCommands().
+    // 5 resolved cones, 6 needles), every prototype's; the count of the group of `program`
+    // (every prototype's draws) in counters(). Level 2's sprites are at offset 0 of
+    // arrayCommands(), level 4's one command at offset 0 of volumeCommands().
     GLintptr elementOffset(int section) const;
-    GLintptr volumeOffset(std::size_t prototype) const;
-    GLintptr countOffset(LodProgramKind program, std::size_t prototype = 0) const;
+    GLintptr countOffset(LodProgramKind program) const;
     // The most commands a group can hold: every instance.
     GLsizei capacity() const { return static_cast<GLsizei>(world_.instances.size()); }
 

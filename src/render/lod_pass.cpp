@@ -454,13 +454,11 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
             frame_.proxiesCulled += culled;
         };
         if (d.level == 4 && treeVolumes_) {
-            // Level 4: consecutive trees of one prototype at one weight in one draw (their
-            // slots are consecutive, back to front).
+            // Level 4: consecutive trees in one draw, of any prototypes (their slots are
+            // consecutive, back to front; each tree's weight is its record's).
             std::size_t j = i + 1;
-            while (j < draws.size() && draws[j].level == 4 && draws[j].weight == d.weight &&
-                   world_.instances[draws[j].instance].prototype == tree.prototype)
-                ++j;
-            treeVolumes_->draw(tree.prototype, slot, static_cast<int>(j - i), d.weight);
+            while (j < draws.size() && draws[j].level == 4) ++j;
+            treeVolumes_->draw(slot, static_cast<int>(j - i));
             ++frame_.drawCalls;
             frame_.treeVolumes += static_cast<std::int64_t>(j - i);
             i = j - 1;
@@ -528,7 +526,6 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     setFrustum(f.frustum);
     glBindVertexArray(emptyVao_.id());
     glEnable(GL_PROGRAM_POINT_SIZE);
-    const std::size_t protos = prototypes_.size();
     // The wood of programs 1-4 (sections 0-3) and the items of each program.
     constexpr LodProgramKind itemPrograms[] = {LodProgramKind::Twigs, LodProgramKind::Sprites, LodProgramKind::Resolved,
                                                LodProgramKind::Needles};
@@ -543,7 +540,7 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     // Then the blended levels far to near (4, 3, 2, 1), each level's draws of every prototype
     // back to front: per program its thin wood, then its items (docs/lod.md, "GPU-driven
     // frames", on how this differs from the CPU path's per-tree interleaving). Level 4's
-    // volumes are one draw per prototype (its textures), its trees back to front.
+    // volumes are one draw, every prototype's trees back to front (TreeVolumePass's atlases).
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -551,10 +548,8 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     if (treeVolumes_) {
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
-        for (std::size_t p = 0; p < protos; ++p) {
-            treeVolumes_->drawIndirect(p, gpu_->volumeOffset(p));
-            ++frame_.drawCalls;
-        }
+        treeVolumes_->drawIndirect(0);
+        ++frame_.drawCalls;
         glBindVertexArray(emptyVao_.id());
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
         bindShared(); // the volumes bind their own tables

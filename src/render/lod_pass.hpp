@@ -18,7 +18,7 @@
 // Two ways to fill them per frame:
 //   drawGpu (the default, render/gpu_lod.hpp): compute passes choose, sort and write the
 //     records and indirect commands; the CPU issues one multi-draw per level program and
-//     kind (level 4: per prototype), whatever the number of trees and prototypes;
+//     kind and one for level 4's volumes, whatever the number of trees and prototypes;
 //   draw (the CPU path, kept to check the GPU one and for the sun's view): the records of
 //     the given draws (16 bytes per tree and level) and a draw call per tree and kind; the CPU
 //     vectors are reserved at construction, so a steady frame allocates nothing.

@@ -342,18 +342,7 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
 TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& inputs,
                                const PassVariant& variant, TreeVolumeTableCache* cache) {
     program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines(lodItemDefines()));
-    const GLuint id = program_.id();
-    firstTree_ = glGetUniformLocation(id, "uFirstTree");
-    fade_ = glGetUniformLocation(id, "uFade");
-    lodDraw_ = glGetUniformLocation(id, "uLodDraw");
-    gridMin_ = glGetUniformLocation(id, "uGridMin");
-    gridMax_ = glGetUniformLocation(id, "uGridMax");
-    gridCell_ = glGetUniformLocation(id, "uGridCell");
-    sphere_ = glGetUniformLocation(id, "uSphere");
-    needleDiffuse_ = glGetUniformLocation(id, "uNeedleDiffuse");
-    needleSpecular_ = glGetUniformLocation(id, "uNeedleSpecular");
-    barkDiffuse_ = glGetUniformLocation(id, "uBarkDiffuse");
-    barkSpecular_ = glGetUniformLocation(id, "uBarkSpecular");
+    lodDraw_ = glGetUniformLocation(program_.id(), "uLodDraw");
     const int dirCells = kTreeDirAzimuth * kTreeDirCos;
     const int lightCells = kTreeLightView * kTreeLightLight * kTreeLightAzimuth;
 
@@ -398,7 +387,7 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         prototypes_.push_back(std::move(p));
     }
     // The fragments' march skips the blocks of the grid without density (glsl/lib/tree.glsl).
-    occupancyBlock_ = glGetUniformLocation(id, "uOccupancyBlock");
+    std::vector<TreeOccupancy> occupancies;
     for (TreeVolumePrototype& p : prototypes_) {
         const TreeOccupancy o = treeOccupancy(p.grid);
         p.occupancyBlock = o.blockCells;
@@ -411,7 +400,11 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
         glTextureParameteri(p.occupancy.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTextureParameteri(p.occupancy.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         p.bytes += static_cast<std::int64_t>(o.occupied.size());
+        occupancies.push_back(o);
     }
+    std::vector<const std::vector<glm::vec4>*> lights;
+    for (const TreeVolumeTables* t : tables) lights.push_back(&t->lightTable);
+    if (!prototypes_.empty()) buildAtlases(occupancies, lights);
     glBindTextureUnit(0, 0);
     glBindTextureUnit(1, 0);
     glUseProgram(0);
@@ -420,46 +413,128 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
 std::int64_t TreeVolumePass::bytes() const {
     std::int64_t b = 0;
     for (const TreeVolumePrototype& p : prototypes_) b += p.bytes;
-    return b;
+    return b + atlasBytes_;
 }
 
-void TreeVolumePass::draw(std::size_t index, int firstSlot, int count, float fade) {
+void TreeVolumePass::draw(int firstSlot, int count) {
     if (count <= 0) return;
-    (void)fade; // in the records (lod/lod_items.glsl)
-    usePrototype(index);
+    bindTables();
     if (lodDraw_ >= 0) glProgramUniform1i(program_.id(), lodDraw_, firstSlot);
     glDrawElementsInstancedBaseInstance(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr, 1, static_cast<GLuint>(firstSlot));
 }
 
-void TreeVolumePass::drawIndirect(std::size_t index, GLintptr commandOffset) {
-    usePrototype(index);
+void TreeVolumePass::drawIndirect(GLintptr commandOffset) {
+    bindTables();
     glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, reinterpret_cast<const void*>(commandOffset));
 }
 
-void TreeVolumePass::usePrototype(std::size_t index) {
-    const GLuint id = program_.id();
-    const TreeVolumePrototype& p = prototypes_[index];
-    glUseProgram(id);
-    if (current_ != index) {
-        current_ = index;
-        glProgramUniform3fv(id, gridMin_, 1, &p.grid.min.x);
-        glProgramUniform3fv(id, gridMax_, 1, &p.grid.max.x);
-        glProgramUniform1f(id, gridCell_, p.grid.cellWorld);
-        glProgramUniform4fv(id, sphere_, 1, &p.sphere.x);
-        glProgramUniform3fv(id, needleDiffuse_, 1, &p.needle.diffuse.x);
-        glProgramUniform3fv(id, needleSpecular_, 1, &p.needle.specular.x);
-        glProgramUniform3fv(id, barkDiffuse_, 1, &p.bark.diffuse.x);
-        glProgramUniform3fv(id, barkSpecular_, 1, &p.bark.specular.x);
-        glProgramUniform1i(id, occupancyBlock_, p.occupancyBlock);
-        // Sky occlusion's prototype (lib/sky_occlusion.glsl; -1 without it: not sent).
-        if (const GLint sky = glGetUniformLocation(id, "uSkyPrototype"); sky >= 0)
-            glProgramUniform1i(id, sky, static_cast<GLint>(index));
+void TreeVolumePass::bindTables() {
+    glUseProgram(program_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeVolumeRecordBinding, records_.id());
+    glBindTextureUnit(0, densityAtlas_.id());
+    glBindTextureUnit(1, directionAtlas_.id());
+    glBindTextureUnit(2, opacityAtlas_.id());
+    glBindTextureUnit(3, lightAtlas_.id());
+    glBindTextureUnit(5, occupancyAtlas_.id()); // glsl/lod/tree_volume.glsl (unit 4 is sky occlusion's)
+}
+
+// Every prototype's tables in one texture per table (glsl/lod/tree_volume.glsl), so that a
+// draw needs no state of its own prototype: the density grids side by side along x, a zero
+// cell between two (besides each grid's own empty border: trilinear filtering at a box's face
+// reads zeros, as the grid's own texture clamped to its border did); the occupancy grids
+// likewise (fetched, not filtered); the light tables along z, each between copies of its end
+// rows (filtering at a node reads the node: no neighbour's rows); the direction and opacity
+// tables one layer each. The per-prototype constants go to one record each.
+void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
+                                  const std::vector<const std::vector<glm::vec4>*>& lights) {
+    const std::size_t n = prototypes_.size();
+    glm::ivec3 density(0), occupancy(0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::ivec3 g = prototypes_[i].grid.size, o = occupancies[i].size;
+        density = glm::ivec3(density.x + g.x + (i > 0 ? 1 : 0), std::max(density.y, g.y), std::max(density.z, g.z));
+        occupancy = glm::ivec3(occupancy.x + o.x, std::max(occupancy.y, o.y), std::max(occupancy.z, o.z));
     }
-    glBindTextureUnit(0, p.density.id());
-    glBindTextureUnit(1, p.directions.id());
-    glBindTextureUnit(2, p.opacity.id());
-    glBindTextureUnit(3, p.light.id());
-    glBindTextureUnit(5, p.occupancy.id()); // glsl/lod/tree_volume.glsl (unit 4 is sky occlusion's)
+    const int lightRows = static_cast<int>(n) * (kTreeLightAzimuth + 2);
+    const int layers = static_cast<int>(n);
+
+    densityAtlas_ = gl::Texture3D::create();
+    glTextureStorage3D(densityAtlas_.id(), 1, GL_RG32F, density.x, density.y, density.z);
+    const std::vector<glm::vec2> zeros(static_cast<std::size_t>(density.x) * density.y * density.z, glm::vec2(0.0f));
+    glTextureSubImage3D(densityAtlas_.id(), 0, 0, 0, 0, density.x, density.y, density.z, GL_RG, GL_FLOAT, zeros.data());
+    linearTexture(densityAtlas_.id(), GL_CLAMP_TO_EDGE);
+    occupancyAtlas_ = gl::Texture3D::create();
+    glTextureStorage3D(occupancyAtlas_.id(), 1, GL_R8, occupancy.x, occupancy.y, occupancy.z);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    const std::vector<std::uint8_t> empty(static_cast<std::size_t>(occupancy.x) * occupancy.y * occupancy.z, 0);
+    glTextureSubImage3D(occupancyAtlas_.id(), 0, 0, 0, 0, occupancy.x, occupancy.y, occupancy.z, GL_RED,
+                        GL_UNSIGNED_BYTE, empty.data());
+    glTextureParameteri(occupancyAtlas_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(occupancyAtlas_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    lightAtlas_ = gl::Texture3D::create();
+    glTextureStorage3D(lightAtlas_.id(), 1, GL_RGBA32F, kTreeLightView, kTreeLightLight, lightRows);
+    linearTexture(lightAtlas_.id(), GL_CLAMP_TO_EDGE);
+    directionAtlas_ = gl::Texture2DArray::create();
+    opacityAtlas_ = gl::Texture2DArray::create();
+    for (GLuint id : {directionAtlas_.id(), opacityAtlas_.id()}) {
+        glTextureStorage3D(id, 1, GL_RGBA32F, kTreeDirAzimuth, kTreeDirCos, layers);
+        linearTexture(id, GL_REPEAT); // repeating in azimuth (lib/tree.glsl treeDirectionCoord)
+    }
+
+    std::vector<TreeVolumeRecordGpu> records(n);
+    const int slice = kTreeLightView * kTreeLightLight;
+    int densityX = 0, occupancyX = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const TreeVolumePrototype& p = prototypes_[i];
+        const TreeVolumeGrid& g = p.grid;
+        const TreeOccupancy& o = occupancies[i];
+        glTextureSubImage3D(densityAtlas_.id(), 0, densityX, 0, 0, g.size.x, g.size.y, g.size.z, GL_RG, GL_FLOAT,
+                            g.density.data());
+        glTextureSubImage3D(occupancyAtlas_.id(), 0, occupancyX, 0, 0, o.size.x, o.size.y, o.size.z, GL_RED,
+                            GL_UNSIGNED_BYTE, o.occupied.data());
+        const int layer = static_cast<int>(i);
+        glTextureSubImage3D(directionAtlas_.id(), 0, 0, 0, layer, kTreeDirAzimuth, kTreeDirCos, 1, GL_RGBA, GL_FLOAT,
+                            p.directionTable.data());
+        glTextureSubImage3D(opacityAtlas_.id(), 0, 0, 0, layer, kTreeDirAzimuth, kTreeDirCos, 1, GL_RGBA, GL_FLOAT,
+                            p.opacityTable.data());
+        const int firstRow = layer * (kTreeLightAzimuth + 2) + 1;
+        const std::vector<glm::vec4>& light = *lights[i];
+        glTextureSubImage3D(lightAtlas_.id(), 0, 0, 0, firstRow - 1, kTreeLightView, kTreeLightLight, 1, GL_RGBA,
+                            GL_FLOAT, light.data());
+        glTextureSubImage3D(lightAtlas_.id(), 0, 0, 0, firstRow, kTreeLightView, kTreeLightLight, kTreeLightAzimuth,
+                            GL_RGBA, GL_FLOAT, light.data());
+        glTextureSubImage3D(lightAtlas_.id(), 0, 0, 0, firstRow + kTreeLightAzimuth, kTreeLightView, kTreeLightLight, 1,
+                            GL_RGBA, GL_FLOAT, light.data() + static_cast<std::size_t>(slice) * (kTreeLightAzimuth - 1));
+
+        TreeVolumeRecordGpu& r = records[i];
+        r.gridMin = glm::vec4(g.min, g.cellWorld);
+        r.gridMax = glm::vec4(g.max, 0.0f);
+        // treeDensity's texture coordinate (p - min) / (max - min), per axis, on this grid's
+        // texels of the atlas: (offset + size (p - min) / (max - min)) / atlas size, the same
+        // affine map as (p - atlasMin) / (atlasMax - atlasMin).
+        const glm::dvec3 extent = glm::dvec3(g.max) - glm::dvec3(g.min);
+        const glm::dvec3 texel = extent / glm::dvec3(g.size);
+        const glm::dvec3 offset(densityX, 0, 0);
+        const glm::dvec3 atlasMin = glm::dvec3(g.min) - offset * texel;
+        r.atlasMin = glm::vec4(glm::vec3(atlasMin), 0.0f);
+        r.atlasMax = glm::vec4(glm::vec3(atlasMin + texel * glm::dvec3(density)), 0.0f);
+        r.sphere = p.sphere;
+        r.needleDiffuse = glm::vec4(p.needle.diffuse, 0.0f);
+        r.needleSpecular = glm::vec4(p.needle.specular, 0.0f);
+        r.barkDiffuse = glm::vec4(p.bark.diffuse, 0.0f);
+        r.barkSpecular = glm::vec4(p.bark.specular, 0.0f);
+        r.occupancy = glm::ivec4(occupancyX, 0, 0, p.occupancyBlock);
+        r.blocks = glm::ivec4(o.size, layer);
+        r.light = glm::vec4(static_cast<float>(firstRow), static_cast<float>(lightRows), static_cast<float>(kTreeLightAzimuth), 0.0f);
+        densityX += g.size.x + 1;
+        occupancyX += o.size.x;
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    std::int64_t recordBytes = 0;
+    records_ = gl::staticBuffer(records, recordBytes);
+    atlasBytes_ = static_cast<std::int64_t>(zeros.size() * sizeof(glm::vec2) + empty.size() +
+                                            static_cast<std::size_t>(slice) * lightRows * sizeof(glm::vec4) +
+                                            2u * kTreeDirAzimuth * kTreeDirCos * layers * sizeof(glm::vec4) +
+                                            recordBytes);
 }
 
 } // namespace conifer::render

@@ -146,6 +146,23 @@ struct TreeVolumePrototype {
     double buildMs = 0;
 };
 
+// One prototype's level-4 constants and its place in TreeVolumePass's atlases
+// (glsl/lod/tree_volume.glsl TreeVolumeRecord, std430).
+struct TreeVolumeRecordGpu {
+    glm::vec4 gridMin{0.0f};  // xyz the grid's box, w its cell
+    glm::vec4 gridMax{0.0f};
+    glm::vec4 atlasMin{0.0f}; // the box whose [0, 1]^3 is the whole density atlas
+    glm::vec4 atlasMax{0.0f};
+    glm::vec4 sphere{0.0f};
+    glm::vec4 needleDiffuse{0.0f}, needleSpecular{0.0f}, barkDiffuse{0.0f}, barkSpecular{0.0f};
+    glm::ivec4 occupancy{0};  // xyz its first block in the occupancy atlas, w cells per block
+    glm::ivec4 blocks{0};     // xyz its blocks, w its layer of the direction tables
+    glm::vec4 light{0.0f};    // x its first row in the light atlas, y the atlas' rows, z its own
+};
+static_assert(sizeof(TreeVolumeRecordGpu) == 192, "TreeVolumeRecordGpu must match glsl/lod/tree_volume.glsl");
+// glsl/lod/tree_volume.glsl: the records, and each instance's prototype (LodPass's, bound by the caller).
+constexpr unsigned kTreeVolumeRecordBinding = 23;
+
 class TreeVolumePass {
 public:
     // variant: shadows and atmosphere of the eye's view, or the sun's view (render/pass_variant.hpp).
@@ -154,24 +171,30 @@ public:
     TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vector<TreeVolumeInputs>& prototypes,
                    const PassVariant& variant = {}, TreeVolumeTableCache* cache = nullptr);
     // Draws trees [firstSlot, firstSlot + count) of the bound tree slots (kTreeInstanceBinding),
-    // all of prototype `prototype`, at cross-fade weight `fade`: blending, depth state and the
-    // strip index buffer's VAO set by the caller (render/lod_pass.cpp).
-    // The trees' draw records (glsl/lod/lod_items.glsl) from firstSlot on; `fade` is theirs.
-    void draw(std::size_t prototype, int firstSlot, int count, float fade);
-    // The GPU-driven frames (render/gpu_lod.hpp): the one command of `prototype` at byte
-    // `commandOffset` of the bound GL_DRAW_INDIRECT_BUFFER (its trees' records consecutive).
-    void drawIndirect(std::size_t prototype, GLintptr commandOffset);
+    // of any prototypes (each tree's own, through the instances' prototypes at binding 19,
+    // render/gpu_lod.hpp kTreePrototypeBinding): blending, depth state and the strip index
+    // buffer's VAO set by the caller (render/lod_pass.cpp). The trees' draw records
+    // (glsl/lod/lod_items.glsl) from firstSlot on hold their weights.
+    void draw(int firstSlot, int count);
+    // The GPU-driven frames (render/gpu_lod.hpp): the one command at byte `commandOffset` of
+    // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front).
+    void drawIndirect(GLintptr commandOffset);
     const TreeVolumePrototype& prototype(std::size_t i) const { return prototypes_[i]; }
+    // GPU memory: the prototypes' own textures (kept for the sky grids, render/sky_occlusion)
+    // and the atlases and records the draws read.
     std::int64_t bytes() const;
+    std::int64_t atlasBytes() const { return atlasBytes_; }
 
 private:
+    void bindTables();
+    void buildAtlases(const std::vector<TreeOccupancy>& occupancies, const std::vector<const std::vector<glm::vec4>*>& lights);
     gl::Program program_;
-    GLint firstTree_ = -1, fade_ = -1, gridMin_ = -1, gridMax_ = -1, gridCell_ = -1, sphere_ = -1, needleDiffuse_ = -1,
-          needleSpecular_ = -1, barkDiffuse_ = -1, barkSpecular_ = -1, occupancyBlock_ = -1;
-    std::size_t current_ = SIZE_MAX; // the prototype whose uniforms the program holds
-    GLint lodDraw_ = -1;             // uLodDraw, without GL_ARB_shader_draw_parameters
-    void usePrototype(std::size_t prototype);
+    GLint lodDraw_ = -1; // uLodDraw, without GL_ARB_shader_draw_parameters
     std::vector<TreeVolumePrototype> prototypes_;
+    gl::Texture3D densityAtlas_, lightAtlas_, occupancyAtlas_;
+    gl::Texture2DArray directionAtlas_, opacityAtlas_;
+    gl::Buffer records_;
+    std::int64_t atlasBytes_ = 0;
 };
 
 } // namespace conifer::render

@@ -2,7 +2,7 @@
 // (FrameRenderer::setCpuLod): on the seed's scenes, at the scene's camera, inside the forest
 // and where the frustum cuts trees, at auto and forced levels, the GPU path draws the same
 // trees at the same levels with the same weights, in the CPU path's back-to-front order
-// within each level across prototypes (level 4: within each prototype), counts the same per
+// within each level across prototypes (level 4 too: one stream of volumes), counts the same per
 // level, and gives the same image but for the pixels where the GPU path's per-program order
 // (a level's thin wood before its foliage, docs/lod.md "GPU-driven frames") blends
 // overlapping trees in another order.
@@ -46,9 +46,9 @@ int levelOf(render::LodProgramKind k) {
 // One draw as both paths describe it: instance, weight, thin wood and its weight.
 using DrawKey = std::tuple<std::uint32_t, float, bool, float>;
 // (level, group) -> its draws in drawing order; a group is one multi-draw of the GPU path:
-// levels 1-3 every prototype's trees (0), level 4 each prototype's (its volume tables).
+// every prototype's trees at that level (level 4 too: render::TreeVolumePass's atlases).
 using Groups = std::map<std::pair<int, std::uint32_t>, std::vector<DrawKey>>;
-std::uint32_t groupOf(int level, std::uint32_t prototype) { return level == 4 ? prototype : 0u; }
+std::uint32_t groupOf(int /*level*/, std::uint32_t /*prototype*/) { return 0u; }
 
 Groups cpuGroups(const render::FrameRenderer& r) {
     Groups g;
@@ -103,7 +103,9 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         {"paper_5_2_204_trees.json", "auto", "inside"}, {"paper_5_2_204_trees.json", "auto", "cut"},
         {"paper_5_2_204_trees.json", "3", "cut"},    {"small_forest.json", "auto", "scene"},
         {"small_forest.json", "3", "scene"},         {"small_forest.json", "2", "cut"},
-        {"forest_stand_100.json", "auto", "scene"},
+        {"small_forest.json", "1", "scene"},         {"small_forest.json", "2", "scene"},
+        {"small_forest.json", "4", "scene"},         {"small_forest.json", "4", "cut"},
+        {"forest_stand_100.json", "auto", "scene"},  {"forest_stand_100.json", "4", "scene"},
     };
     std::map<std::string, scene::Scene> scenes;
     for (const Case& c : cases) {
@@ -126,8 +128,7 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         const image::LinearImage cpu = target.read();
         const render::FrameStats cs = r.stats();
         const Groups cg = cpuGroups(r);
-        // The GPU path on every scene, several prototypes too (where Auto keeps the CPU path:
-        // level 4's volumes are drawn prototype by prototype, docs/lod.md).
+        // The GPU path on every scene, several prototypes too.
         r.setLodPath(render::FrameRenderer::LodPath::Gpu);
         r.render(cam, target);
         const image::LinearImage gpu = target.read();
@@ -146,8 +147,7 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // drawn, the CPU path those its masks keep plus those they cull.
         EXPECT_EQ(gs.proxiesDrawn, cs.proxiesDrawn + cs.proxiesCulled) << what;
         EXPECT_EQ(gs.conesResolved, cs.conesResolved) << what;
-        // Same draws, same weights, same order within each level across prototypes (level 4:
-        // within each prototype).
+        // Same draws, same weights, same order within each level across prototypes.
         EXPECT_EQ(gg.size(), cg.size()) << what;
         // The fade weights within 1e-6: the GPU's double division (the fade band's weight)
         // need not round as the CPU's does (llvmpipe: 1 float ulp on the stand's fading trees).
@@ -194,7 +194,13 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
             EXPECT_LE(static_cast<double>(over), 0.15 * pixels) << what;
             EXPECT_LE(maxAbs, 0.25) << what;
         } else {
-            EXPECT_LE(static_cast<double>(over), 0.001 * pixels) << what;
+            // Forced levels 1 and 3 on the two-prototype forest: its near trees' thin wood
+            // (drawn at its true coverage since the wood change) lies over farther crowns,
+            // which the GPU path draws after every thin branch of the level (above): 33-34
+            // of 32 400 pixels over 2/255 (0.10 %), not a misordered prototype (level 4 and
+            // auto are bit for bit the CPU path's there).
+            const bool thinWoodOverCrowns = c.sceneFile == "small_forest.json" && (c.level == "1" || c.level == "3");
+            EXPECT_LE(static_cast<double>(over), (thinWoodOverCrowns ? 0.0015 : 0.001) * pixels) << what;
             EXPECT_LE(maxAbs, 0.25) << what;
         }
     }
@@ -270,6 +276,18 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
     std::vector<std::string> files = {"bench_scale_1000_trees.json", "bench_scale_10000_trees.json"};
     if (const char* more = std::getenv("CONIFER_SCALE_TREES"); more && std::string(more) == "100000")
         files.push_back("bench_scale_100000_trees.json");
+    // CONIFER_SCALE_SCENES=a.json,b.json: the same side-by-side figures on other scenes (the
+    // README's default forest and bench_10000_trees rows); the tree-count asserts then skipped.
+    const char* scenes = std::getenv("CONIFER_SCALE_SCENES");
+    if (scenes) {
+        files.clear();
+        std::string list = scenes;
+        for (std::size_t at = 0; at <= list.size();) {
+            const std::size_t comma = std::min(list.find(',', at), list.size());
+            if (comma > at) files.push_back(list.substr(at, comma - at));
+            at = comma + 1;
+        }
+    }
     struct Work { std::size_t gpuDraws = 0, cpuDraws = 0, drawn = 0; int sortPasses = 0; };
     std::vector<Work> work;
     for (const std::string& file : files) {
@@ -278,7 +296,7 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
         r.setLod(s.lod);
         render::RenderTarget target(w, h);
         const render::CameraView cam = render::sceneCamera(s);
-        struct Series { std::vector<double> submit, cpu; } series[2];
+        struct Series { std::vector<double> submit, cpu; long long fragments = -1; std::size_t draws = 0; } series[2];
         Work wk;
         std::array<std::size_t, 5> levels[2]{};
         for (int frame = 0; frame < 1 + kFrames; ++frame)
@@ -291,6 +309,8 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
                 (path == 0 ? wk.gpuDraws : wk.cpuDraws) = st.treeDrawCalls;
                 for (int l = 0; l < 5; ++l) levels[path][static_cast<std::size_t>(l)] = st.treesPerLevel[static_cast<std::size_t>(l)];
                 if (path == 0) wk.drawn = st.trees;
+                series[path].fragments = st.fragmentsShaded;
+                series[path].draws = st.drawCalls;
                 if (frame < 1) continue;
                 series[path].submit.push_back(st.submitMs);
                 series[path].cpu.push_back(st.cpuMs);
@@ -309,8 +329,14 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
                     file.c_str(), r.world().instances.size(), w, h, median(series[0].submit), median(series[1].submit),
                     median(series[0].cpu), median(series[1].cpu), wk.drawn, wk.gpuDraws, wk.cpuDraws, wk.sortPasses,
                     st.lodInstanceBytes, st.lodFrameBytes, st.lodPrototypeBytes);
+        std::printf("[gpu-lod-scale] %s: fragments GPU path %lld, CPU path %lld; frame draw calls %zu / %zu; %zu "
+                    "prototypes, level-pass geometry %zu bytes (level-4 atlases %zu)\n",
+                    file.c_str(), series[0].fragments, series[1].fragments, series[0].draws, series[1].draws,
+                    r.world().prototypes.size(), st.lodGeometryBytes, st.lodVolumeAtlasBytes);
+        EXPECT_EQ(series[0].fragments, series[1].fragments) << file << ": the same fragments on both paths";
         work.push_back(wk);
     }
+    if (scenes) return; // measured only: the asserts below need the scale scenes
     ASSERT_GE(work.size(), 2u);
     EXPECT_GT(work[1].drawn, 2 * work[0].drawn) << "the larger scene draws more trees";
     for (std::size_t i = 1; i < work.size(); ++i) {
@@ -322,9 +348,9 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
 }
 
 // One multi-draw per program and kind covers the trees of every prototype (LodPass's merged
-// buffers): the GPU path's draw calls do not grow with the prototype count, but for level 4's
-// volumes, one draw per prototype (its textures). One prototype against two, forced level 3
-// (no volumes) and auto (the volumes' tables built).
+// buffers, level 4's atlases): the GPU path's draw calls do not grow with the prototype count.
+// One prototype against two, forced level 3 (no volumes) and auto (the volumes' tables built:
+// one more draw, whatever the prototypes).
 TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
     struct Count { std::size_t prototypes = 0, level3 = 0, autoDraws = 0; bool volumes = false; };
     std::vector<Count> counts;
@@ -354,8 +380,9 @@ TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
     EXPECT_EQ(counts[0].prototypes, 1u);
     EXPECT_EQ(counts[1].prototypes, 2u);
     EXPECT_EQ(counts[1].level3, counts[0].level3) << "levels 1-3: one multi-draw per program and kind for every prototype";
+    EXPECT_EQ(counts[1].autoDraws, counts[0].autoDraws) << "level 4: one volume draw for every prototype";
     for (const Count& c : counts) {
         ASSERT_TRUE(c.volumes);
-        EXPECT_EQ(c.autoDraws, c.level3 + c.prototypes) << "level 4: one volume draw per prototype";
+        EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
     }
 }
