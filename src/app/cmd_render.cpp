@@ -254,7 +254,7 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     // Hidden: the CPU level path, kept to check the GPU-driven one (tests, docs/lod.md).
     cmd->add_flag("--cpu-lod", o->cpuLod, "Choose and draw the levels on the CPU (tests)")->group("");
-    cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames on every scene, several prototypes too (tests)")->group("");
+    cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames (the default where the driver has them; tests)")->group("");
     cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
                     "Refuse level 0 when its estimated time (needles x spp at the measured rate) is longer")
         ->capture_default_str();

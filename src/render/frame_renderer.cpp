@@ -292,7 +292,7 @@ void FrameRenderer::setExactOrder(bool exact) {
 
 void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
     ensureLodPass();
-    const bool gpu = lodPath_ == LodPath::Gpu || (lodPath_ == LodPath::Auto && world_.prototypes.size() == 1);
+    const bool gpu = lodPath_ != LodPath::Cpu;
     if (gpu && !exactOrder_ && lodPass_->hasGpuLod()) {
         drawTreesGpu(viewProjection, pixelAngle);
         return;

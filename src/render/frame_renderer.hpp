@@ -110,10 +110,10 @@ public:
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
     void setClusterCulling(bool on);
     // Which path chooses and draws the levels: Auto, the GPU-driven frames (render/gpu_lod.hpp)
-    // where the driver allows (gpuLodSupported) and the scene has one prototype, else the CPU
+    // where the driver allows (gpuLodSupported), whatever the number of prototypes (each
+    // level's trees of every prototype one back-to-front stream, level 4's too), else the CPU
     // path (a draw per tree and kind); Cpu (tests, `--cpu-lod`); Gpu (tests, `--gpu-lod`:
-    // every scene, level 4's volumes of every prototype in one draw). setExactOrder(true)
-    // implies the CPU path.
+    // the same as Auto where the driver allows). setExactOrder(true) implies the CPU path.
     enum class LodPath { Auto, Cpu, Gpu };
     void setLodPath(LodPath path) { lodPath_ = path; }
     void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }

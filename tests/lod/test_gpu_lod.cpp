@@ -128,8 +128,8 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         const image::LinearImage cpu = target.read();
         const render::FrameStats cs = r.stats();
         const Groups cg = cpuGroups(r);
-        // The GPU path on every scene, several prototypes too.
-        r.setLodPath(render::FrameRenderer::LodPath::Gpu);
+        // The GPU path, as Auto chooses it on every scene, several prototypes too.
+        r.setLodPath(render::FrameRenderer::LodPath::Auto);
         r.render(cam, target);
         const image::LinearImage gpu = target.read();
         const render::FrameStats gs = r.stats();
