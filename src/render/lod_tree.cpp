@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 namespace conifer::render {
@@ -439,23 +442,51 @@ void TreeVolumePass::bindTables() {
 }
 
 // Every prototype's tables in one texture per table (glsl/lod/tree_volume.glsl), so that a
-// draw needs no state of its own prototype: the density grids side by side along x, a zero
-// cell between two (besides each grid's own empty border: trilinear filtering at a box's face
-// reads zeros, as the grid's own texture clamped to its border did); the occupancy grids
-// likewise (fetched, not filtered); the light tables along z, each between copies of its end
+// draw needs no state of its own prototype: the density grids side by side along x (in shelves
+// along z past the driver's largest 3D texture), a zero cell between two (besides each grid's
+// own empty border: trilinear filtering at a box's face reads zeros, as the grid's own texture
+// clamped to its border did); the occupancy grids likewise (fetched, not filtered); the light tables along z, each between copies of its end
 // rows (filtering at a node reads the node: no neighbour's rows); the direction and opacity
 // tables one layer each. The per-prototype constants go to one record each.
 void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
                                   const std::vector<const std::vector<glm::vec4>*>& lights) {
     const std::size_t n = prototypes_.size();
-    glm::ivec3 density(0), occupancy(0);
-    for (std::size_t i = 0; i < n; ++i) {
-        const glm::ivec3 g = prototypes_[i].grid.size, o = occupancies[i].size;
-        density = glm::ivec3(density.x + g.x + (i > 0 ? 1 : 0), std::max(density.y, g.y), std::max(density.z, g.z));
-        occupancy = glm::ivec3(occupancy.x + o.x, std::max(occupancy.y, o.y), std::max(occupancy.z, o.z));
-    }
+    GLint maxSize = 0, maxLayers = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+    glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &maxLayers);
+    int shelfWidth = maxSize;
+    // Tests: a narrower shelf, so that a few prototypes' grids take several shelves.
+    if (const char* e = std::getenv("CONIFER_LOD4_ATLAS_SHELF"); e && std::atoi(e) > 0) shelfWidth = std::min(maxSize, std::atoi(e));
+    // Shelves: the grids side by side along x, `gap` cells apart; a new shelf further along z
+    // where the next grid would pass the driver's largest 3D texture.
+    auto pack = [&](auto sizeOf, int gap, std::vector<glm::ivec3>& at) {
+        glm::ivec3 extent(0), cursor(0);
+        int shelf = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::ivec3 size = sizeOf(i);
+            if (cursor.x > 0 && cursor.x + size.x > shelfWidth) {
+                cursor = glm::ivec3(0, 0, cursor.z + shelf + gap);
+                shelf = 0;
+            }
+            at.push_back(cursor);
+            extent = glm::max(extent, cursor + size);
+            cursor.x += size.x + gap;
+            shelf = std::max(shelf, size.z);
+        }
+        return extent;
+    };
+    std::vector<glm::ivec3> densityAt, occupancyAt;
+    const glm::ivec3 density = pack([&](std::size_t i) { return prototypes_[i].grid.size; }, 1, densityAt);
+    const glm::ivec3 occupancy = pack([&](std::size_t i) { return occupancies[i].size; }, 0, occupancyAt);
     const int lightRows = static_cast<int>(n) * (kTreeLightAzimuth + 2);
     const int layers = static_cast<int>(n);
+    const int largest = std::max({density.x, density.y, density.z, occupancy.x, occupancy.y, occupancy.z, lightRows});
+    if (largest > maxSize || layers > maxLayers)
+        throw std::runtime_error("level 4: the tables of " + std::to_string(n) + " prototypes need a " +
+                                 std::to_string(largest) + "-texel 3D texture and " + std::to_string(layers) +
+                                 " array layers; the driver's limits are GL_MAX_3D_TEXTURE_SIZE " +
+                                 std::to_string(maxSize) + ", GL_MAX_ARRAY_TEXTURE_LAYERS " +
+                                 std::to_string(maxLayers) + " (fewer prototypes, or levels 1-3 only)");
 
     densityAtlas_ = gl::Texture3D::create();
     glTextureStorage3D(densityAtlas_.id(), 1, GL_RG32F, density.x, density.y, density.z);
@@ -482,14 +513,13 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
 
     std::vector<TreeVolumeRecordGpu> records(n);
     const int slice = kTreeLightView * kTreeLightLight;
-    int densityX = 0, occupancyX = 0;
     for (std::size_t i = 0; i < n; ++i) {
         const TreeVolumePrototype& p = prototypes_[i];
         const TreeVolumeGrid& g = p.grid;
         const TreeOccupancy& o = occupancies[i];
-        glTextureSubImage3D(densityAtlas_.id(), 0, densityX, 0, 0, g.size.x, g.size.y, g.size.z, GL_RG, GL_FLOAT,
+        glTextureSubImage3D(densityAtlas_.id(), 0, densityAt[i].x, 0, densityAt[i].z, g.size.x, g.size.y, g.size.z, GL_RG, GL_FLOAT,
                             g.density.data());
-        glTextureSubImage3D(occupancyAtlas_.id(), 0, occupancyX, 0, 0, o.size.x, o.size.y, o.size.z, GL_RED,
+        glTextureSubImage3D(occupancyAtlas_.id(), 0, occupancyAt[i].x, 0, occupancyAt[i].z, o.size.x, o.size.y, o.size.z, GL_RED,
                             GL_UNSIGNED_BYTE, o.occupied.data());
         const int layer = static_cast<int>(i);
         glTextureSubImage3D(directionAtlas_.id(), 0, 0, 0, layer, kTreeDirAzimuth, kTreeDirCos, 1, GL_RGBA, GL_FLOAT,
@@ -513,7 +543,7 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
         // affine map as (p - atlasMin) / (atlasMax - atlasMin).
         const glm::dvec3 extent = glm::dvec3(g.max) - glm::dvec3(g.min);
         const glm::dvec3 texel = extent / glm::dvec3(g.size);
-        const glm::dvec3 offset(densityX, 0, 0);
+        const glm::dvec3 offset(densityAt[i]);
         const glm::dvec3 atlasMin = glm::dvec3(g.min) - offset * texel;
         r.atlasMin = glm::vec4(glm::vec3(atlasMin), 0.0f);
         r.atlasMax = glm::vec4(glm::vec3(atlasMin + texel * glm::dvec3(density)), 0.0f);
@@ -522,11 +552,9 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
         r.needleSpecular = glm::vec4(p.needle.specular, 0.0f);
         r.barkDiffuse = glm::vec4(p.bark.diffuse, 0.0f);
         r.barkSpecular = glm::vec4(p.bark.specular, 0.0f);
-        r.occupancy = glm::ivec4(occupancyX, 0, 0, p.occupancyBlock);
+        r.occupancy = glm::ivec4(occupancyAt[i], p.occupancyBlock);
         r.blocks = glm::ivec4(o.size, layer);
         r.light = glm::vec4(static_cast<float>(firstRow), static_cast<float>(lightRows), static_cast<float>(kTreeLightAzimuth), 0.0f);
-        densityX += g.size.x + 1;
-        occupancyX += o.size.x;
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     std::int64_t recordBytes = 0;

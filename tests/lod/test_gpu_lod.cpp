@@ -386,3 +386,41 @@ TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
         EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
     }
 }
+
+// Level 4's atlases (render::TreeVolumePass) put the prototypes' grids side by side, in
+// shelves along z where the next grid would pass the driver's largest 3D texture: with one
+// grid per shelf (CONIFER_LOD4_ATLAS_SHELF=1) the six prototypes of the stand at level 4 give
+// the image of the one-shelf atlas (only the atlas coordinates' rounding may differ).
+TEST_F(LodGpuGl, Level4AtlasShelvesKeepTheImage) {
+    const scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/forest_stand_100.json");
+    scene::LodSettings lod = s.lod;
+    lod.level = "4";
+    render::RenderTarget target(160, 90);
+    auto renderOnce = [&]() {
+        render::FrameRenderer r(*shaders_, s);
+        r.setLod(lod);
+        r.setWaitForLodCounts(true);
+        r.render(render::sceneCamera(s), target);
+        EXPECT_TRUE(r.stats().gpuLod);
+        EXPECT_EQ(r.stats().treesPerLevel[4], r.stats().trees);
+        return target.read();
+    };
+    ::unsetenv("CONIFER_LOD4_ATLAS_SHELF");
+    const image::LinearImage one = renderOnce();
+    ::setenv("CONIFER_LOD4_ATLAS_SHELF", "1", 1);
+    const image::LinearImage shelves = renderOnce();
+    ::unsetenv("CONIFER_LOD4_ATLAS_SHELF");
+    ASSERT_EQ(one.rgba.size(), shelves.rgba.size());
+    double maxAbs = 0, sum = 0;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < one.rgba.size(); ++i) {
+        const double d = std::abs(static_cast<double>(one.rgba[i]) - static_cast<double>(shelves.rgba[i]));
+        maxAbs = std::max(maxAbs, d);
+        sum += one.rgba[i];
+        differ += d > 0 ? 1 : 0;
+    }
+    std::printf("[gpu-lod-atlas] forest_stand_100 level 4, one grid per shelf: %zu of %zu channels differ, max %.6f\n",
+                differ, one.rgba.size(), maxAbs);
+    EXPECT_GT(sum, 0.0);
+    EXPECT_LE(maxAbs, 1.0 / 255) << "the shelves' atlas reads the same cells";
+}
