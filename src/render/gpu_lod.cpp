@@ -153,6 +153,8 @@ void GpuLod::run(const GpuLodFrame& f) {
         const char* e = std::getenv("CONIFER_GPU_LOD_TIMING");
         return e && std::string(e) == "1";
     }();
+    if (timing && frame_ == 1)
+        std::fprintf(stderr, "gpu_lod: GL_ARB_indirect_parameters %s\n", indirectCount_ ? "yes" : "no (whole sections drawn)");
     auto t0 = std::chrono::steady_clock::now();
     auto lap = [&](const char* what) {
         if (!timing) return;

@@ -5,7 +5,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <thread>
 #include <glm/geometric.hpp>
 
@@ -375,6 +379,12 @@ std::int64_t LodPass::culledItems(const Kind& kind, int maskOffset) const {
 void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const Frustum& frustum, float pixelAngle) {
     frame_ = {};
     if (draws.empty()) return;
+    // CONIFER_GPU_LOD_TIMING=1: this pass's CPU time, as drawGpu's draws print theirs.
+    static const bool timing = [] {
+        const char* e = std::getenv("CONIFER_GPU_LOD_TIMING");
+        return e && std::string(e) == "1";
+    }();
+    const auto drawStart = std::chrono::steady_clock::now();
     recordData_.clear();
     maskData_.clear();
     maskOffsets_.clear();
@@ -488,6 +498,9 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
     glDisable(GL_PROGRAM_POINT_SIZE);
+    if (timing)
+        std::fprintf(stderr, "lod_pass: CPU path %zu draws' pass %.2f ms (CPU, no finish)\n", draws.size(),
+                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - drawStart).count());
 }
 
 } // namespace conifer::render
@@ -518,6 +531,12 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     in.instances = instances_.id();
     in.prototypes = instancePrototypes_.id();
     gpu_->run(in);
+    // CONIFER_GPU_LOD_TIMING=1: the draws' CPU time (llvmpipe: their vertex stages run in the calls).
+    static const bool timing = [] {
+        const char* e = std::getenv("CONIFER_GPU_LOD_TIMING");
+        return e && std::string(e) == "1";
+    }();
+    const auto drawStart = std::chrono::steady_clock::now();
 
     bindShared();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, gpu_->records());
@@ -584,6 +603,9 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
     glDisable(GL_PROGRAM_POINT_SIZE);
+    if (timing)
+        std::fprintf(stderr, "gpu_lod: draws %.2f ms (CPU, no finish)\n",
+                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - drawStart).count());
 }
 
 void LodPass::collectGpuStats() {
