@@ -179,7 +179,8 @@ int runRender(const RenderOptions& o) {
                      {"clusters_culled", s.clustersCulled}, {"proxies_culled", s.proxiesCulled},
                      {"gpu_driven", s.gpuLod}, {"submit_ms", s.submitMs},
                      {"instance_bytes", s.lodInstanceBytes}, {"gpu_frame_bytes", s.lodFrameBytes},
-                     {"prototype_bytes", s.lodPrototypeBytes}}},
+                     {"prototype_bytes", s.lodPrototypeBytes}, {"geometry_bytes", s.lodGeometryBytes},
+                     {"volume_atlas_bytes", s.lodVolumeAtlasBytes}}},
             {"trees_requested", renderer.world().treesRequested},
             {"trees_placed", renderer.world().instances.size()},
             {"trees_random_requested", renderer.world().placement.requested},
@@ -253,7 +254,7 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     // Hidden: the CPU level path, kept to check the GPU-driven one (tests, docs/lod.md).
     cmd->add_flag("--cpu-lod", o->cpuLod, "Choose and draw the levels on the CPU (tests)")->group("");
-    cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames on every scene, several prototypes too (tests)")->group("");
+    cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames (the default where the driver has them; tests)")->group("");
     cmd->add_option("--max-level0-seconds", o->maxLevel0Seconds,
                     "Refuse level 0 when its estimated time (needles x spp at the measured rate) is longer")
         ->capture_default_str();

@@ -211,11 +211,17 @@ void FrameRenderer::ensureLodPass() {
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
     stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;
+    stats_.lodGeometryBytes = static_cast<std::size_t>(lodPass_->geometryBytes());
+    stats_.lodVolumeAtlasBytes =
+        lodPass_->hasTreeVolumes() ? static_cast<std::size_t>(lodPass_->treeVolumes().atlasBytes()) : 0;
     if (lodPass_->hasGpuLod()) {
         const GpuLod& g = lodPass_->gpuLod();
         stats_.lodInstanceBytes += static_cast<std::size_t>(g.residentBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
         stats_.lodFrameBytes = static_cast<std::size_t>(g.frameBytes());
-        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes());
+        // Its per-frame constants, the level programs' constants (lod/lod_prototype.glsl) and
+        // level 4's (lod/tree_volume.glsl), resident; not the tables (geometry bytes).
+        stats_.lodPrototypeBytes = static_cast<std::size_t>(g.prototypeBytes()) + sizeof(LodPrototypeShadingGpu) +
+                                   (lodPass_->hasTreeVolumes() ? sizeof(TreeVolumeRecordGpu) : 0);
     }
 }
 
@@ -292,7 +298,7 @@ void FrameRenderer::setExactOrder(bool exact) {
 
 void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& viewProjection, float pixelAngle) {
     ensureLodPass();
-    const bool gpu = lodPath_ == LodPath::Gpu || (lodPath_ == LodPath::Auto && world_.prototypes.size() == 1);
+    const bool gpu = lodPath_ != LodPath::Cpu;
     if (gpu && !exactOrder_ && lodPass_->hasGpuLod()) {
         drawTreesGpu(viewProjection, pixelAngle);
         return;

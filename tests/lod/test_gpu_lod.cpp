@@ -2,9 +2,10 @@
 // (FrameRenderer::setCpuLod): on the seed's scenes, at the scene's camera, inside the forest
 // and where the frustum cuts trees, at auto and forced levels, the GPU path draws the same
 // trees at the same levels with the same weights, in the CPU path's back-to-front order
-// within each level and prototype, counts the same per level, and gives the same image but
-// for the pixels where the GPU path's per-group order (a group's thin wood before its
-// foliage, docs/lod.md "GPU-driven frames") blends overlapping trees in another order.
+// within each level across prototypes (level 4 too: one stream of volumes), counts the same per
+// level, and gives the same image but for the pixels where the GPU path's per-program order
+// (a level's thin wood before its foliage, docs/lod.md "GPU-driven frames") blends
+// overlapping trees in another order.
 // The differences are printed ("[gpu-lod] ...") and copied into docs/lod.md.
 #include "render/frame_renderer.hpp"
 #include "render/gpu_lod.hpp"
@@ -44,8 +45,10 @@ int levelOf(render::LodProgramKind k) {
 
 // One draw as both paths describe it: instance, weight, thin wood and its weight.
 using DrawKey = std::tuple<std::uint32_t, float, bool, float>;
-// (level, prototype) -> its draws in drawing order.
+// (level, group) -> its draws in drawing order; a group is one multi-draw of the GPU path:
+// every prototype's trees at that level (level 4 too: render::TreeVolumePass's atlases).
 using Groups = std::map<std::pair<int, std::uint32_t>, std::vector<DrawKey>>;
+std::uint32_t groupOf(int /*level*/, std::uint32_t /*prototype*/) { return 0u; }
 
 Groups cpuGroups(const render::FrameRenderer& r) {
     Groups g;
@@ -53,7 +56,7 @@ Groups cpuGroups(const render::FrameRenderer& r) {
         const std::uint32_t proto = static_cast<std::uint32_t>(r.world().instances[d.instance].prototype);
         // The wood of a level-4 draw is in its volume: neither path draws it as strips.
         const bool wood = d.drawWood && d.level != 4;
-        g[{d.level, proto}].emplace_back(d.instance, d.weight, wood, wood ? d.woodWeight : 1.0f);
+        g[{d.level, groupOf(d.level, proto)}].emplace_back(d.instance, d.weight, wood, wood ? d.woodWeight : 1.0f);
     }
     return g;
 }
@@ -63,7 +66,8 @@ Groups gpuGroups(const render::FrameRenderer& r) {
     for (const render::GpuLod::Draw& d : r.lodPass()->gpuLod().readDraws()) {
         const int level = levelOf(d.program);
         const bool wood = d.wood && level != 4;
-        g[{level, d.prototype}].emplace_back(d.instance, d.fade, wood, wood ? d.woodFade : 1.0f);
+        EXPECT_EQ(d.prototype, r.world().instances.at(d.instance).prototype);
+        g[{level, groupOf(level, d.prototype)}].emplace_back(d.instance, d.fade, wood, wood ? d.woodFade : 1.0f);
     }
     return g;
 }
@@ -98,6 +102,10 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         {"single_simple_pine.json", "4", "scene"},    {"paper_5_2_204_trees.json", "auto", "scene"},
         {"paper_5_2_204_trees.json", "auto", "inside"}, {"paper_5_2_204_trees.json", "auto", "cut"},
         {"paper_5_2_204_trees.json", "3", "cut"},    {"small_forest.json", "auto", "scene"},
+        {"small_forest.json", "3", "scene"},         {"small_forest.json", "2", "cut"},
+        {"small_forest.json", "1", "scene"},         {"small_forest.json", "2", "scene"},
+        {"small_forest.json", "4", "scene"},         {"small_forest.json", "4", "cut"},
+        {"forest_stand_100.json", "auto", "scene"},  {"forest_stand_100.json", "4", "scene"},
     };
     std::map<std::string, scene::Scene> scenes;
     for (const Case& c : cases) {
@@ -110,7 +118,9 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         ASSERT_TRUE(r.lodPass() && r.lodPass()->hasGpuLod()) << "the driver lacks what the GPU path needs";
         r.setWaitForLodCounts(true);
         const render::CameraView cam = viewOf(s, r, c.view);
-        render::RenderTarget target(240, 135);
+        // The dense stand (6 species prototypes, ~10^8 fragments at 320x180) smaller.
+        const bool stand = c.sceneFile == "forest_stand_100.json";
+        render::RenderTarget target(stand ? 160 : 240, stand ? 90 : 135);
         const std::string what = c.sceneFile + " level " + c.level + " view " + c.view;
 
         r.setCpuLod(true);
@@ -118,10 +128,8 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         const image::LinearImage cpu = target.read();
         const render::FrameStats cs = r.stats();
         const Groups cg = cpuGroups(r);
-        // The GPU path on every scene: a scene of several prototypes too (where Auto keeps the
-        // CPU path: the GPU path orders each level prototype by prototype).
-        const bool prototypes = r.world().prototypes.size() > 1;
-        r.setLodPath(prototypes ? render::FrameRenderer::LodPath::Gpu : render::FrameRenderer::LodPath::Auto);
+        // The GPU path, as Auto chooses it on every scene, several prototypes too.
+        r.setLodPath(render::FrameRenderer::LodPath::Auto);
         r.render(cam, target);
         const image::LinearImage gpu = target.read();
         const render::FrameStats gs = r.stats();
@@ -139,11 +147,22 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // drawn, the CPU path those its masks keep plus those they cull.
         EXPECT_EQ(gs.proxiesDrawn, cs.proxiesDrawn + cs.proxiesCulled) << what;
         EXPECT_EQ(gs.conesResolved, cs.conesResolved) << what;
-        // Same draws, same weights, same order within each level and prototype.
+        // Same draws, same weights, same order within each level across prototypes.
         EXPECT_EQ(gg.size(), cg.size()) << what;
+        // The fade weights within 1e-6: the GPU's double division (the fade band's weight)
+        // need not round as the CPU's does (llvmpipe: 1 float ulp on the stand's fading trees).
         for (const auto& [key, draws] : cg) {
             ASSERT_TRUE(gg.count(key)) << what << ": no GPU draws at level " << key.first;
-            EXPECT_EQ(gg.at(key), draws) << what << ": level " << key.first << " prototype " << key.second;
+            const std::vector<DrawKey>& g = gg.at(key);
+            ASSERT_EQ(g.size(), draws.size()) << what << ": level " << key.first << " group " << key.second;
+            for (std::size_t i = 0; i < draws.size(); ++i) {
+                const auto& [ci, cw, cwood, cww] = draws[i];
+                const auto& [gi, gw, gwood, gww] = g[i];
+                EXPECT_EQ(gi, ci) << what << ": level " << key.first << " group " << key.second << " draw " << i;
+                EXPECT_EQ(gwood, cwood) << what << ": level " << key.first << " draw " << i;
+                EXPECT_NEAR(gw, cw, 1e-6) << what << ": level " << key.first << " draw " << i;
+                EXPECT_NEAR(gww, cww, 1e-6) << what << ": level " << key.first << " draw " << i;
+            }
         }
         // The image.
         ASSERT_EQ(cpu.rgba.size(), gpu.rgba.size());
@@ -167,13 +186,21 @@ TEST_F(LodGpuGl, SameTreesPerLevelAndSameImageAsTheCpuPath) {
         // group order only permutes the blending of overlapping layers.
         if (c.sceneFile == "single_simple_pine.json") {
             EXPECT_EQ(differ, 0u) << what;
-        } else if (prototypes) {
-            // Printed only: the prototype-by-prototype order is why Auto keeps the CPU path here.
-            r.setLodPath(render::FrameRenderer::LodPath::Auto);
-            r.render(cam, target);
-            EXPECT_FALSE(r.stats().gpuLod) << what;
+        } else if (stand) {
+            // 100 interleaved crowns of 6 prototypes: each level's thin wood is drawn before its
+            // foliage (not tree by tree), which in a stand this dense shows wherever a near
+            // tree's thin branches lie over a farther crown; the same stand of one prototype
+            // measures 8.9 % of pixels over 2/255 at 320x180 (docs/lod.md "GPU-driven frames").
+            EXPECT_LE(static_cast<double>(over), 0.15 * pixels) << what;
+            EXPECT_LE(maxAbs, 0.25) << what;
         } else {
-            EXPECT_LE(static_cast<double>(over), 0.001 * pixels) << what;
+            // Forced levels 1 and 3 on the two-prototype forest: its near trees' thin wood
+            // (drawn at its true coverage since the wood change) lies over farther crowns,
+            // which the GPU path draws after every thin branch of the level (above): 33-34
+            // of 32 400 pixels over 2/255 (0.10 %), not a misordered prototype (level 4 and
+            // auto are bit for bit the CPU path's there).
+            const bool thinWoodOverCrowns = c.sceneFile == "small_forest.json" && (c.level == "1" || c.level == "3");
+            EXPECT_LE(static_cast<double>(over), (thinWoodOverCrowns ? 0.0015 : 0.001) * pixels) << what;
             EXPECT_LE(maxAbs, 0.25) << what;
         }
     }
@@ -249,6 +276,18 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
     std::vector<std::string> files = {"bench_scale_1000_trees.json", "bench_scale_10000_trees.json"};
     if (const char* more = std::getenv("CONIFER_SCALE_TREES"); more && std::string(more) == "100000")
         files.push_back("bench_scale_100000_trees.json");
+    // CONIFER_SCALE_SCENES=a.json,b.json: the same side-by-side figures on other scenes (the
+    // README's default forest and bench_10000_trees rows); the tree-count asserts then skipped.
+    const char* scenes = std::getenv("CONIFER_SCALE_SCENES");
+    if (scenes) {
+        files.clear();
+        std::string list = scenes;
+        for (std::size_t at = 0; at <= list.size();) {
+            const std::size_t comma = std::min(list.find(',', at), list.size());
+            if (comma > at) files.push_back(list.substr(at, comma - at));
+            at = comma + 1;
+        }
+    }
     struct Work { std::size_t gpuDraws = 0, cpuDraws = 0, drawn = 0; int sortPasses = 0; };
     std::vector<Work> work;
     for (const std::string& file : files) {
@@ -257,7 +296,7 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
         r.setLod(s.lod);
         render::RenderTarget target(w, h);
         const render::CameraView cam = render::sceneCamera(s);
-        struct Series { std::vector<double> submit, cpu; } series[2];
+        struct Series { std::vector<double> submit, cpu; long long fragments = -1; std::size_t draws = 0; } series[2];
         Work wk;
         std::array<std::size_t, 5> levels[2]{};
         for (int frame = 0; frame < 1 + kFrames; ++frame)
@@ -270,6 +309,8 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
                 (path == 0 ? wk.gpuDraws : wk.cpuDraws) = st.treeDrawCalls;
                 for (int l = 0; l < 5; ++l) levels[path][static_cast<std::size_t>(l)] = st.treesPerLevel[static_cast<std::size_t>(l)];
                 if (path == 0) wk.drawn = st.trees;
+                series[path].fragments = st.fragmentsShaded;
+                series[path].draws = st.drawCalls;
                 if (frame < 1) continue;
                 series[path].submit.push_back(st.submitMs);
                 series[path].cpu.push_back(st.cpuMs);
@@ -288,8 +329,14 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
                     file.c_str(), r.world().instances.size(), w, h, median(series[0].submit), median(series[1].submit),
                     median(series[0].cpu), median(series[1].cpu), wk.drawn, wk.gpuDraws, wk.cpuDraws, wk.sortPasses,
                     st.lodInstanceBytes, st.lodFrameBytes, st.lodPrototypeBytes);
+        std::printf("[gpu-lod-scale] %s: fragments GPU path %lld, CPU path %lld; frame draw calls %zu / %zu; %zu "
+                    "prototypes, level-pass geometry %zu bytes (level-4 atlases %zu)\n",
+                    file.c_str(), series[0].fragments, series[1].fragments, series[0].draws, series[1].draws,
+                    r.world().prototypes.size(), st.lodGeometryBytes, st.lodVolumeAtlasBytes);
+        EXPECT_EQ(series[0].fragments, series[1].fragments) << file << ": the same fragments on both paths";
         work.push_back(wk);
     }
+    if (scenes) return; // measured only: the asserts below need the scale scenes
     ASSERT_GE(work.size(), 2u);
     EXPECT_GT(work[1].drawn, 2 * work[0].drawn) << "the larger scene draws more trees";
     for (std::size_t i = 1; i < work.size(); ++i) {
@@ -298,4 +345,82 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
         // at most 48 up to 2^24 keys (render/gpu_lod.cpp).
         EXPECT_LE(work[i].sortPasses, 48);
     }
+}
+
+// One multi-draw per program and kind covers the trees of every prototype (LodPass's merged
+// buffers, level 4's atlases): the GPU path's draw calls do not grow with the prototype count.
+// One prototype against two, forced level 3 (no volumes) and auto (the volumes' tables built:
+// one more draw, whatever the prototypes).
+TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
+    struct Count { std::size_t prototypes = 0, level3 = 0, autoDraws = 0; bool volumes = false; };
+    std::vector<Count> counts;
+    for (const char* file : {"single_simple_pine.json", "small_forest.json"}) {
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setWaitForLodCounts(true);
+        r.setLodPath(render::FrameRenderer::LodPath::Gpu);
+        render::RenderTarget target(96, 54);
+        Count c;
+        c.prototypes = r.world().prototypes.size();
+        for (const char* level : {"3", "auto"}) {
+            scene::LodSettings lod = s.lod;
+            lod.level = level;
+            r.setLod(lod);
+            r.render(render::sceneCamera(s), target);
+            ASSERT_TRUE(r.stats().gpuLod) << file;
+            EXPECT_GT(r.stats().trees, 0u) << file;
+            (std::string(level) == "3" ? c.level3 : c.autoDraws) = r.stats().treeDrawCalls;
+        }
+        c.volumes = r.lodPass()->hasTreeVolumes();
+        std::printf("[gpu-lod-prototypes] %s: %zu prototypes, draw calls level 3 %zu, auto %zu\n", file, c.prototypes,
+                    c.level3, c.autoDraws);
+        counts.push_back(c);
+    }
+    ASSERT_EQ(counts.size(), 2u);
+    EXPECT_EQ(counts[0].prototypes, 1u);
+    EXPECT_EQ(counts[1].prototypes, 2u);
+    EXPECT_EQ(counts[1].level3, counts[0].level3) << "levels 1-3: one multi-draw per program and kind for every prototype";
+    EXPECT_EQ(counts[1].autoDraws, counts[0].autoDraws) << "level 4: one volume draw for every prototype";
+    for (const Count& c : counts) {
+        ASSERT_TRUE(c.volumes);
+        EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
+    }
+}
+
+// Level 4's atlases (render::TreeVolumePass) put the prototypes' grids side by side, in
+// shelves along z where the next grid would pass the driver's largest 3D texture: with one
+// grid per shelf (CONIFER_LOD4_ATLAS_SHELF=1) the six prototypes of the stand at level 4 give
+// the image of the one-shelf atlas (only the atlas coordinates' rounding may differ).
+TEST_F(LodGpuGl, Level4AtlasShelvesKeepTheImage) {
+    const scene::Scene s = scene::loadScene(CONIFER_TEST_SCENES "/forest_stand_100.json");
+    scene::LodSettings lod = s.lod;
+    lod.level = "4";
+    render::RenderTarget target(160, 90);
+    auto renderOnce = [&]() {
+        render::FrameRenderer r(*shaders_, s);
+        r.setLod(lod);
+        r.setWaitForLodCounts(true);
+        r.render(render::sceneCamera(s), target);
+        EXPECT_TRUE(r.stats().gpuLod);
+        EXPECT_EQ(r.stats().treesPerLevel[4], r.stats().trees);
+        return target.read();
+    };
+    ::unsetenv("CONIFER_LOD4_ATLAS_SHELF");
+    const image::LinearImage one = renderOnce();
+    ::setenv("CONIFER_LOD4_ATLAS_SHELF", "1", 1);
+    const image::LinearImage shelves = renderOnce();
+    ::unsetenv("CONIFER_LOD4_ATLAS_SHELF");
+    ASSERT_EQ(one.rgba.size(), shelves.rgba.size());
+    double maxAbs = 0, sum = 0;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < one.rgba.size(); ++i) {
+        const double d = std::abs(static_cast<double>(one.rgba[i]) - static_cast<double>(shelves.rgba[i]));
+        maxAbs = std::max(maxAbs, d);
+        sum += one.rgba[i];
+        differ += d > 0 ? 1 : 0;
+    }
+    std::printf("[gpu-lod-atlas] forest_stand_100 level 4, one grid per shelf: %zu of %zu channels differ, max %.6f\n",
+                differ, one.rgba.size(), maxAbs);
+    EXPECT_GT(sum, 0.0);
+    EXPECT_LE(maxAbs, 1.0 / 255) << "the shelves' atlas reads the same cells";
 }
