@@ -1,5 +1,5 @@
-// Level 4's proxy (lod/tree_volume.vert, .frag): the prototype's tables (render/lod_tree.hpp)
-// and its uniforms, shared by both stages.
+// Level 4's proxy (lod/tree_volume.vert, .frag): every prototype's tables (render/lod_tree.hpp)
+// and their per-prototype records, shared by both stages.
 #ifndef CONIFER_LOD_TREE_VOLUME_GLSL
 #define CONIFER_LOD_TREE_VOLUME_GLSL
 
