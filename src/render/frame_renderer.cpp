@@ -316,6 +316,11 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         return a.distance != b.distance ? a.distance > b.distance : a.instance < b.instance;
     });
     draws_.clear();
+    // The limits of each prototype once a frame: resolveLodLimits walks every twig of the
+    // prototype (the Scots pine's 21 000), which per tree was ~10 % of the forest view's frame.
+    prototypeLimits_.clear();
+    for (const world::Prototype& p : world_.prototypes)
+        prototypeLimits_.push_back(resolveLodLimits(lod_, p.model, pixelAngle));
     for (const TreeKey& k : visible_) {
         const forest::TreeInstance& t = world_.instances[k.instance];
         if (k.crossesFrustum) ++stats_.treesCrossing;
@@ -326,8 +331,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         }
         // The limits scale with the tree: its needles, cones and twigs are scaled alike.
         // (lodScale_: the frame budget's factor, 1 at full quality.)
-        const LodLimits lim = treeLodLimits(resolveLodLimits(lod_, world_.prototypes[t.prototype].model, pixelAngle),
-                                            lod_, t.scale, lodScale_);
+        const LodLimits lim = treeLodLimits(prototypeLimits_[t.prototype], lod_, t.scale, lodScale_);
         const LodChoice choice = chooseLevel(k.distance, lim, lod_.fadeBand);
         ++stats_.treesPerLevel[choice.nearLevel];
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {

@@ -163,6 +163,7 @@ private:
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;
+    std::vector<LodLimits> prototypeLimits_; // resolveLodLimits per prototype, this frame's pixel
     gl::TimestampQuery timerStart_, timerEnd_;
     gl::FragmentQuery fragments_;
     FrameStats stats_;

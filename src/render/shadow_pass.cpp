@@ -227,6 +227,10 @@ void ShadowPass::drawTrees(const SunShadowFrame& f, const scene::LodSettings& lo
         return;
     }
     draws_.clear();
+    // Per prototype once (it walks the prototype's twigs), not per tree (frame_renderer.cpp).
+    prototypeLimits_.clear();
+    for (const world::Prototype& p : world_.prototypes)
+        prototypeLimits_.push_back(resolveLodLimits(lod, p.model, f.pixelAngle));
     for (std::uint32_t i = 0; i < world_.instances.size(); ++i) {
         const forest::TreeInstance& t = world_.instances[i];
         if (level > 0) {
@@ -234,8 +238,7 @@ void ShadowPass::drawTrees(const SunShadowFrame& f, const scene::LodSettings& lo
             continue;
         }
         // As the eye's choice (frame_renderer.cpp), from the texel: the same distance for all.
-        const forest::TreeModel& model = world_.prototypes[t.prototype].model;
-        const LodLimits lim = treeLodLimits(resolveLodLimits(lod, model, f.pixelAngle), lod, t.scale, 1.0);
+        const LodLimits lim = treeLodLimits(prototypeLimits_[t.prototype], lod, t.scale, 1.0);
         const LodChoice choice = chooseLevel(kSunEyeDistanceWorld, lim, lod.fadeBand);
         if (choice.weightFar > 0 && choice.farLevel != choice.nearLevel) {
             draws_.push_back({i, choice.farLevel, choice.weightFar, true, false});

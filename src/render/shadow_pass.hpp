@@ -95,6 +95,7 @@ private:
     std::unique_ptr<LodPass> levels_;    // built when a map needs levels 1-3
     gl::Buffer frameUniforms_, casterEnvironment_;
     std::vector<LodTreeDraw> draws_;
+    std::vector<LodLimits> prototypeLimits_; // resolveLodLimits per prototype, this map's texel
     std::vector<SunMap> suns_;
     int mapsRendered_ = 0;
 };
