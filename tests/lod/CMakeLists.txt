@@ -40,3 +40,6 @@ conifer_lod_test(test_lod_tree_cache 300)
 # level 0 at 8 spp, the wood thinner than a pixel at its true coverage (a mature tree's level 0
 # at 8 spp: 2-5 min a species on llvmpipe, loaded).
 conifer_lod_test(test_lod_wood 900)
+# The CPU path's level choice per tree from its own prototype's limits (resolved once per
+# prototype a frame).
+conifer_lod_test(test_lod_choice 300)
