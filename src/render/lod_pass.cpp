@@ -359,7 +359,10 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
     for (const LodTreeDraw& d : draws) {
         const forest::TreeInstance& t = world_.instances[d.instance];
         int offset = -1;
-        if (d.crossesFrustum && clusterCulling_) {
+        // Level 4 draws one proxy for the whole tree (lod/tree_volume.vert reads no cluster
+        // mask): testing its twig clusters (~6 900 a tree on the forest view) was ~16 % of that
+        // view's frame at 320x180, for nothing.
+        if (d.crossesFrustum && clusterCulling_ && d.level != 4) {
             const TreeClusters& clusters = prototypes_[t.prototype].clusters;
             offset = static_cast<int>(maskData_.size());
             frame_.clustersCulled += clusterVisibility(clusters, t, frustum, eye, pixelAngle, maskData_);

@@ -4,6 +4,8 @@
 // is the §5.2 one with a second prototype whose limits differ (taller, thicker needles: lim1 and
 // lim3 move), so a tree given the wrong prototype's limits changes level, which the test checks
 // happens for some trees (otherwise it could not tell the prototypes apart).
+// And level 4 draws no twig clusters: the CPU path tests none for its trees that cross the
+// frustum, with the image that it gives without any cluster culling.
 #include "render/camera.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/lod.hpp"
@@ -90,4 +92,40 @@ TEST_F(LodChoiceGl, CpuPathChoosesEachTreesLevelsFromItsOwnPrototypesLimits) {
     EXPECT_GT(seen[0], 0);
     EXPECT_GT(seen[1], 0);
     EXPECT_GT(otherPrototypeDiffers, 0) << "both prototypes' limits choose alike here: the test cannot tell them apart";
+}
+
+TEST_F(LodChoiceGl, LevelFourTestsNoClustersAndKeepsTheImage) {
+    scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + "paper_5_2_204_trees.json");
+    render::CameraView cam = render::sceneCamera(s);
+    // The scene's view turned so that the image's edges cut through trees (as test_gpu_lod).
+    const glm::vec3 d = cam.target - cam.eye;
+    cam.target = cam.eye + glm::vec3(d.x * 0.8f + d.z * 0.35f, d.y, d.z * 0.8f - d.x * 0.35f);
+    auto frame = [&](const std::string& level, bool culling, render::FrameStats& stats) {
+        render::FrameRenderer r(*shaders_, s);
+        scene::LodSettings lod = s.lod;
+        lod.level = level;
+        r.setLod(lod);
+        r.setCpuLod(true);
+        r.setClusterCulling(culling);
+        render::RenderTarget target(320, 180);
+        r.render(cam, target);
+        stats = r.stats();
+        return target.read();
+    };
+    render::FrameStats on{}, off{}, level2{};
+    const image::LinearImage culled = frame("4", true, on);
+    const image::LinearImage unculled = frame("4", false, off);
+    frame("2", true, level2);
+    std::printf("[lod-choice] level 4, view cut by the frame: %zu trees crossing, clusters tested %zu (level 2: %zu)\n",
+                on.treesCrossing, on.clustersTested, level2.clustersTested);
+    ASSERT_GT(on.treesCrossing, 0u) << "no tree crosses the frustum: the test cannot see the culling";
+    EXPECT_GT(level2.clustersTested, 0u) << "the same view at level 2 tests its clusters";
+    EXPECT_EQ(on.clustersTested, 0u);
+    ASSERT_EQ(culled.width, unculled.width);
+    ASSERT_EQ(culled.height, unculled.height);
+    ASSERT_EQ(culled.rgba.size(), unculled.rgba.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < culled.rgba.size(); ++i)
+        if (culled.rgba[i] != unculled.rgba[i]) ++differ;
+    EXPECT_EQ(differ, 0u) << "values differing with and without cluster culling";
 }
