@@ -16,7 +16,9 @@ F1=${F1:-5} F2=${F2:-65}
 run() { # frames [view options...] -> "cpu_seconds p50_ms"
     local frames=$1 out
     shift
-    out=$( { /usr/bin/time -f "CPU %U %S" "$BIN" view "$SCENE" --size "$SIZE" --frames "$frames" --vsync off "$@"; } 2>&1 ) || {
+    # bash's own `time` (user, system seconds of the child): no program beyond setup's packages.
+    local TIMEFORMAT='CPU %U %S'
+    out=$( { time "$BIN" view "$SCENE" --size "$SIZE" --frames "$frames" --vsync off "$@"; } 2>&1 ) || {
         echo "$out" >&2
         exit 1
     }
