@@ -16,6 +16,7 @@
 #include "lod/lod_items.glsl"
 #include "lod/cone_table.glsl"
 #include "lod/lod_overlap.glsl"
+#include "lod/crown_overlap.glsl"
 #include "lib/shadow.glsl"
 #include "lib/sky_occlusion.glsl"
 #include "lib/atmosphere.glsl"
@@ -160,7 +161,10 @@ void main() {
     float k = clamp(n * side / (n * c.axis.w * s * sqrt(max(1.0 - cv * cv, 0.0)) + side), 1.0, n);
     float target = min(U * k * opacity, 0.999);
     float alphaEach = 1.0 - pow(1.0 - target, 1.0 / k);
-    float g = opacity > 0.0 ? alphaEach / opacity : 0.0;
+    // The twigs of the crown overlap each other more than independent layers (edge-on
+    // whorls, render/crown_overlap.hpp): every sprite's alpha scaled by the crown table.
+    float crown = crownOverlapScale(V.y, pixelWorld / max(s * uNeedles.z * sin(phi), 1e-30));
+    float g = opacity > 0.0 ? crown * alphaEach / opacity : 0.0;
     vColor = lodDraw().fade * g * vec4(radiance, opacity);
 #if ATMOSPHERE && !SHADOW_CASTER
     vColor = aerialPerspective(vColor, centre); // one cone, one fog value (lod/cone_point.frag)

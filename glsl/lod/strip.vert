@@ -41,8 +41,10 @@ layout(std430, binding = 2) readonly buffer Items { TwigGpu items[]; };
 uniform float uTwigRadius; // R = l sin(phi), tree space
 // A twig narrower than a pixel is shaded here, once per vertex (lod/twig_strip.frag).
 #include "lod/twig_light.glsl"
+#include "lod/crown_overlap.glsl"
 out vec4 vTwigLight;
 out float vTwigGain;
+out float vCrownScale; // unresolved: lod/crown_overlap.glsl at this end
 #endif
 
 out vec3 vPositionWorld;
@@ -178,12 +180,15 @@ void main() {
 #if ITEM_KIND == 2
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;
+    vCrownScale = 1.0;
     if (vResolved < 0.5) {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
         vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
                                   sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
+        // The crown's twigs overlap in a correlated way below the pixel (edge-on whorls).
+        vCrownScale = crownOverlapScale(Ve.y, pixelWorld / max(s * uTwigRadius, 1e-30));
     }
 #endif
     gl_Position = frame.viewProjection * vec4(p, 1.0);

@@ -91,6 +91,16 @@ vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, f
     return vec4(radiance, opacity);
 }
 
+#if !TWIG_SELF_SHADOWING
+// The tabulated twig's opacity averaged over its width (lodTwigLight's, unresolved).
+float lodTwigWidthOpacity(vec3 V, vec3 axis, float scale, float coneSpacingWorld) {
+    TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
+                              uShininess);
+    return twigVisibility(dot(V, axis), p.coneSpacing / p.needleLength, 1.0 + 2.0 * p.needleRadius / p.twigRadius)
+        .opacity;
+}
+#endif
+
 // Narrower than a pixel, the strip carries the whole twig: its coverage is normalised to the
 // explicit twig's union, n cones' unions (render::coneUnionTable) times the twig overlap U
 // (render::twigOverlapTable), instead of the medium's width-averaged opacity over the

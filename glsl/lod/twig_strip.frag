@@ -5,7 +5,8 @@
 // twigShade expects): twigShade gives that chord's opacity and light (lod/twig_light.glsl).
 // Narrower than a pixel, a fragment stands for the whole width: the width average, which does
 // not change along the strip, comes from the vertices (vTwigLight, vTwigGain), times the
-// cylinder's share of the strip (vCoverage) normalised to the twig's true union.
+// cylinder's share of the strip (vCoverage) normalised to the twig's true union, times the
+// crown overlap (vCrownScale, render/crown_overlap.hpp).
 #include "lod/twig_light.glsl"
 #include "lib/fragment_out.glsl"
 #include "lib/sky_occlusion.glsl"
@@ -16,6 +17,7 @@ in float vAlongWorld;
 in float vCoverage;
 in vec4 vTwigLight; // unresolved: premultiplied light and opacity of the width average
 in float vTwigGain; // unresolved: lodTwigUnionGain
+in float vCrownScale; // unresolved: the crown overlap (lod/crown_overlap.glsl)
 flat in vec3 vAxisWorld;
 flat in float vLengthWorld;
 flat in float vRadiusWorld;
@@ -36,14 +38,29 @@ void main() {
     if (vResolved > 0.5) {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
-        outColor = finishFragment(vFade * lodTwigLight(V, normalize(vAxisWorld), vAcross, true, vScale,
-                                                       vConeSpacingWorld, uDiffuse * vTint,
-                                                       sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible));
+        vec3 axis = normalize(vAxisWorld);
+        vec4 c = lodTwigLight(V, axis, vAcross, true, vScale, vConeSpacingWorld, uDiffuse * vTint,
+                              sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible);
+#if !TWIG_SELF_SHADOWING
+        // Normalised to the explicit twig's union as the unresolved strips are (the medium's
+        // chords cover the cylinder, which stops short of the last cone's tips: the sun's
+        // view of one pine cast 5.5 % too little shadow, tests/shadow); light per covered
+        // area kept, a chord never more than opaque.
+        // The resolved strip draws the cylinder's sides only (no caps, discarded past its
+        // ends), so the union goes to the sides' area.
+        float gain = lodTwigUnionGain(V, axis, vLengthWorld, vConeSpacingWorld, vScale,
+                                      lodTwigWidthOpacity(V, axis, vScale, vConeSpacingWorld))
+                   * needleProjectedArea(V, axis, vRadiusWorld, vLengthWorld)
+                   / max(2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V)), 1e-30);
+        c *= min(gain, 1.0 / max(c.a, 1e-6));
+#endif
+        outColor = finishFragment(vFade * c);
         return;
     }
     float opacity = vTwigLight.a;
     if (!(opacity > 0.0)) discard;
     // A pixel cannot be more than covered: the light saturates alike.
-    float share = min(clamp(vCoverage, 0.0, 1.0) * vTwigGain * opacity, 1.0) / opacity;
+    // The crown's twigs overlap each other more than independent layers (lod/crown_overlap.glsl).
+    float share = vCrownScale * min(clamp(vCoverage, 0.0, 1.0) * vTwigGain * opacity, 1.0) / opacity;
     outColor = finishFragment(vFade * share * vTwigLight);
 }

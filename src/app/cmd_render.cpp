@@ -216,6 +216,9 @@ int runRender(const RenderOptions& o) {
                         {"tables_from_disk", tables.diskHits()},
                         {"tables_shared", tables.memoryHits()},
                         {"table_cache_dir", tables.dir().string()},
+                        // Levels 2 and 3's crown overlap tables (render/crown_overlap.hpp), part of tables_ms.
+                        {"crown_tables_ms", tables.crownOverlapMilliseconds()},
+                        {"crown_tables_computed", tables.crownOverlapComputed()},
                         // Level 4's per-prototype tables (render/tree_volume_cache.hpp).
                         {"tree_tables_ms", tables.treeVolumes().milliseconds()},
                         {"tree_tables_computed", tables.treeVolumes().computed()},

@@ -104,6 +104,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
                                               withItems({{"LOD_SPECULAR", spec}, {"CONE_NODES", "4"}})));
     coneResolvedProgram_ = LodProgram(shaders.program({"lod/cone_resolved.vert", "lod/cone_resolved.frag"},
                                                       withItems({{"LOD_SPECULAR", spec}})));
+    coneProgram_.crownLevel = 2;
+    twigProgram_.crownLevel = 3;
     // The needle strips draw every needle; the wood program's pass is set per pass in draw().
     glProgramUniform1i(needleProgram_.program.id(), needleProgram_.woodPass, 0);
     emptyVao_ = gl::VertexArray::create();
@@ -135,6 +137,10 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
             const double n = static_cast<double>(m.twigs.size());
             p.stripOverlap = tableCache.stripOverlap(np, static_cast<int>(std::lround(cones / n)), dh / n);
         }
+        // Levels 2 and 3's crown overlap (render/crown_overlap.hpp), cached on disk per prototype.
+        p.crownOverlap.cones.fill(1.0f);
+        p.crownOverlap.twigs.fill(1.0f);
+        if (!m.twigs.empty()) p.crownOverlap = tableCache.crownOverlap({&m, p.coneUnion, p.twigOverlap});
         p.needle = src.needle;
         p.coneTable = gl::Buffer::create();
         glNamedBufferStorage(p.coneTable.id(), static_cast<GLsizeiptr>(kConeTableCells * sizeof(glm::vec4)), nullptr, 0);
@@ -207,7 +213,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
             scene::Material bark = world.prototypes[i].bark;
             bark.diffuse = world::meanBarkDiffuse(world.prototypes[i]);
             volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, bark,
-                                    prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+                                    prototypes_[i].coneUnion, prototypes_[i].twigOverlap,
+                                    prototypes_[i].crownOverlap.twigs});
         }
         // The tables are made once per process and prototype (tableCache.treeVolumes(): memory,
         // then disk), shared with the sun's view and the sky grids.
@@ -260,6 +267,7 @@ LodPass::LodProgram::LodProgram(gl::Program p) : program(std::move(p)) {
     coneUnion = glGetUniformLocation(id, "uConeUnion");
     twigOverlap = glGetUniformLocation(id, "uTwigOverlap");
     stripOverlap = glGetUniformLocation(id, "uStripOverlap");
+    crownOverlap = glGetUniformLocation(id, "uCrownOverlap");
     skyPrototype = glGetUniformLocation(id, "uSkyPrototype");
     barkUpperDiffuse = glGetUniformLocation(id, "uBarkUpperDiffuse");
     barkBand = glGetUniformLocation(id, "uBarkBand");
@@ -282,6 +290,10 @@ void LodPass::usePrototype(LodProgram& lp, std::size_t index, const scene::Mater
     if (lp.twigOverlap >= 0)
         glProgramUniform1fv(id, lp.twigOverlap, static_cast<GLsizei>(p.twigOverlap.size()), p.twigOverlap.data());
     if (lp.stripOverlap >= 0) glProgramUniform1fv(id, lp.stripOverlap, kStripOverlapWidths, p.stripOverlap.data());
+    if (lp.crownOverlap >= 0) {
+        const CrownOverlapLevel& t = lp.crownLevel == 2 ? p.crownOverlap.cones : p.crownOverlap.twigs;
+        glProgramUniform1fv(id, lp.crownOverlap, static_cast<GLsizei>(t.size()), t.data());
+    }
     if (lp.barkUpperDiffuse >= 0) { // the wood program: the bark by height (lib/bark.glsl)
         glProgramUniform3fv(id, lp.barkUpperDiffuse, 1, &p.barkUpperDiffuse.x);
         glProgramUniform2fv(id, lp.barkBand, 1, &p.barkBandTree.x);

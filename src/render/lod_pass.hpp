@@ -158,8 +158,9 @@ private:
         gl::Program program;
         GLint diffuse = -1, specular = -1, shininess = -1, fade = -1, firstTree = -1, clusterMaskOffset = -1,
               woodPass = -1, needles = -1, twigRadius = -1, coneUnion = -1, twigOverlap = -1, lodDraw = -1,
-              frustum = -1, stripOverlap = -1, barkUpperDiffuse = -1, barkBand = -1,
+              frustum = -1, stripOverlap = -1, barkUpperDiffuse = -1, barkBand = -1, crownOverlap = -1,
               skyPrototype = -1; // lib/sky_occlusion.glsl (per prototype: each GPU-driven multi-draw is one prototype's)
+        int crownLevel = 0; // which crown overlap table uCrownOverlap gets: 2 cones, 3 twigs
         std::size_t prototype = SIZE_MAX;
         LodProgram() = default;
         explicit LodProgram(gl::Program p);
@@ -174,6 +175,7 @@ private:
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
         StripOverlapTable stripOverlap{};                 // render::stripOverlapTable (level 1)
+        CrownOverlapTable crownOverlap{};                 // render::crownOverlapTable (levels 2, 3)
         gl::Buffer coneTable; // glsl/lod/cone_table.glsl: the cone halves' light
         gl::Buffer twigLightTable; // glsl/lod/twig_table.glsl: which needles a twig shows (forest::twigLightTable)
         TreeClusters clusters;

@@ -100,7 +100,8 @@ TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells) {
 }
 
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
-                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel) {
+                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel,
+                                          const CrownOverlapLevel* crownTwigs) {
     const int cells = kTreeDirAzimuth * kTreeDirCos;
     std::vector<double> out(static_cast<std::size_t>(cells), 0.0);
     const glm::dvec3 centre = tree.sphereCentre;
@@ -116,6 +117,10 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
         const glm::dvec3 h = std::abs(V.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
         const glm::dvec3 e1 = glm::normalize(glm::cross(h, V)), e2 = glm::cross(V, e1);
         std::fill(transmittance.begin(), transmittance.end(), 1.0f);
+        // The twigs' alpha scale of this view and footprint (glsl/lod/strip.vert: the
+        // direction's elevation, the pixel over the twig radius; the same for every twig).
+        const double crownScale =
+            crownTwigs ? crownOverlapScale(*crownTwigs, V.y, pixelWorld / std::max(tree.cone.rimRadiusWorld, 1e-30)) : 1.0;
         for (std::size_t i = 0; i < elements.size(); ++i) {
             const TreeElementGpu& e = elements[i];
             const double ci = coverage[static_cast<std::size_t>(k) * elements.size() + i];
@@ -131,7 +136,8 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
             along = glm::length(along) > 1e-9 ? glm::normalize(along) : glm::dvec2(1, 0);
             const glm::dvec2 across(-along.y, along.x);
             const double hw = std::max(r, 0.5 * pixelWorld);
-            const double layer = std::min(1.0, ci / (2.0 * hw * (alongLen + 2.0 * hw)));
+            const double scale = e.axisKind.w > 0.5f ? 1.0 : crownScale; // the wood is not scaled
+            const double layer = std::min(1.0, scale * ci / (2.0 * hw * (alongLen + 2.0 * hw)));
             const glm::dvec2 mid = q0 + along * (0.5 * alongLen);
             const double halfAlong = 0.5 * alongLen + hw;
             const double reach = halfAlong + hw;
@@ -308,7 +314,7 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
     // layered composite at lim3's pixel (interpolated in log Ω between the factors the
     // opacity pass tried, 2^((j - 4) / 2); clamped to their range).
     const auto t4 = now();
-    p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, level4PixelWorld(m), 2);
+    p.layeredCoverage = level3LayeredCoverage(m, elements, perDirection, level4PixelWorld(m), 2, &in.crownTwigs);
     const auto t5 = now();
     p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
     for (int k = 0; k < dirCells; ++k) {

@@ -27,6 +27,7 @@
 #include "forest/tree.hpp"
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/crown_overlap.hpp"
 #include "render/lod.hpp"
 #include "render/pass_variant.hpp"
 #include "scene/scene.hpp"
@@ -90,9 +91,11 @@ TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells = kTreeOc
 // projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
 // its coverage C_i(V) spread evenly (coverage[k * elements + i], glsl/lod/tree_coverage.comp),
 // the strips blended as independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld,
-// orthographic, samplesPerPixel^2 samples per pixel.
+// orthographic, samplesPerPixel^2 samples per pixel. With crownTwigs, each twig strip's alpha
+// is scaled by the crown overlap table as glsl/lod/strip.vert scales it (level 3 as drawn).
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
-                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel);
+                                          const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel,
+                                          const CrownOverlapLevel* crownTwigs = nullptr);
 
 // The inputs level 3 uses for one prototype (render/lod_pass.cpp computes them).
 struct TreeVolumeInputs {
@@ -100,6 +103,9 @@ struct TreeVolumeInputs {
     scene::Material needle, bark;
     std::array<float, kConeUnionEntries> coneUnion{};
     TwigOverlapTable twigOverlap{};
+    // Level 3's crown overlap scales (render/crown_overlap.hpp): Ω is calibrated on level 3
+    // as it draws its twigs (all ones: unscaled).
+    CrownOverlapLevel crownTwigs = onesCrownOverlap();
 };
 
 // One prototype's level-4 tables on the CPU, as steps 2-6 leave them: what the disk cache

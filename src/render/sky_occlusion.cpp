@@ -126,7 +126,11 @@ SkyOcclusion::SkyOcclusion(const gl::ShaderLibrary& shaders, const world::World&
         for (std::size_t i : missing) {
             const world::Prototype& p = world.prototypes[i];
             const NeedleTables& t = tables.get(p.model.cone.params);
-            inputs.push_back({&p.model, p.needle, p.bark, t.coneUnion, t.twigOverlap});
+            // Level 3's crown overlap, as LodPass gives it to level 4 (the same tables).
+            const CrownOverlapLevel crown = p.model.twigs.empty()
+                                                ? onesCrownOverlap()
+                                                : tables.crownOverlap({&p.model, t.coneUnion, t.twigOverlap}).twigs;
+            inputs.push_back({&p.model, p.needle, p.bark, t.coneUnion, t.twigOverlap, crown});
         }
         const TreeVolumePass volumes(shaders, inputs, {}, &tables.treeVolumes());
         const gl::Program program =

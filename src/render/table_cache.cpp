@@ -22,6 +22,8 @@ namespace {
 constexpr int kConeRows = 512, kConeRolls = 4, kTwigRows = 128, kTwigRolls = 2;
 // render::stripOverlapTable's defaults; a change to its code must bump kStripOverlapVersion.
 constexpr int kStripViews = 8, kStripRolls = 2, kStripSpp = 4, kStripOverlapVersion = 1;
+// render::crownOverlapTable's code; a change to it must bump this.
+constexpr int kCrownOverlapVersion = 4; // 4: Newton from the previous footprint's scale
 
 // `key`, a newline and `bytes` (core/atomic_file.hpp: never a truncated file under the real name).
 void writeFile(const std::filesystem::path& file, const std::string& key, const void* data, std::size_t bytes) {
@@ -137,6 +139,79 @@ const StripOverlapTable& NeedleTableCache::stripOverlap(const forest::NeedlePara
         if (!file.empty()) writeFile(file, key, t.data(), sizeof t);
     }
     return done(strips_.emplace(key, t).first->second);
+}
+
+} // namespace conifer::render
+
+namespace conifer::render {
+
+const CrownOverlapTable& NeedleTableCache::crownOverlap(const CrownOverlapInputs& in) {
+    const auto start = std::chrono::steady_clock::now();
+    const forest::TreeModel& m = *in.tree;
+    const forest::NeedleParams& np = m.cone.params;
+    // The twigs as the table reads them: placement, cone count, spacing.
+    std::string twigs;
+    for (const forest::TwigPlacement& t : m.twigs) {
+        const double v[8] = {t.base.x, t.base.y, t.base.z, t.axis.x, t.axis.y, t.axis.z,
+                             static_cast<double>(t.coneCount), forest::twigConeSpacingWorld(m.cone, t)};
+        twigs.append(reinterpret_cast<const char*>(v), sizeof v);
+    }
+    // The wood, which both composites include (its segments' placement and radii).
+    std::string wood;
+    for (const forest::BranchSegment& g : m.segments) {
+        const double v[9] = {g.base.x, g.base.y, g.base.z, g.axis.x, g.axis.y, g.axis.z,
+                             g.lengthWorld, g.radiusBaseWorld, g.radiusTopWorld};
+        wood.append(reinterpret_cast<const char*>(v), sizeof v);
+    }
+    const CrownOverlapSampling& sampling = kCrownOverlapTableSampling;
+    const std::string tables(reinterpret_cast<const char*>(in.coneUnion.data()), sizeof in.coneUnion);
+    const std::string overlap(reinterpret_cast<const char*>(in.twigOverlap.data()), sizeof in.twigOverlap);
+    char buf[768];
+    std::snprintf(buf, sizeof buf,
+                  "conifer crown overlap v%d; N %d r %.17g l %.17g phi %.17g; R %.17g reach %.17g; %zu twigs fnv %s; "
+                  "%zu wood fnv %s; cone union fnv %s; twig overlap fnv %s; %d views %d footprints from %.17g, "
+                  "%d azimuths %d spp, union cell %.17g R, newton %d tol %.17g; float %zu",
+                  kCrownOverlapVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld, np.needleAngleRad,
+                  m.cone.rimRadiusWorld, m.cone.axialReachWorld, m.twigs.size(), scene::fnv1aHex(twigs).c_str(),
+                  m.segments.size(), scene::fnv1aHex(wood).c_str(), scene::fnv1aHex(tables).c_str(),
+                  scene::fnv1aHex(overlap).c_str(), kCrownOverlapViews, kCrownOverlapFootprints, kCrownOverlapFootprint0,
+                  sampling.azimuths, sampling.samplesPerPixel, sampling.unionCellOverR, sampling.newtonIterations,
+                  sampling.tolerance, sizeof(float));
+    const std::string key = buf;
+    auto done = [&](const CrownOverlapTable& t) -> const CrownOverlapTable& {
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        ms_ += ms;
+        crownMs_ += ms;
+        return t;
+    };
+    if (auto it = crowns_.find(key); it != crowns_.end()) {
+        ++memoryHits_;
+        return done(it->second);
+    }
+    CrownOverlapTable t{};
+    const std::filesystem::path file =
+        dir_.empty() ? std::filesystem::path() : dir_ / ("crown-overlap-" + scene::fnv1aHex(key) + ".bin");
+    bool read = false;
+    if (!file.empty()) {
+        std::ifstream in(file, std::ios::binary);
+        std::string stored;
+        if (in && std::getline(in, stored) && stored == key) {
+            in.read(reinterpret_cast<char*>(&t), sizeof t);
+            if (in) {
+                in.peek();
+                read = in.eof();
+            }
+        }
+    }
+    if (read) {
+        ++diskHits_;
+    } else {
+        t = crownOverlapTable(in, sampling);
+        ++computed_;
+        ++crownComputed_;
+        if (!file.empty()) writeFile(file, key, &t, sizeof t);
+    }
+    return done(crowns_.emplace(key, t).first->second);
 }
 
 } // namespace conifer::render

@@ -14,6 +14,7 @@
 // renamed, so a crash never leaves a truncated file under the real name). A change to the
 // tables' code must bump kNeedleTablesVersion (it is part of the key).
 #include "forest/needle_cone.hpp"
+#include "render/crown_overlap.hpp"
 #include "render/lod.hpp"
 #include "render/tree_volume_cache.hpp"
 
@@ -52,10 +53,18 @@ public:
     // a file of its own (needle-strips-<hash>.bin).
     const StripOverlapTable& stripOverlap(const forest::NeedleParams& needles, int coneCount, double spacingWorld);
 
+    // Levels 2 and 3's crown overlap table (render/crown_overlap.hpp) of one prototype: keyed
+    // by its needles, its twigs (every placement, hashed) and its cone and twig tables; cached
+    // the same way (crown-overlap-<hash>.bin). 2-10 s per prototype on two loaded cores.
+    const CrownOverlapTable& crownOverlap(const CrownOverlapInputs& in);
+
     int memoryHits() const { return memoryHits_; }
     int diskHits() const { return diskHits_; }
     int computed() const { return computed_; }
     double milliseconds() const { return ms_; } // time spent in get()
+    // Of which the crown overlap tables (crownOverlap): their time, and how many were computed.
+    double crownOverlapMilliseconds() const { return crownMs_; }
+    int crownOverlapComputed() const { return crownComputed_; }
     const std::filesystem::path& dir() const { return dir_; }
 
     // Level 4's per-prototype tables (render/tree_volume_cache.hpp), in the same folder: one
@@ -68,8 +77,11 @@ private:
     TreeVolumeTableCache treeVolumes_;
     std::map<std::string, NeedleTables> memory_;
     std::map<std::string, StripOverlapTable> strips_;
+    std::map<std::string, CrownOverlapTable> crowns_;
     int memoryHits_ = 0, diskHits_ = 0, computed_ = 0;
     double ms_ = 0;
+    double crownMs_ = 0;
+    int crownComputed_ = 0;
 };
 
 } // namespace conifer::render

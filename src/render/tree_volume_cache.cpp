@@ -73,7 +73,7 @@ std::string treeVolumeTablesKey(const TreeVolumeInputs& in, const std::string& e
     std::snprintf(buf, sizeof buf,
                   "conifer tree volume tables v%d; elements %zu fnv %s; bounds %.9g %.9g %.9g %.9g %.9g %.9g; "
                   "sphere %.9g %.9g %.9g %.9g; rim %.17g; N %d r %.17g l %.17g phi %.17g; cone union fnv %s; "
-                  "twig overlap fnv %s; shininess %.9g %.9g; directions %d x %d, light %d x %d x %d of %d twigs %d wood, "
+                  "twig overlap fnv %s; crown overlap fnv %s; shininess %.9g %.9g; directions %d x %d, light %d x %d x %d of %d twigs %d wood, "
                   "grid %d/%d cells; float %zu; ",
                   kTreeVolumeTablesVersion, elements.size(),
                   hashHex(elements.data(), elements.size() * sizeof(TreeElementGpu)).c_str(), m.bounds.min.x,
@@ -81,7 +81,8 @@ std::string treeVolumeTablesKey(const TreeVolumeInputs& in, const std::string& e
                   m.sphereCentre.y, m.sphereCentre.z, m.sphereRadiusWorld, m.cone.rimRadiusWorld, np.needlesPerCone,
                   np.needleRadiusWorld, np.needleLengthWorld, np.needleAngleRad,
                   hashHex(in.coneUnion.data(), sizeof in.coneUnion).c_str(),
-                  hashHex(in.twigOverlap.data(), sizeof in.twigOverlap).c_str(), double(in.needle.shininess),
+                  hashHex(in.twigOverlap.data(), sizeof in.twigOverlap).c_str(),
+                  hashHex(in.crownTwigs.data(), sizeof in.crownTwigs).c_str(), double(in.needle.shininess),
                   double(in.bark.shininess), kTreeDirAzimuth, kTreeDirCos, kTreeLightView, kTreeLightLight,
                   kTreeLightAzimuth, kTreeLightTwigs, kTreeLightWood, kTreeVolumeGridCells, kTreeVolumeCells,
                   sizeof(float));

@@ -28,7 +28,8 @@
 
 namespace conifer::render {
 
-constexpr int kTreeVolumeTablesVersion = 2; // 2: Ω calibrated at lim3's pixel (48 px), not 24 px
+constexpr int kTreeVolumeTablesVersion = 3; // 2: Ω calibrated at lim3's pixel (48 px), not 24 px;
+                                             // 3: on level 3 with its crown overlap scales
 
 // What the tables depend on besides the prototype: the compute shaders' sources and the GL
 // renderer (treeVolumeTablesEnvironment reads them from the current context).

@@ -14,6 +14,7 @@
 #include "image/image_diff.hpp"
 #include "platform/gl_context.hpp"
 #include "render/frame_renderer.hpp"
+#include "render/crown_overlap.hpp"
 #include "render/lod.hpp"
 #include "render/offscreen.hpp"
 #include "scene/scene.hpp"
@@ -24,6 +25,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -57,6 +59,13 @@ struct LodPrototype {
     // spruce +2.3 % (before: +14 %, +16 %, ...). Level 1's footprint here (needles 0.03 px) is
     // the old lim1's; auto draws level 1 only down to 0.4 px needles, where
     // Level1AtLim1MatchesLevel0 below asserts 5 % on every tree.
+    // Levels 2 and 3 with the crown overlap table
+    // (render/crown_overlap.hpp; before: up to +15 % and +42 %): level 2 within -4.3 … +4.1 % on
+    // all four; level 3 simple -2.4 … +1.7 %, spruce +1.8 … +3.7 %, and two loosened: the
+    // complex pine +8.0 % (front; 3.1 / 4.9 % side / above: its one twig alone is +12 % there at
+    // level 3, the twig table near its axis, which the crown table does not see), the Scots
+    // pine +6.5 % (above35; -0.9 / +2.6 % front / side: its young crown is not the same all round
+    // and the table is azimuth-averaged, +8.9 % at that azimuth in LodTreeErrorCpu's model).
     double maxTreeCoverage[4];
     double maxTreeRadiance;    // of the tree's mean radiance, every level (docs/species.md)
 };
@@ -64,19 +73,19 @@ const LodPrototype kLodPrototypes[] = {
     {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
           "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     4, 1.0, {0, 0.05, 0.21, 0.55}, 0.08},
+     4, 1.0, {0, 0.05, 0.05, 0.05}, 0.08},
     {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     12, 1.0, {0, 0.10, 0.21, 0.55}, 0.08},
+     12, 1.0, {0, 0.10, 0.05, 0.09}, 0.08},
     {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
           "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
           "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
-     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08},
+     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.05, 0.05, 0.075}, 0.08},
     {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
           "needles": { "per_cone": 16, "length": 0.025, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
-     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.05, 0.21, 0.55}, 0.08}, // level 1 radiance measured -6.8 %
+     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.05, 0.05, 0.05}, 0.08}, // level 1 radiance measured -6.8 %
 };
 
 void PrintTo(const LodPrototype& p, std::ostream* os) { *os << p.name; }
@@ -203,8 +212,8 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
                         EXPECT_LT(std::abs(rad), 0.03) << name << " level " << level;
                     }
                     // Coverage of the whole tree (levels 2, 3: twigs of one whorl, and twigs and
-                    // wood, as independent layers: <= 17.5 %, <= 47.9 % on the complex pine seen
-                    // horizontally; level 1 as above).
+                    // wood, as independent layers, were <= 17.5 %, <= 47.9 % on the complex pine
+                    // seen horizontally before the crown overlap table; per prototype above).
                     if (name == "tree") {
                         EXPECT_LT(std::abs(cov), proto.maxTreeCoverage[level]) << "level " << level;
                     }
@@ -421,4 +430,94 @@ TEST(LodTreeErrorCpu, StripOverlapTableSizesAgreeWithTheShader) {
     }
     EXPECT_EQ(widths, render::kStripOverlapWidths);
     EXPECT_DOUBLE_EQ(width0, render::kStripOverlapWidth0);
+}
+
+// The crown overlap table (render/crown_overlap.hpp) of the four prototypes: the crown's
+// layered composite (level 2's sprites, level 3's strips) at the table's scale against the
+// crown's union resolved below the pixel, on views it was not fitted on (azimuths 0, 90 and
+// 200 degrees, elevations 0, 35 and -20 degrees; the table is fitted at 10 + 137.5 k degrees of
+// azimuth and elevations -90 + 15 i) and at the footprints tests/lod uses.
+TEST(LodTreeErrorCpu, CrownOverlapTableOnUnfittedViews) {
+    for (const LodPrototype& proto : kLodPrototypes) {
+        const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
+        const world::World w = world::buildWorld(s);
+        render::CrownOverlapInputs in;
+        in.tree = &w.prototypes[0].model;
+        const forest::NeedleParams& np = in.tree->cone.params;
+        in.coneUnion = render::coneUnionTable(np, 512, 4);
+        in.twigOverlap = render::twigOverlapTable(np, 128, 2);
+        // The table as NeedleTableCache computes it; the sums below that check it are the dense
+        // brute force (render::crownOverlapSums' defaults: union cells of R / 4, 4x4 per pixel).
+        const auto start = std::chrono::steady_clock::now();
+        const render::CrownOverlapTable table = render::crownOverlapTable(in, render::kCrownOverlapTableSampling);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        const double R = in.tree->cone.rimRadiusWorld;
+        std::printf("[crown] %s: %zu twigs, table %.0f ms\n", proto.name, in.tree->twigs.size(), ms);
+        if (std::getenv("CONIFER_CROWN_DENSE")) { // the dense table beside it: time and largest difference
+            const auto t0 = std::chrono::steady_clock::now();
+            const render::CrownOverlapTable dense = render::crownOverlapTable(in, render::CrownOverlapSampling{});
+            const double denseMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            double worst[2] = {0, 0};
+            for (std::size_t k = 0; k < dense.cones.size(); ++k) {
+                worst[0] = std::max(worst[0], std::abs(double(table.cones[k]) / dense.cones[k] - 1));
+                worst[1] = std::max(worst[1], std::abs(double(table.twigs[k]) / dense.twigs[k] - 1));
+            }
+            std::printf("[crown] %s: dense table %.0f ms (%.1fx); largest entry difference level 2 %.2f %%, level 3 %.2f %%\n",
+                        proto.name, denseMs, denseMs / ms, 100 * worst[0], 100 * worst[1]);
+        }
+        for (int level = 2; level <= 3; ++level) {
+            const render::CrownOverlapLevel& t = level == 2 ? table.cones : table.twigs;
+            for (int i = 0; i < render::kCrownOverlapViews; ++i) {
+                std::printf("[crown] %s level %d elevation %+5.1f:", proto.name, level,
+                            glm::degrees(render::crownOverlapElevation(i)));
+                for (int j = 0; j < render::kCrownOverlapFootprints; ++j)
+                    std::printf(" %.3f", t[static_cast<std::size_t>(i * render::kCrownOverlapFootprints + j)]);
+                std::printf("\n");
+            }
+            const double pixel = (level == 2 ? 0.575 : 1.725) * proto.pixelScale;
+            double sumAbs = 0;
+            int views = 0;
+            for (double elevation : {0.0, 35.0, -20.0}) {
+                for (double azimuth : {0.0, 90.0, 200.0}) {
+                    const glm::dvec3 d(std::cos(glm::radians(elevation)) * std::cos(glm::radians(azimuth)),
+                                       std::sin(glm::radians(elevation)),
+                                       std::cos(glm::radians(elevation)) * std::sin(glm::radians(azimuth)));
+                    const double scale = render::crownOverlapScale(t, d.y, pixel / R);
+                    const render::CrownOverlapSums before = render::crownOverlapSums(in, level, d, pixel, 1.0);
+                    const render::CrownOverlapSums after = render::crownOverlapSums(in, level, d, pixel, scale);
+                    const double err = after.layeredArea / after.unionArea - 1;
+                    std::printf("[crown] %s level %d elevation %+3.0f azimuth %3.0f: layered/union %+.1f %% -> %+.1f %% "
+                                "(scale %.3f)\n", proto.name, level, elevation, azimuth,
+                                100 * (before.layeredArea / before.unionArea - 1), 100 * err, scale);
+                    sumAbs += std::abs(err);
+                    ++views;
+                    // Measured worst +8.9 % (Scots pine, level 3, 35 degrees, azimuth 90: its young
+                    // crown is not the same all round and the table is azimuth-averaged) and
+                    // -7.8 % (complex pine, level 2, horizontal: its whorls' 16 branches make the
+                    // edge-on overlap vary with the azimuth); +35 % before the table.
+                    EXPECT_LT(std::abs(err), 0.10) << proto.name << " level " << level << " elevation " << elevation
+                                                   << " azimuth " << azimuth;
+                }
+            }
+            // Mean over the nine views: measured <= 3.9 % (complex pine, level 2).
+            EXPECT_LT(sumAbs / views, 0.05) << proto.name << " level " << level;
+        }
+    }
+}
+
+// glsl/lod/crown_overlap.glsl reads the table with the sizes the C++ computes it with.
+TEST(LodTreeErrorCpu, CrownOverlapTableSizesAgreeWithTheShader) {
+    std::ifstream in(CONIFER_TEST_SCENES "/../../glsl/lod/crown_overlap.glsl");
+    ASSERT_TRUE(in) << "glsl/lod/crown_overlap.glsl";
+    std::string line;
+    int views = -1, footprints = -1;
+    double footprint0 = -1;
+    while (std::getline(in, line)) {
+        std::sscanf(line.c_str(), "#define CROWN_OVERLAP_VIEWS %d", &views);
+        std::sscanf(line.c_str(), "#define CROWN_OVERLAP_FOOTPRINTS %d", &footprints);
+        std::sscanf(line.c_str(), "#define CROWN_OVERLAP_FOOTPRINT0 %lf", &footprint0);
+    }
+    EXPECT_EQ(views, render::kCrownOverlapViews);
+    EXPECT_EQ(footprints, render::kCrownOverlapFootprints);
+    EXPECT_DOUBLE_EQ(footprint0, render::kCrownOverlapFootprint0);
 }

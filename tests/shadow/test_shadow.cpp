@@ -158,11 +158,11 @@ TEST_F(ShadowGl, GroundTransmittanceUnderOnePineAtEachLevelMatchesExplicitNeedle
     ASSERT_GT(occludedRef, 1.0); // m^2: the shadow is on the grid
     // Goal 5 % (issue #15), met by levels 0-2 (texel 5 cm: level 2's cones drawn resolved) and
     // by level 4, which casts through its own volume (glsl/lod/tree_volume.frag, SHADOW_CASTER):
-    // -1.4 % here, -1.3 ... -1.9 % at 256-2048 texels. Level 3 is -1.6 ... -5.7 % light at
-    // 256-2048 texels since the tabulated twig (it was 8-11 %; docs/shadows.md): its resolved
-    // twigs take their opacity from the medium along each chord, not normalised to the twig's
-    // explicit union as the sub-pixel strips are; bound 8 % until that is done.
-    const double bound[5] = {0.05, 0.05, 0.05, 0.08, 0.05};
+    // -1.4 % here, -1.3 ... -1.9 % at 256-2048 texels. Level 3: -4.8 % here (-1.1 / -5.0 /
+    // -5.1 % at 256 / 512 / 2048 texels) since its resolved twigs are normalised to the explicit
+    // twig's union as the sub-pixel strips are (lod/twig_strip.frag; it was -5.45 %, the
+    // medium's cylinder stopping short of the last cone's tips; docs/shadows.md).
+    const double bound[5] = {0.05, 0.05, 0.05, 0.05, 0.05};
     for (int level = 0; level <= 4; ++level) {
         const std::vector<glm::vec4> v = groundVisibility(s, std::to_string(level), points, &renderer);
         double occluded = 0, reliefMin = 1;
