@@ -103,6 +103,18 @@ struct CrownOverlapSampling {
 // from the extrapolated scale to a 5 % step, the lower elevations mirrored, the grids shifted;
 // about 10x cheaper than the dense defaults, within 4.4 % of their table up to 64 R.
 constexpr CrownOverlapSampling kCrownOverlapTableSampling{3, 2, 1.0, 4, 0.05, true, true};
+// Below this many twigs a crown has too little to average the coarse grids' noise out (the
+// 32-twig simple pine: entries 10 % off, its whole tree -5.2 % side on at levels 2 and 3) and
+// the dense table costs under 2 s: those get CrownOverlapSampling{} but mirrored and shifted.
+constexpr std::size_t kCrownOverlapCoarseTwigs = 1000;
+// The sampling NeedleTableCache::crownOverlap uses for `tree`.
+inline CrownOverlapSampling crownOverlapSamplingFor(const forest::TreeModel& tree) {
+    if (tree.twigs.size() >= kCrownOverlapCoarseTwigs) return kCrownOverlapTableSampling;
+    CrownOverlapSampling dense;
+    dense.tolerance = kCrownOverlapTableSampling.tolerance;
+    dense.mirror = dense.shiftGrid = true;
+    return dense;
+}
 
 // The table (Newton on the scale: the layered area is smooth and increasing in s); all ones
 // for a tree of fewer than two twigs (no crown to overlap).

@@ -163,20 +163,20 @@ const CrownOverlapTable& NeedleTableCache::crownOverlap(const CrownOverlapInputs
                              g.lengthWorld, g.radiusBaseWorld, g.radiusTopWorld};
         wood.append(reinterpret_cast<const char*>(v), sizeof v);
     }
-    const CrownOverlapSampling& sampling = kCrownOverlapTableSampling;
+    const CrownOverlapSampling sampling = crownOverlapSamplingFor(m);
     const std::string tables(reinterpret_cast<const char*>(in.coneUnion.data()), sizeof in.coneUnion);
     const std::string overlap(reinterpret_cast<const char*>(in.twigOverlap.data()), sizeof in.twigOverlap);
     char buf[768];
     std::snprintf(buf, sizeof buf,
                   "conifer crown overlap v%d; N %d r %.17g l %.17g phi %.17g; R %.17g reach %.17g; %zu twigs fnv %s; "
                   "%zu wood fnv %s; cone union fnv %s; twig overlap fnv %s; %d views %d footprints from %.17g, "
-                  "%d azimuths %d spp, union cell %.17g R, newton %d tol %.17g; float %zu",
+                  "%d azimuths %d spp, union cell %.17g R, newton %d tol %.17g, mirror %d shift %d; float %zu",
                   kCrownOverlapVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld, np.needleAngleRad,
                   m.cone.rimRadiusWorld, m.cone.axialReachWorld, m.twigs.size(), scene::fnv1aHex(twigs).c_str(),
                   m.segments.size(), scene::fnv1aHex(wood).c_str(), scene::fnv1aHex(tables).c_str(),
                   scene::fnv1aHex(overlap).c_str(), kCrownOverlapViews, kCrownOverlapFootprints, kCrownOverlapFootprint0,
                   sampling.azimuths, sampling.samplesPerPixel, sampling.unionCellOverR, sampling.newtonIterations,
-                  sampling.tolerance, sizeof(float));
+                  sampling.tolerance, int(sampling.mirror), int(sampling.shiftGrid), sizeof(float));
     const std::string key = buf;
     auto done = [&](const CrownOverlapTable& t) -> const CrownOverlapTable& {
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -25,6 +25,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -437,71 +439,96 @@ TEST(LodTreeErrorCpu, StripOverlapTableSizesAgreeWithTheShader) {
 // crown's union resolved below the pixel, on views it was not fitted on (azimuths 0, 90 and
 // 200 degrees, elevations 0, 35 and -20 degrees; the table is fitted at 10 + 137.5 k degrees of
 // azimuth and elevations -90 + 15 i) and at the footprints tests/lod uses.
+// The crown overlap table as NeedleTableCache computes it, on 9 views it was not fitted on,
+// against the dense brute-force sums (render::crownOverlapSums' defaults: union points R / 4
+// apart, 4x4 samples per pixel), at test_lod_tree_error's footprints times pixelScale.
+void checkCrownOverlapOnUnfittedViews(const char* name, const forest::TreeModel& tree, double pixelScale) {
+    render::CrownOverlapInputs in;
+    in.tree = &tree;
+    const forest::NeedleParams& np = in.tree->cone.params;
+    in.coneUnion = render::coneUnionTable(np, 512, 4);
+    in.twigOverlap = render::twigOverlapTable(np, 128, 2);
+    // The table as NeedleTableCache computes it; the sums below that check it are the dense
+    // brute force (render::crownOverlapSums' defaults: union cells of R / 4, 4x4 per pixel).
+    const auto start = std::chrono::steady_clock::now();
+    const render::CrownOverlapTable table = render::crownOverlapTable(in, render::crownOverlapSamplingFor(*in.tree));
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double R = in.tree->cone.rimRadiusWorld;
+    std::printf("[crown] %s: %zu twigs, table %.0f ms\n", name, in.tree->twigs.size(), ms);
+    if (std::getenv("CONIFER_CROWN_DENSE")) { // the dense table beside it: time and largest difference
+        const auto t0 = std::chrono::steady_clock::now();
+        const render::CrownOverlapTable dense = render::crownOverlapTable(in, render::CrownOverlapSampling{});
+        const double denseMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        double worst[2] = {0, 0};
+        for (std::size_t k = 0; k < dense.cones.size(); ++k) {
+            worst[0] = std::max(worst[0], std::abs(double(table.cones[k]) / dense.cones[k] - 1));
+            worst[1] = std::max(worst[1], std::abs(double(table.twigs[k]) / dense.twigs[k] - 1));
+        }
+        std::printf("[crown] %s: dense table %.0f ms (%.1fx); largest entry difference level 2 %.2f %%, level 3 %.2f %%\n",
+                    name, denseMs, denseMs / ms, 100 * worst[0], 100 * worst[1]);
+    }
+    for (int level = 2; level <= 3; ++level) {
+        const render::CrownOverlapLevel& t = level == 2 ? table.cones : table.twigs;
+        for (int i = 0; i < render::kCrownOverlapViews; ++i) {
+            std::printf("[crown] %s level %d elevation %+5.1f:", name, level,
+                        glm::degrees(render::crownOverlapElevation(i)));
+            for (int j = 0; j < render::kCrownOverlapFootprints; ++j)
+                std::printf(" %.3f", t[static_cast<std::size_t>(i * render::kCrownOverlapFootprints + j)]);
+            std::printf("\n");
+        }
+        const double pixel = (level == 2 ? 0.575 : 1.725) * pixelScale;
+        double sumAbs = 0;
+        int views = 0;
+        for (double elevation : {0.0, 35.0, -20.0}) {
+            for (double azimuth : {0.0, 90.0, 200.0}) {
+                const glm::dvec3 d(std::cos(glm::radians(elevation)) * std::cos(glm::radians(azimuth)),
+                                   std::sin(glm::radians(elevation)),
+                                   std::cos(glm::radians(elevation)) * std::sin(glm::radians(azimuth)));
+                const double scale = render::crownOverlapScale(t, d.y, pixel / R);
+                const render::CrownOverlapSums before = render::crownOverlapSums(in, level, d, pixel, 1.0);
+                const render::CrownOverlapSums after = render::crownOverlapSums(in, level, d, pixel, scale);
+                const double err = after.layeredArea / after.unionArea - 1;
+                std::printf("[crown] %s level %d elevation %+3.0f azimuth %3.0f: layered/union %+.1f %% -> %+.1f %% "
+                            "(scale %.3f)\n", name, level, elevation, azimuth,
+                            100 * (before.layeredArea / before.unionArea - 1), 100 * err, scale);
+                sumAbs += std::abs(err);
+                ++views;
+                // Measured worst +8.9 % (Scots pine, level 3, 35 degrees, azimuth 90: its young
+                // crown is not the same all round and the table is azimuth-averaged) and
+                // -7.8 % (complex pine, level 2, horizontal: its whorls' 16 branches make the
+                // edge-on overlap vary with the azimuth); +35 % before the table.
+                EXPECT_LT(std::abs(err), 0.10) << name << " level " << level << " elevation " << elevation
+                                               << " azimuth " << azimuth;
+            }
+        }
+        // Mean over the nine views: measured <= 3.9 % (complex pine, level 2).
+        EXPECT_LT(sumAbs / views, 0.05) << name << " level " << level;
+    }
+}
+
 TEST(LodTreeErrorCpu, CrownOverlapTableOnUnfittedViews) {
     for (const LodPrototype& proto : kLodPrototypes) {
         const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
         const world::World w = world::buildWorld(s);
-        render::CrownOverlapInputs in;
-        in.tree = &w.prototypes[0].model;
-        const forest::NeedleParams& np = in.tree->cone.params;
-        in.coneUnion = render::coneUnionTable(np, 512, 4);
-        in.twigOverlap = render::twigOverlapTable(np, 128, 2);
-        // The table as NeedleTableCache computes it; the sums below that check it are the dense
-        // brute force (render::crownOverlapSums' defaults: union cells of R / 4, 4x4 per pixel).
-        const auto start = std::chrono::steady_clock::now();
-        const render::CrownOverlapTable table = render::crownOverlapTable(in, render::kCrownOverlapTableSampling);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        const double R = in.tree->cone.rimRadiusWorld;
-        std::printf("[crown] %s: %zu twigs, table %.0f ms\n", proto.name, in.tree->twigs.size(), ms);
-        if (std::getenv("CONIFER_CROWN_DENSE")) { // the dense table beside it: time and largest difference
-            const auto t0 = std::chrono::steady_clock::now();
-            const render::CrownOverlapTable dense = render::crownOverlapTable(in, render::CrownOverlapSampling{});
-            const double denseMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-            double worst[2] = {0, 0};
-            for (std::size_t k = 0; k < dense.cones.size(); ++k) {
-                worst[0] = std::max(worst[0], std::abs(double(table.cones[k]) / dense.cones[k] - 1));
-                worst[1] = std::max(worst[1], std::abs(double(table.twigs[k]) / dense.twigs[k] - 1));
-            }
-            std::printf("[crown] %s: dense table %.0f ms (%.1fx); largest entry difference level 2 %.2f %%, level 3 %.2f %%\n",
-                        proto.name, denseMs, denseMs / ms, 100 * worst[0], 100 * worst[1]);
-        }
-        for (int level = 2; level <= 3; ++level) {
-            const render::CrownOverlapLevel& t = level == 2 ? table.cones : table.twigs;
-            for (int i = 0; i < render::kCrownOverlapViews; ++i) {
-                std::printf("[crown] %s level %d elevation %+5.1f:", proto.name, level,
-                            glm::degrees(render::crownOverlapElevation(i)));
-                for (int j = 0; j < render::kCrownOverlapFootprints; ++j)
-                    std::printf(" %.3f", t[static_cast<std::size_t>(i * render::kCrownOverlapFootprints + j)]);
-                std::printf("\n");
-            }
-            const double pixel = (level == 2 ? 0.575 : 1.725) * proto.pixelScale;
-            double sumAbs = 0;
-            int views = 0;
-            for (double elevation : {0.0, 35.0, -20.0}) {
-                for (double azimuth : {0.0, 90.0, 200.0}) {
-                    const glm::dvec3 d(std::cos(glm::radians(elevation)) * std::cos(glm::radians(azimuth)),
-                                       std::sin(glm::radians(elevation)),
-                                       std::cos(glm::radians(elevation)) * std::sin(glm::radians(azimuth)));
-                    const double scale = render::crownOverlapScale(t, d.y, pixel / R);
-                    const render::CrownOverlapSums before = render::crownOverlapSums(in, level, d, pixel, 1.0);
-                    const render::CrownOverlapSums after = render::crownOverlapSums(in, level, d, pixel, scale);
-                    const double err = after.layeredArea / after.unionArea - 1;
-                    std::printf("[crown] %s level %d elevation %+3.0f azimuth %3.0f: layered/union %+.1f %% -> %+.1f %% "
-                                "(scale %.3f)\n", proto.name, level, elevation, azimuth,
-                                100 * (before.layeredArea / before.unionArea - 1), 100 * err, scale);
-                    sumAbs += std::abs(err);
-                    ++views;
-                    // Measured worst +8.9 % (Scots pine, level 3, 35 degrees, azimuth 90: its young
-                    // crown is not the same all round and the table is azimuth-averaged) and
-                    // -7.8 % (complex pine, level 2, horizontal: its whorls' 16 branches make the
-                    // edge-on overlap vary with the azimuth); +35 % before the table.
-                    EXPECT_LT(std::abs(err), 0.10) << proto.name << " level " << level << " elevation " << elevation
-                                                   << " azimuth " << azimuth;
-                }
-            }
-            // Mean over the nine views: measured <= 3.9 % (complex pine, level 2).
-            EXPECT_LT(sumAbs / views, 0.05) << proto.name << " level " << level;
-        }
+        checkCrownOverlapOnUnfittedViews(proto.name, w.prototypes[0].model, proto.pixelScale);
+    }
+}
+
+// The coarse sampling (kCrownOverlapTableSampling, trees of kCrownOverlapCoarseTwigs twigs and
+// more) on the default forest's first Scots pine and Norway spruce (4 214 and 6 529 twigs).
+TEST(LodTreeErrorCpu, CoarseCrownOverlapTableOnUnfittedViews) {
+    std::ifstream file(CONIFER_TEST_SCENES "/default.json");
+    ASSERT_TRUE(file) << "assets/scenes/default.json";
+    const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    const scene::Scene s = scene::parseScene(text, "default.json", CONIFER_TEST_SCENES "/../grammars");
+    const world::World w = world::buildWorld(s);
+    const double simpleR = 0.35 * std::sin(glm::radians(45.0)); // LodPrototype::pixelScale's unit
+    for (const char* name : {"scots_pine_0", "norway_spruce_0"}) {
+        const auto p = std::find_if(w.prototypes.begin(), w.prototypes.end(),
+                                    [&](const world::Prototype& q) { return q.name == name; });
+        ASSERT_NE(p, w.prototypes.end()) << name;
+        ASSERT_GE(p->model.twigs.size(), render::kCrownOverlapCoarseTwigs) << name;
+        checkCrownOverlapOnUnfittedViews(name, p->model, p->model.cone.rimRadiusWorld / simpleR);
     }
 }
 
