@@ -394,7 +394,7 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     const scene::Scene empty = scene::parseScene(pineScene(""), "lod_empty.json", CONIFER_TEST_SCENES "/../grammars");
     struct Case { int level; int size; double maxRelSignal; double minPsnr; double minSsim; };
     // Thresholds: just above the measured figures (docs/lod.md, docs/lod-accuracy.md): tree
-    // signal +4.3 %, -8.3 %, -4.0 %; PSNR 31.2, 27.2, 31.0 dB; SSIM 0.985, 0.949, 0.982.
+    // signal +4.5 %, -8.6 %, -4.1 %; PSNR 31.1, 27.2, 31.2 dB; SSIM 0.985, 0.949, 0.983.
     // Before (+15.9 %, +31.4 %, +41.5 %) levels 2 and 3 were mostly the background's 4 spp
     // against the reference's 64 spp at the horizon (fixed below) and level 3's self-shadowed
     // twig medium, 15-30 % darker per covered area than the unshadowed needles (fixed in
@@ -404,7 +404,7 @@ TEST_F(LodGl, EachLevelMatchesTheReferenceWhereItIsUsed) {
     // (render::stripOverlapTable): +4.3 %, 31.2 dB. What is left is coverage at levels 2-3,
     // which blend twigs that sit together in a whorl as independent layers
     // (tests/lod/test_lod_tree_error). With the crown overlap table (render/crown_overlap.hpp)
-    // level 3 is -4.0 % (was +7.3 %) and level 2 -8.3 % (was -1.8 %): level 2's coverage went
+    // level 3 is -4.1 % (was +7.3 %) and level 2 -8.6 % (was -1.8 %): level 2's coverage went
     // from +2 ... +4 % to -1 ... -4 % of the needles' (test_lod_tree_error, floating tree), which
     // no longer hides its cones' +3 % light per covered area (a brighter tree against the sky
     // lowers the signal); 9 % until the cones' light is right too.
