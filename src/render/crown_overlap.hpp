@@ -98,10 +98,13 @@ struct CrownOverlapSampling {
     bool shiftGrid = false; // each azimuth's sample grid shifted by its own fraction of a step
 };
 
-// What NeedleTableCache::crownOverlap computes the table with (docs/overlap.md, "Its cost"):
-// 4 azimuths, 2x2 samples per pixel (1 below a footprint of 2 R), the union on cells of R, Newton
-// from the extrapolated scale to a 5 % step, the lower elevations mirrored, the grids shifted;
-// about 10x cheaper than the dense defaults, within 4.4 % of their table up to 64 R.
+// What NeedleTableCache::crownOverlap computes the table with on trees of
+// kCrownOverlapCoarseTwigs twigs and more (docs/overlap.md, "Cost"): 3 azimuths, 2x2 samples
+// per pixel (1 below a footprint of 2 R), the union on points R apart, Newton from the
+// extrapolated scale to a 5 % step, the lower elevations mirrored, the grids shifted. One
+// default-forest Scots pine took 87 s dense; the forest's six prototypes take 19.9 s this way
+// (loaded 2 cores), within -2.1 ... +2.2 % of the dense brute-force sums on views not fitted
+// (LodTreeErrorCpu.CoarseCrownOverlapTableOnUnfittedViews).
 constexpr CrownOverlapSampling kCrownOverlapTableSampling{3, 2, 1.0, 4, 0.05, true, true};
 // Below this many twigs a crown has too little to average the coarse grids' noise out (the
 // 32-twig simple pine: entries 10 % off, its whole tree -5.2 % side on at levels 2 and 3) and
