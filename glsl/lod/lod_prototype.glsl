@@ -18,8 +18,9 @@
 #define LOD_CONE_UNION_ENTRIES 33
 #define LOD_TWIG_OVERLAP_ENTRIES 357
 #define LOD_STRIP_OVERLAP_ENTRIES 15
+#define LOD_CROWN_OVERLAP_ENTRIES 117 // render::kCrownOverlapViews x kCrownOverlapFootprints
 
-// render::LodPrototypeShadingGpu (std430, 1760 bytes).
+// render::LodPrototypeShadingGpu (std430, 2688 bytes).
 struct LodPrototypeShading {
     vec4 needleDiffuse;    // xyz kd, w shininess
     vec4 needleSpecular;   // xyz ks
@@ -32,6 +33,8 @@ struct LodPrototypeShading {
     float coneUnion[LOD_CONE_UNION_ENTRIES];
     float twigOverlap[LOD_TWIG_OVERLAP_ENTRIES];
     float stripOverlap[LOD_STRIP_OVERLAP_ENTRIES];
+    float crownCones[LOD_CROWN_OVERLAP_ENTRIES]; // lod/crown_overlap.glsl: level 2's
+    float crownTwigs[LOD_CROWN_OVERLAP_ENTRIES]; // and level 3's
 };
 layout(std430, binding = 22) readonly buffer LodPrototypeShadings { LodPrototypeShading lodPrototypeShadings[]; };
 
@@ -67,6 +70,14 @@ uint lodPrototypeIndex() { return vLodPrototype; }
 #define uConeUnion (LOD_SHADING.coneUnion)
 #define uTwigOverlap (LOD_SHADING.twigOverlap)
 #define uStripOverlap (LOD_SHADING.stripOverlap)
+#if defined(ITEM_KIND)
+#if ITEM_KIND == 2 // the twig program (level 3)
+#define uCrownOverlap (LOD_SHADING.crownTwigs)
+#endif
+#endif
+#ifndef uCrownOverlap // the cone programs (level 2)
+#define uCrownOverlap (LOD_SHADING.crownCones)
+#endif
 #define uSkyPrototype int(lodPrototypeIndex())
 #define LOD_CLUSTER_BASE int(LOD_SHADING.bases.x)
 #define CONE_TABLE_BASE int(LOD_SHADING.bases.y)

@@ -177,6 +177,13 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         s.bases.y = static_cast<std::uint32_t>(index * kConeTableCells);
         glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uPhi"), s.needles.w);
         glProgramUniform1f(coneTableProgram.id(), glGetUniformLocation(coneTableProgram.id(), "uShininess"), src.needle.shininess);
+        // Levels 2 and 3's crown overlap (render/crown_overlap.hpp), cached on disk per prototype,
+        // in the prototype's record (lod/lod_prototype.glsl: crownCones, crownTwigs).
+        p.crownOverlap.cones.fill(1.0f);
+        p.crownOverlap.twigs.fill(1.0f);
+        if (!m.twigs.empty()) p.crownOverlap = tableCache.crownOverlap({&m, p.coneUnion, p.twigOverlap});
+        s.crownCones = p.crownOverlap.cones;
+        s.crownTwigs = p.crownOverlap.twigs;
         glUseProgram(coneTableProgram.id());
         glBindBufferRange(GL_SHADER_STORAGE_BUFFER, kConeTableBinding, coneTables_.id(),
                           static_cast<GLintptr>(index) * coneTableBytes, coneTableBytes);
@@ -253,7 +260,8 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
             scene::Material bark = world.prototypes[i].bark;
             bark.diffuse = world::meanBarkDiffuse(world.prototypes[i]);
             volumeInputs.push_back({&world.prototypes[i].model, world.prototypes[i].needle, bark,
-                                    prototypes_[i].coneUnion, prototypes_[i].twigOverlap});
+                                    prototypes_[i].coneUnion, prototypes_[i].twigOverlap,
+                                    prototypes_[i].crownOverlap.twigs});
         }
         // The tables are made once per process and prototype (tableCache.treeVolumes(): memory,
         // then disk), shared with the sun's view and the sky grids.

@@ -86,10 +86,12 @@ struct LodPrototypeShadingGpu {
     std::array<float, kConeUnionEntries> coneUnion{};
     TwigOverlapTable twigOverlap{};
     StripOverlapTable stripOverlap{};
-    std::array<float, 3> pad{}; // std430: the struct's size a multiple of 16
+    CrownOverlapLevel crownCones{}, crownTwigs{}; // render::crownOverlapTable: levels 2 and 3
+    float pad = 0; // std430: the struct's size a multiple of 16
 };
-static_assert(sizeof(LodPrototypeShadingGpu) == 1760, "LodPrototypeShadingGpu must match glsl/lod/lod_prototype.glsl");
-static_assert(kConeUnionEntries == 33 && std::tuple_size_v<TwigOverlapTable> == 357 && kStripOverlapWidths == 15,
+static_assert(sizeof(LodPrototypeShadingGpu) == 2688, "LodPrototypeShadingGpu must match glsl/lod/lod_prototype.glsl");
+static_assert(kConeUnionEntries == 33 && std::tuple_size_v<TwigOverlapTable> == 357 && kStripOverlapWidths == 15 &&
+                  std::tuple_size_v<CrownOverlapLevel> == 117,
               "the table sizes of glsl/lod/lod_prototype.glsl");
 
 std::vector<ConeGpu> needleCones(const forest::TreeModel& tree);
@@ -192,6 +194,7 @@ private:
         Kind needles, wood, cones, twigs;
         std::array<float, kConeUnionEntries> coneUnion{}; // render::coneUnionTable (level 4's inputs)
         TwigOverlapTable twigOverlap{};                   // render::twigOverlapTable
+        CrownOverlapTable crownOverlap{};                 // render::crownOverlapTable (levels 2, 3; level 4's inputs)
         TreeClusters clusters;
     };
     // maskOffset: the tree's cluster mask in maskData_, -1 when all of it is inside.
