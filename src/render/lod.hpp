@@ -101,14 +101,18 @@ LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod
 // px against levels 2-3's 0.16 / 0.15): the baseline moved, not level 4, and lim3 stays at 48
 // px (an absolute error target per prototype is left, docs/lod.md). Level 4's clumping index
 // is calibrated at lim3's pixel (level4PixelWorld, render/lod_tree.cpp); it was at 24 px, +13 %
-// signal against level 3 at 48.
+// signal against level 3 at 48. It is 0.25 since level 3 draws its crown at the crown overlap
+// table's coverage (render/crown_overlap.hpp) and level 4's Ω follows it: the Scots pine's level
+// 4 against level 3 at 24 px went 0.322 -> 0.373 (signal -17.3 -> -19.2 %), at 48 px 0.277 ->
+// 0.319, levels 2-3's 0.15 -> 0.16 (tests/lod/test_lod_limits); level 4 is still chosen only at
+// lim3's 48 px and below. Left: an absolute, per-prototype error target.
 // The density grid has kTreeVolumeGridCells cells along that extent, one per pixel at lim3
 // (two at kTreeVolumeCells pixels): 24 cells blurred the optical depth of the complex pine's
 // branches over two pixels and covered 6-10 % more than level 3.
 constexpr int kTreeVolumeCells = 24;
 constexpr int kTreeVolumeGridCells = 48;
 constexpr double kLevel4TreePixels = 48;
-constexpr double kLevel4ErrorMargin = 0.2;
+constexpr double kLevel4ErrorMargin = 0.25;
 double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
 // Lim3's pixel in tree space: largest extent / kLevel4TreePixels (the tree's size at lim3).
 double level4PixelWorld(const forest::TreeModel& tree);
