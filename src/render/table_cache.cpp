@@ -33,18 +33,18 @@ void writeFile(const std::filesystem::path& file, const std::string& key, const 
     });
 }
 
-bool readTables(const std::filesystem::path& file, const std::string& key, NeedleTables& out) {
+// A table stored by writeFile: `key`, a newline and exactly sizeof(T) bytes.
+template <class T>
+bool readFile(const std::filesystem::path& file, const std::string& key, T& out) {
     std::ifstream in(file, std::ios::binary);
     if (!in) return false;
     std::string stored;
     if (!std::getline(in, stored) || stored != key) return false;
-    in.read(reinterpret_cast<char*>(out.coneUnion.data()), sizeof out.coneUnion);
-    in.read(reinterpret_cast<char*>(out.twigOverlap.data()), sizeof out.twigOverlap);
+    in.read(reinterpret_cast<char*>(&out), sizeof out);
     if (!in) return false;
     in.peek();
     return in.eof(); // exactly the expected size
 }
-
 
 } // namespace
 
@@ -71,29 +71,36 @@ std::filesystem::path defaultTableCacheDir() {
     return {};
 }
 
-const NeedleTables& NeedleTableCache::get(const forest::NeedleParams& needles) {
-    const auto start = std::chrono::steady_clock::now();
-    const std::string key = needleTablesKey(needles);
-    auto done = [&](const NeedleTables& t) -> const NeedleTables& {
-        ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        return t;
-    };
-    if (auto it = memory_.find(key); it != memory_.end()) {
+template <class T, class Compute>
+const T& NeedleTableCache::lookup(std::map<std::string, T>& memory, const std::string& key, const char* stem,
+                                  Compute&& compute) {
+    if (auto it = memory.find(key); it != memory.end()) {
         ++memoryHits_;
-        return done(it->second);
+        return it->second;
     }
-    NeedleTables t;
+    T t{};
     const std::filesystem::path file =
-        dir_.empty() ? std::filesystem::path() : dir_ / ("needle-tables-" + scene::fnv1aHex(key) + ".bin");
-    if (!file.empty() && readTables(file, key, t)) {
+        dir_.empty() ? std::filesystem::path() : dir_ / (std::string(stem) + "-" + scene::fnv1aHex(key) + ".bin");
+    if (!file.empty() && readFile(file, key, t)) {
         ++diskHits_;
     } else {
-        t.coneUnion = coneUnionTable(needles, kConeRows, kConeRolls);
-        t.twigOverlap = twigOverlapTable(needles, kTwigRows, kTwigRolls);
+        t = compute();
         ++computed_;
         if (!file.empty()) writeFile(file, key, &t, sizeof t);
     }
-    return done(memory_.emplace(key, t).first->second);
+    return memory.emplace(key, t).first->second;
+}
+
+const NeedleTables& NeedleTableCache::get(const forest::NeedleParams& needles) {
+    const auto start = std::chrono::steady_clock::now();
+    const NeedleTables& t = lookup(memory_, needleTablesKey(needles), "needle-tables", [&] {
+        NeedleTables n;
+        n.coneUnion = coneUnionTable(needles, kConeRows, kConeRolls);
+        n.twigOverlap = twigOverlapTable(needles, kTwigRows, kTwigRolls);
+        return n;
+    });
+    ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return t;
 }
 
 const StripOverlapTable& NeedleTableCache::stripOverlap(const forest::NeedleParams& np, int coneCount,
@@ -107,38 +114,11 @@ const StripOverlapTable& NeedleTableCache::stripOverlap(const forest::NeedlePara
                   kStripOverlapVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld,
                   np.needleAngleRad, cones, spacingWorld, kStripOverlapWidths, kStripOverlapWidth0, kStripViews,
                   kStripRolls, kStripSpp, sizeof(float));
-    const std::string key = buf;
-    auto done = [&](const StripOverlapTable& t) -> const StripOverlapTable& {
-        ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        return t;
-    };
-    if (auto it = strips_.find(key); it != strips_.end()) {
-        ++memoryHits_;
-        return done(it->second);
-    }
-    StripOverlapTable t{};
-    const std::filesystem::path file =
-        dir_.empty() ? std::filesystem::path() : dir_ / ("needle-strips-" + scene::fnv1aHex(key) + ".bin");
-    bool read = false;
-    if (!file.empty()) {
-        std::ifstream in(file, std::ios::binary);
-        std::string stored;
-        if (in && std::getline(in, stored) && stored == key) {
-            in.read(reinterpret_cast<char*>(t.data()), sizeof t);
-            if (in) {
-                in.peek();
-                read = in.eof();
-            }
-        }
-    }
-    if (read) {
-        ++diskHits_;
-    } else {
-        t = stripOverlapTable(np, cones, spacingWorld, kStripViews, kStripRolls, kStripSpp);
-        ++computed_;
-        if (!file.empty()) writeFile(file, key, t.data(), sizeof t);
-    }
-    return done(strips_.emplace(key, t).first->second);
+    const StripOverlapTable& t = lookup(strips_, std::string(buf), "needle-strips", [&] {
+        return stripOverlapTable(np, cones, spacingWorld, kStripViews, kStripRolls, kStripSpp);
+    });
+    ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return t;
 }
 
 } // namespace conifer::render
@@ -177,41 +157,14 @@ const CrownOverlapTable& NeedleTableCache::crownOverlap(const CrownOverlapInputs
                   scene::fnv1aHex(overlap).c_str(), kCrownOverlapViews, kCrownOverlapFootprints, kCrownOverlapFootprint0,
                   sampling.azimuths, sampling.samplesPerPixel, sampling.unionCellOverR, sampling.newtonIterations,
                   sampling.tolerance, int(sampling.mirror), int(sampling.shiftGrid), sizeof(float));
-    const std::string key = buf;
-    auto done = [&](const CrownOverlapTable& t) -> const CrownOverlapTable& {
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        ms_ += ms;
-        crownMs_ += ms;
-        return t;
-    };
-    if (auto it = crowns_.find(key); it != crowns_.end()) {
-        ++memoryHits_;
-        return done(it->second);
-    }
-    CrownOverlapTable t{};
-    const std::filesystem::path file =
-        dir_.empty() ? std::filesystem::path() : dir_ / ("crown-overlap-" + scene::fnv1aHex(key) + ".bin");
-    bool read = false;
-    if (!file.empty()) {
-        std::ifstream in(file, std::ios::binary);
-        std::string stored;
-        if (in && std::getline(in, stored) && stored == key) {
-            in.read(reinterpret_cast<char*>(&t), sizeof t);
-            if (in) {
-                in.peek();
-                read = in.eof();
-            }
-        }
-    }
-    if (read) {
-        ++diskHits_;
-    } else {
-        t = crownOverlapTable(in, sampling);
-        ++computed_;
+    const CrownOverlapTable& t = lookup(crowns_, std::string(buf), "crown-overlap", [&] {
         ++crownComputed_;
-        if (!file.empty()) writeFile(file, key, &t, sizeof t);
-    }
-    return done(crowns_.emplace(key, t).first->second);
+        return crownOverlapTable(in, sampling);
+    });
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ms_ += ms;
+    crownMs_ += ms;
+    return t;
 }
 
 } // namespace conifer::render

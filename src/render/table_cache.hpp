@@ -73,6 +73,11 @@ public:
     const TreeVolumeTableCache& treeVolumes() const { return treeVolumes_; }
 
 private:
+    // `key`'s table: from `memory`, else from dir_/<stem>-<hash of key>.bin where that file holds
+    // `key` and exactly a T after it, else compute() (and written there); the hits counted.
+    template <class T, class Compute>
+    const T& lookup(std::map<std::string, T>& memory, const std::string& key, const char* stem, Compute&& compute);
+
     std::filesystem::path dir_;
     TreeVolumeTableCache treeVolumes_;
     std::map<std::string, NeedleTables> memory_;
