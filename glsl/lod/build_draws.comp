@@ -33,6 +33,11 @@ layout(std430, binding = 17) writeonly buffer ArrayCommands { uint arrayCommands
 layout(std430, binding = 18) writeonly buffer VolumeCommands { uint volumeCommands[]; };
 
 uniform int uClusterCulling; // crossing trees test their items' clusters (lod_items.glsl)
+// Level 4 into the tree layer (render/lod_pass.hpp): 0, one command over its trees back to
+// front; n > 0, its records front to back and n commands, slice k the trees
+// [f (2^k - 1), f (2^(k+1) - 1)) of the nearest, f = uVolumeFirstSlice, the last one all the rest.
+uniform int uVolumeSlices;
+uniform int uVolumeFirstSlice;
 
 void elementCommand(uint index, uint count, uint baseVertex, uint baseInstance) {
     elementCommands[5u * index] = count;
@@ -53,18 +58,39 @@ void main() {
     uint local = p - start;
     uvec4 info = drawInfo[lodKeyDrawId(key)];
     bool crossing = (info.w & LOD_FLAG_CROSSING) != 0u;
-    lodDraws[p] = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
-                                crossing && uClusterCulling != 0 ? -2 : -1);
+    LodDrawRecord record = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
+                                         crossing && uClusterCulling != 0 ? -2 : -1);
     if (program == uint(LOD_PROGRAM_VOLUME)) {
+        uint n = counters[g];
+        if (uVolumeSlices <= 0) {
+            lodDraws[p] = record;
+            if (local == 0u) {
+                volumeCommands[0] = 6u * n;
+                volumeCommands[1] = 1u;
+                volumeCommands[2] = 0u;
+                volumeCommands[3] = 0u;
+                volumeCommands[4] = p;
+            }
+            return;
+        }
+        lodDraws[start + n - 1u - local] = record; // front to back
         if (local == 0u) {
-            volumeCommands[0] = 6u * counters[g];
-            volumeCommands[1] = 1u;
-            volumeCommands[2] = 0u;
-            volumeCommands[3] = 0u;
-            volumeCommands[4] = p;
+            uint first = 0u, size = uint(uVolumeFirstSlice);
+            for (int k = 0; k < uVolumeSlices; ++k) {
+                uint end = k == uVolumeSlices - 1 ? n : min(n, first + size);
+                uint count = end > first ? end - first : 0u;
+                volumeCommands[5 * k] = 6u * count;
+                volumeCommands[5 * k + 1] = 1u;
+                volumeCommands[5 * k + 2] = 0u;
+                volumeCommands[5 * k + 3] = 0u;
+                volumeCommands[5 * k + 4] = start + min(first, n);
+                first += size;
+                size *= 2u;
+            }
         }
         return;
     }
+    lodDraws[p] = record;
     LodPrototypeGpu pr = prototypes[treePrototypes[info.x]];
     uint N = uint(uInstanceCount), slot = local, bucket = info.w & 31u;
     // A kind's order for bucket b: entries orderFirst + b * items (lod/lod_items.glsl).

@@ -37,6 +37,22 @@ TreeVolume treeVolumeAtlas() { return TreeVolume(vAtlasMin, vAtlasMax, vBoxMin.w
 
 flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
+// The tree layer (render/lod_pass.hpp, docs/lod.md "The tree layer"; not in the sun's view):
+// the crowns are drawn front to back with the "under" operator, so the layer's alpha at this
+// pixel is what the crowns in front covered; from the second slice on it is read here
+// (glTextureBarrier between slices). Where the transmittance they left is below
+// ε = TREE_LAYER_CULL_TRANSMITTANCE the crown is not marched at all, and elsewhere its march
+// stops once front · T is below ε: what is dropped lies behind a point of the ray whose
+// transmittance is below ε, so it moves each channel by less than ε times the brightest
+// radiance behind that point (other crowns' light per covered area, the terrain, the sky).
+layout(binding = 6) uniform sampler2D uTreeLayer;
+uniform int uLayerCull; // 1: read the layer and cull (render::CrownOcclusion::Cull)
+#define TREE_LAYER_CULL_TRANSMITTANCE TREE_OPAQUE_TRANSMITTANCE
+// Tests and --count-marches: (fragments marched, fragments culled by the layer), one atomic
+// each, only where uCountMarches is 1.
+uniform int uCountMarches;
+layout(std430, binding = 24) buffer TreeMarchCounts { uint treeMarchCounts[2]; };
+
 #if SHADOW_CASTER
 // The sun's view (render/shadow_pass, issue #15): level 4 as a shadow caster. The parallel ray
 // through this texel, from its points on the near and far planes (reversed Z: 1 near; as
@@ -85,6 +101,17 @@ void main() {
     outColor = moments;
     return;
 #endif
+    // The transmittance that the crowns in front of this one left at this pixel (1: no layer).
+    float front = 1.0;
+    if (uLayerCull != 0) {
+        front = 1.0 - texelFetch(uTreeLayer, ivec2(gl_FragCoord.xy), 0).a;
+        if (front < TREE_LAYER_CULL_TRANSMITTANCE) {
+            if (uCountMarches != 0) atomicAdd(treeMarchCounts[1], 1u);
+            discard;
+        }
+    }
+    // The march stops where the pixel's transmittance, front · T, is below ε (front >= ε here).
+    float stopTransmittance = TREE_LAYER_CULL_TRANSMITTANCE / front;
     vec4 integrated = vOpacity.x * vec4(vOpacity.y * vTwigLight + (1.0 - vOpacity.y) * vWoodLight, 1.0);
     vec4 marched = vec4(0.0);
 #if SKY_OCCLUSION
@@ -94,6 +121,7 @@ void main() {
     integrated.rgb += vOpacity.x * (vOpacity.y * skyMean.x * vTwigSky + (1.0 - vOpacity.y) * skyMean.y * vWoodSky);
 #endif
     if (vResolved > 0.0) {
+        if (uCountMarches != 0) atomicAdd(treeMarchCounts[0], 1u);
         TreeInstanceGpu t = trees[vTree];
         // This pixel's eye ray (the frame's jitter is in the matrices).
         vec2 ndc = gl_FragCoord.xy / frame.viewport.xy * 2.0 - 1.0;
@@ -108,12 +136,12 @@ void main() {
         span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
 #if SKY_OCCLUSION
         TreeMarchSky ms =
-            treeVolumeMarchSkySpan(uDensity, atlas, origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
+            treeVolumeMarchSkySpan(uDensity, atlas, origin, dirTree, vGain, span, stopTransmittance);
         TreeMarch m = ms.march;
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight + ms.sky.x * vTwigSky + ms.sky.y * vWoodSky,
                        1.0 - m.transmittance);
 #else
-        TreeMarch m = treeVolumeMarchSpan(uDensity, atlas, origin, dirTree, vGain, span, TREE_OPAQUE_TRANSMITTANCE);
+        TreeMarch m = treeVolumeMarchSpan(uDensity, atlas, origin, dirTree, vGain, span, stopTransmittance);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
 #endif
     }

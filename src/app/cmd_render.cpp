@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,10 @@ struct RenderOptions {
     double lim1 = -1, lim2 = -1, lim3 = -1;
     double maxLevel0Seconds = 1800;
     bool cpuLod = false, gpuLod = false;
+    std::string crownOcclusion;
+    bool countMarches = false;
+    int timeFrames = 0;
+    std::string timeCrownOcclusion;
 };
 
 // Seed §5.1 counts as JSON.
@@ -86,6 +91,11 @@ int runRender(const RenderOptions& o) {
     }
     if (scene.lod.lim3World > 0 && scene.lod.lim3World < std::max(scene.lod.lim1World, scene.lod.lim2World))
         throw InputError("--lim3", "must not be less than lim1 and lim2");
+    if (!o.crownOcclusion.empty()) {
+        if (o.crownOcclusion != "cull" && o.crownOcclusion != "layer" && o.crownOcclusion != "off")
+            throw InputError("--crown-occlusion", "expected cull, layer or off, got '" + o.crownOcclusion + "'");
+        scene.lod.crownOcclusion = o.crownOcclusion;
+    }
     if (!o.path.empty()) {
         // A camera path rendered headless to a folder of frames (for a video or the bench).
         if (o.framesDir.empty()) throw InputError("--path", "needs --frames DIR, the folder for the frames");
@@ -134,6 +144,7 @@ int runRender(const RenderOptions& o) {
     renderer.setLodPath(o.cpuLod   ? render::FrameRenderer::LodPath::Cpu
                         : o.gpuLod ? render::FrameRenderer::LodPath::Gpu
                                    : render::FrameRenderer::LodPath::Auto);
+    if (o.countMarches) renderer.setCountMarches(true);
     glFinish();
     const double rendererMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - rendererStart).count();
     render::Supersampler supersampler(shaders);
@@ -143,6 +154,46 @@ int runRender(const RenderOptions& o) {
                                                    scene.image.samplesPerPixel,
                                                    [&](int d, int t) { progress.update(d, t); });
     const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+    // --time-frames N: N more frames of the same view (1 spp) per crown-occlusion mode, the
+    // modes interleaved frame by frame so that a loaded machine slows each alike.
+    nlohmann::json timing;
+    if (o.timeFrames > 0) {
+        std::vector<std::string> modes;
+        std::string list = o.timeCrownOcclusion.empty() ? scene.lod.crownOcclusion : o.timeCrownOcclusion;
+        for (std::size_t a = 0; a <= list.size();) {
+            const std::size_t b = std::min(list.find(',', a), list.size());
+            modes.push_back(list.substr(a, b - a));
+            render::parseCrownOcclusion(modes.back(), "--time-crown-occlusion");
+            a = b + 1;
+        }
+        render::RenderTarget target(scene.image.width, scene.image.height);
+        std::map<std::string, std::vector<double>> ms;
+        std::map<std::string, nlohmann::json> last;
+        scene::LodSettings lod = scene.lod;
+        for (int f = 0; f < o.timeFrames; ++f)
+            for (const std::string& m : modes) {
+                lod.crownOcclusion = m;
+                renderer.setLod(lod);
+                renderer.render(camera, target);
+                const auto& s = renderer.stats();
+                ms[m].push_back(s.cpuMs);
+                last[m] = {{"fragments_shaded", s.fragmentsShaded},
+                           {"tree_marches", s.treeMarches < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarches)},
+                           {"tree_marches_culled",
+                            s.treeMarchesCulled < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarchesCulled)}};
+            }
+        renderer.setLod(scene.lod);
+        renderer.render(camera, target); // the stats below: a frame of the scene's own mode
+        for (auto& [m, v] : ms) {
+            std::vector<double> sorted = v;
+            std::sort(sorted.begin(), sorted.end());
+            nlohmann::json j = last[m];
+            j["frames_ms"] = v;
+            j["median_ms"] = sorted[sorted.size() / 2];
+            timing[m] = j;
+        }
+    }
 
     const auto& info = context->info();
     const image::Metadata meta = captureMetadata(scene, camera, scene.image.samplesPerPixel, info);
@@ -171,6 +222,9 @@ int runRender(const RenderOptions& o) {
                      {"trees_level", {s.treesPerLevel[0], s.treesPerLevel[1], s.treesPerLevel[2], s.treesPerLevel[3],
                                       s.treesPerLevel[4]}},
                      {"tree_volumes", s.treeVolumes},
+                     {"crown_occlusion", scene.lod.crownOcclusion},
+                     {"tree_marches", s.treeMarches < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarches)},
+                     {"tree_marches_culled", s.treeMarchesCulled < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarchesCulled)},
                      {"trees_fading", s.treesFading}, {"trees_culled", s.treesCulled},
                      {"proxies_drawn", s.proxiesDrawn}, {"needle_strips", s.needleStrips},
                      {"cone_points", s.conePoints}, {"cones_resolved", s.conesResolved},
@@ -227,6 +281,7 @@ int runRender(const RenderOptions& o) {
                         {"tree_tables_shared", tables.treeVolumes().memoryHits()},
                         {"total_ms", worldMs + rendererMs}};
         j["level0_estimate_s"] = level0.seconds;
+        if (!timing.is_null()) j["timing"] = timing;
         j["tree_instance_bytes_each"] = sizeof(render::TreeInstanceGpu);
         std::cout << j.dump(2) << "\n";
     }
@@ -255,6 +310,16 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--lim2", o->lim2, "Eye distance (m) from which level 3 replaces level 2; 0 = derived");
     cmd->add_option("--lim3", o->lim3, "Eye distance (m) from which level 4 (the whole tree) replaces level 3; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
+    cmd->add_option("--crown-occlusion", o->crownOcclusion,
+                    "Level 4's crowns: cull (front to back, hidden crowns not marched; default), layer (front to back, "
+                    "no culling), off (back to front)");
+    cmd->add_option("--time-frames", o->timeFrames,
+                    "With --stats: time this many more frames of the view (1 spp), per mode of --time-crown-occlusion");
+    cmd->add_option("--time-crown-occlusion", o->timeCrownOcclusion,
+                    "With --time-frames: comma-separated crown-occlusion modes, timed interleaved (default: the scene's)");
+    cmd->add_flag("--count-marches", o->countMarches,
+                  "With --stats: count level 4's fragments that march and those the crowns in front cull (an atomic "
+                  "counter per fragment: slower frames)");
     // Hidden: the CPU level path, kept to check the GPU-driven one (tests, docs/lod.md).
     cmd->add_flag("--cpu-lod", o->cpuLod, "Choose and draw the levels on the CPU (tests)")->group("");
     cmd->add_flag("--gpu-lod", o->gpuLod, "GPU-driven level frames (the default where the driver has them; tests)")->group("");

@@ -151,6 +151,8 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     // Trees after the terrain, same depth test; needles are closed cylinders, so no culling
     // is needed (and none is on: thin geometry of either winding must show).
     stats_.level = level_;
+    // The tree layer only where level 4 may be drawn through it (made once per target size).
+    treeLayer_ = wholeTreesNeeded() && lod_.crownOcclusion != "off" ? target.treeLayer() : TreeLayerTarget{};
     if (level_ == 0) {
         treePass_->draw();
         stats_.gpuLod = false;
@@ -165,6 +167,12 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     stats_.drawCalls += stats_.treeDrawCalls;
     stats_.submitMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (level_ != 0 && stats_.gpuLod) collectGpuStats();
+    stats_.treeMarches = stats_.treeMarchesCulled = -1;
+    if (countMarches_ && level_ != 0 && lodPass_) {
+        const TreeMarchCounts c = lodPass_->readMarchCounts();
+        stats_.treeMarches = static_cast<long long>(c.marched);
+        stats_.treeMarchesCulled = static_cast<long long>(c.culled);
+    }
 
     if (countFragments) glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
     glQueryCounter(timerEnd_.id(), GL_TIMESTAMP);
@@ -183,6 +191,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
+    const CrownOcclusion crownOcclusion = parseCrownOcclusion(lod.crownOcclusion, "lod.crown_occlusion");
     lod_ = lod;
     // A different level-3 shader variant: the level passes are rebuilt (the sun's view too).
     if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) {
@@ -196,6 +205,7 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     // The level passes' per-prototype tables are built here, once, not inside a frame (the
     // sun's view too).
     if (level_ != 0) ensureLodPass();
+    if (lodPass_) lodPass_->setCrownOcclusion(crownOcclusion);
     if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
@@ -208,6 +218,8 @@ void FrameRenderer::ensureLodPass() {
     lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
+    lodPass_->setCrownOcclusion(parseCrownOcclusion(lod_.crownOcclusion, "lod.crown_occlusion"));
+    lodPass_->setCountMarches(countMarches_);
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
     stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;
@@ -248,6 +260,8 @@ void FrameRenderer::drawTreesGpu(const glm::mat4& viewProjection, float pixelAng
     f.lodScale = lodScale_;
     f.pixelAngle = pixelAngle;
     f.clusterCulling = clusterCulling_;
+    f.volumesFrontToBack = lodPass_->crownOcclusion() != CrownOcclusion::Off;
+    f.layer = treeLayer_;
     lodPass_->drawGpu(f);
     setLimitStats(pixelAngle);
     stats_.gpuLod = true;
@@ -279,6 +293,11 @@ void FrameRenderer::collectGpuStats() {
     stats_.needlesDrawn = 0;
     stats_.segmentsDrawn = 0;
     stats_.treeTriangles = 2 * (stats_.needleStrips + stats_.twigStrips + stats_.woodStrips);
+}
+
+void FrameRenderer::setCountMarches(bool on) {
+    countMarches_ = on;
+    if (lodPass_) lodPass_->setCountMarches(on);
 }
 
 void FrameRenderer::setClusterCulling(bool on) {
@@ -358,7 +377,7 @@ void FrameRenderer::drawTreesLod(const CameraView& camera, const glm::mat4& view
         }
     }
     setLimitStats(pixelAngle);
-    lodPass_->draw(draws_, camera.eye, frustum, pixelAngle);
+    lodPass_->draw(draws_, camera.eye, frustum, pixelAngle, &treeLayer_);
     const LodPassFrameStats& f = lodPass_->frameStats();
     stats_.clustersTested = static_cast<std::size_t>(f.clustersTested);
     stats_.clustersCulled = static_cast<std::size_t>(f.clustersCulled);

@@ -57,6 +57,9 @@ struct FrameStats {
     std::size_t shadowMapsRendered = 0;
     double lim3World = 0;                // level 4, as lim1 and lim2
     std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
+    // Level 4's fragments that marched the crown and those the tree layer culled
+    // (render/lod_pass.hpp), this frame's; -1 unless setCountMarches(true).
+    long long treeMarches = -1, treeMarchesCulled = -1;
     // GPU-driven frames (render/gpu_lod.hpp): whether this frame's levels were chosen and drawn
     // that way, and how many frames late the per-level counts above are (0: this frame's;
     // on the GPU path the cluster counts and proxiesCulled stay 0: the vertex stage culls).
@@ -118,6 +121,9 @@ public:
     void setLodPath(LodPath path) { lodPath_ = path; }
     void setCpuLod(bool cpu) { lodPath_ = cpu ? LodPath::Cpu : LodPath::Auto; }
     LodPath lodPath() const { return lodPath_; }
+    // Tests and `render --count-marches`: count level 4's marched and culled fragments each
+    // frame (FrameStats::treeMarches; an atomic add per fragment, and a wait for the GPU).
+    void setCountMarches(bool on);
     // The GPU path's per-level counts: by default this frame's (read back after its draws are
     // issued, waiting for the GPU: `conifer render`, the bench, tests), or with false read back
     // kCounterFrames - 1 frames late without waiting (the viewer's panel).
@@ -161,6 +167,8 @@ private:
     bool clusterCulling_ = true;
     LodPath lodPath_ = LodPath::Auto;
     bool waitForLodCounts_ = true;
+    bool countMarches_ = false;
+    TreeLayerTarget treeLayer_; // this frame's target's tree layer (render/lod_pass.hpp)
     struct TreeKey { float distance; std::uint32_t instance; bool crossesFrustum; };
     std::vector<TreeKey> visible_;         // reserved: no per-frame allocation
     std::vector<LodTreeDraw> draws_;

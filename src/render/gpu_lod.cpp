@@ -66,6 +66,8 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     sortJ_ = loc(sort_, "uJ");
     sortPrepare_ = loc(sort_, "uPrepare");
     buildCulling_ = loc(build_, "uClusterCulling");
+    buildVolumeSlices_ = loc(build_, "uVolumeSlices");
+    glProgramUniform1i(build_.id(), loc(build_, "uVolumeFirstSlice"), kTreeLayerFirstSlice);
 
     // Resident: each instance's world bounding sphere, computed as the CPU path computes it
     // (treePointToWorld); its prototype is LodPass's (GpuLodFrame::prototypes).
@@ -119,7 +121,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     for (gl::Buffer& b : counterRing_) b = frameBuffer(counterWords_ * 4);
     elementCommands_ = frameBuffer(kElementSections * static_cast<GLsizeiptr>(n) * kElementCommandBytes);
     arrayCommands_ = frameBuffer(static_cast<GLsizeiptr>(n) * kArrayCommandBytes);
-    volumeCommands_ = frameBuffer(kElementCommandBytes);
+    volumeCommands_ = frameBuffer(kTreeLayerSlices * kElementCommandBytes);
     counterData_.assign(counterWords_, 0);
     counts_.groupDraws.assign(kLodPrograms * protos, 0);
     counts_.woodDraws.assign(protos, 0);
@@ -242,6 +244,7 @@ void GpuLod::run(const GpuLodFrame& f) {
     // 3. Records and commands.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(build_.id(), buildCulling_, f.clusterCulling ? 1 : 0);
+    glProgramUniform1i(build_.id(), buildVolumeSlices_, f.volumesFrontToBack ? kTreeLayerSlices : 0);
     glUseProgram(build_.id());
     glDispatchComputeIndirect(entry(std::countr_zero(keyCount_) + 1));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);

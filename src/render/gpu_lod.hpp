@@ -22,6 +22,7 @@
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
 #include "render/lod.hpp"
+#include "render/render_target.hpp"
 #include "world/world.hpp"
 
 namespace conifer::render {
@@ -72,6 +73,12 @@ struct LodPrototypeItems {
 };
 
 // The inputs of one frame's choice.
+// Level 4's trees front to back in slices (render/lod_pass.hpp, the tree layer): slice k holds
+// the kTreeLayerFirstSlice 2^k trees after the first kTreeLayerFirstSlice (2^k - 1), the last
+// all the rest (64 ... 131 008 before it: 12 slices cover 10^5 trees in the geometric series).
+constexpr int kTreeLayerSlices = 12;
+constexpr int kTreeLayerFirstSlice = 64;
+
 struct GpuLodFrame {
     GLuint instances = 0; // the resident TreeInstanceGpu of every World instance (LodPass)
     GLuint prototypes = 0; // the resident prototype of every World instance (LodPass)
@@ -81,6 +88,10 @@ struct GpuLodFrame {
     double lodScale = 1;
     float pixelAngle = 0;
     bool clusterCulling = true;
+    // Level 4 into the tree layer (render/lod_pass.hpp): its records front to back and
+    // kTreeLayerSlices commands (the slices); false: one command, back to front.
+    bool volumesFrontToBack = false;
+    TreeLayerTarget layer; // the frame's tree layer where volumesFrontToBack (LodPass::drawGpu)
 };
 
 // What the compute steps counted in one frame.
@@ -126,7 +137,8 @@ public:
     // Byte offsets: the element commands of section s (0-3 wood of programs 1-4, 4 twigs,
     // 5 resolved cones, 6 needles), every prototype's; the count of the group of `program`
     // (every prototype's draws) in counters(). Level 2's sprites are at offset 0 of
-    // arrayCommands(), level 4's one command at offset 0 of volumeCommands().
+    // arrayCommands(), level 4's one command at offset 0 of volumeCommands() (or, front to
+    // to back, kTreeLayerSlices of them, slice k at byte 20 k).
     GLintptr elementOffset(int section) const;
     GLintptr countOffset(LodProgramKind program) const;
     // The most commands a group can hold: every instance.
@@ -149,7 +161,7 @@ private:
     GLint cullFrustum_ = -1, cullForced_ = -1, cullFadeBand_ = -1, cullWholeTrees_ = -1, cullReach_ = -1,
           cullResolved_ = -1, cullBuckets_ = -1;
     GLint sortK_ = -1, sortJ_ = -1, sortPrepare_ = -1;
-    GLint buildCulling_ = -1;
+    GLint buildCulling_ = -1, buildVolumeSlices_ = -1;
     gl::Buffer spheres_, prototypes_, keys_, drawInfo_, counters_, records_;
     gl::Buffer elementCommands_, arrayCommands_, volumeCommands_, sortDispatch_;
     int groupBits_ = 2;

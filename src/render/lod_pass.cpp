@@ -1,5 +1,6 @@
 #include "render/lod_pass.hpp"
 
+#include "core/error.hpp"
 #include "forest/twig_light_table.hpp"
 #include "render/lod.hpp"
 
@@ -267,6 +268,12 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         // then disk), shared with the sun's view and the sky grids.
         treeVolumes_ = std::make_unique<TreeVolumePass>(shaders, volumeInputs, variant, &tableCache.treeVolumes());
         geometryBytes_ += treeVolumes_->bytes();
+        volumeLayerCull_ = glGetUniformLocation(treeVolumes_->program(), "uLayerCull");
+        volumeCountMarches_ = glGetUniformLocation(treeVolumes_->program(), "uCountMarches");
+        if (!variant.shadowCaster) layerComposite_ = shaders.program({"fullscreen.vert", "lod/tree_layer.frag"});
+        marchCounts_ = gl::dynamicBuffer(2 * sizeof(std::uint32_t));
+        const std::uint32_t zero = 0;
+        glClearNamedBufferData(marchCounts_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     }
     // Level 4 draws one strip-like square per tree through the same index buffer.
     maxItems = std::max(maxItems, world.instances.size());
@@ -292,6 +299,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
     // The CPU path: two records per tree, a tree in a fade band is drawn at two levels.
     const std::size_t slots = 2 * world.instances.size() + 1;
     recordData_.reserve(slots);
+    layerOrder_.reserve(slots);
     records_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(slots * sizeof(LodDrawRecord)));
     exactOrder_Buffer_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(maxItems * sizeof(std::uint32_t)));
     // The GPU-driven frames (not the sun's view, which stays on the CPU path).
@@ -384,9 +392,96 @@ std::int64_t LodPass::culledItems(const Kind& kind, int maskOffset) const {
     return culled;
 }
 
-void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const Frustum& frustum, float pixelAngle) {
+CrownOcclusion parseCrownOcclusion(const std::string& mode, const std::string& key) {
+    if (mode == "off") return CrownOcclusion::Off;
+    if (mode == "layer") return CrownOcclusion::Layer;
+    if (mode == "cull") return CrownOcclusion::Cull;
+    throw InputError(key, "expected \"cull\", \"layer\" or \"off\", got \"" + mode + "\"");
+}
+
+void LodPass::setCountMarches(bool on) {
+    countMarches_ = on;
+    if (on && marchCounts_) {
+        const std::uint32_t zero = 0;
+        glClearNamedBufferData(marchCounts_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    }
+}
+
+TreeMarchCounts LodPass::readMarchCounts() {
+    if (!marchCounts_) return {};
+    std::uint32_t c[2] = {0, 0};
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(marchCounts_.id(), 0, sizeof c, c);
+    const std::uint32_t zero = 0;
+    glClearNamedBufferData(marchCounts_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    return {c[0], c[1]};
+}
+
+void LodPass::setVolumeUniforms(bool layerCull) {
+    const GLuint id = treeVolumes_->program();
+    glProgramUniform1i(id, volumeLayerCull_, layerCull ? 1 : 0);
+    glProgramUniform1i(id, volumeCountMarches_, countMarches_ ? 1 : 0);
+    if (countMarches_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeMarchCountBinding, marchCounts_.id());
+}
+
+// The tree layer (docs/lod.md): "under" front to back equals "over" back to front, C = Σ_i
+// T_<i c_i + T_all B with T_<i the transmittance of the crowns before crown i; so the layer
+// (Σ_i T_<i c_i, 1 − T_all) laid over the frame B gives the image of the back-to-front draw.
+void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count) {
+    const bool cull = crownOcclusion_ == CrownOcclusion::Cull;
+    glBindFramebuffer(GL_FRAMEBUFFER, layer.layerFramebuffer);
+    const float clear[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(layer.layerFramebuffer, GL_COLOR, 0, clear);
+    glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE); // dst += (1 − dst.a) src, premultiplied
+    setVolumeUniforms(cull);
+    // The slices: a crown reads what the slices before its own wrote (legal after the barrier;
+    // what its own slice writes meanwhile it may or may not see, either way within the bound
+    // of lod/tree_volume.frag, since the layer's alpha only grows).
+    if (cull) glBindTextureUnit(kTreeLayerUnit, layer.layerTexture);
+    int first = 0, size = kTreeLayerFirstSlice;
+    for (int k = 0; k < kTreeLayerSlices; ++k) {
+        if (count >= 0 && first >= count) break;
+        if (k > 0 && cull) glTextureBarrier();
+        if (count < 0) {
+            treeVolumes_->drawIndirect(static_cast<GLintptr>(k) * 5 * static_cast<GLintptr>(sizeof(std::uint32_t)));
+        } else {
+            const int end = k == kTreeLayerSlices - 1 ? count : std::min(count, first + size);
+            treeVolumes_->draw(firstSlot + first, end - first);
+        }
+        ++frame_.drawCalls;
+        first += size;
+        size *= 2;
+    }
+    if (cull) glBindTextureUnit(kTreeLayerUnit, 0);
+    // The layer over the frame (premultiplied over), every pixel once.
+    glBindFramebuffer(GL_FRAMEBUFFER, layer.frameFramebuffer);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(layerComposite_.id());
+    glBindTextureUnit(kTreeLayerUnit, layer.layerTexture);
+    glBindVertexArray(emptyVao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    ++frame_.drawCalls;
+    glBindTextureUnit(kTreeLayerUnit, 0);
+    glEnable(GL_DEPTH_TEST);
+}
+
+void LodPass::draw(const std::vector<LodTreeDraw>& drawsIn, glm::vec3 eye, const Frustum& frustum, float pixelAngle,
+                   const TreeLayerTarget* layer) {
     frame_ = {};
-    if (draws.empty()) return;
+    if (drawsIn.empty()) return;
+    // Through the tree layer: level 4's draws first, front to back (the reverse of their
+    // back-to-front order), then the others as they came, as the GPU path draws them.
+    const bool throughLayer = layer && layer->layerFramebuffer != 0 && crownOcclusion_ != CrownOcclusion::Off &&
+                              treeVolumes_ && !variant_.shadowCaster;
+    if (throughLayer) {
+        layerOrder_.clear();
+        for (auto d = drawsIn.rbegin(); d != drawsIn.rend(); ++d)
+            if (d->level == 4) layerOrder_.push_back(*d);
+        for (const LodTreeDraw& d : drawsIn)
+            if (d.level != 4) layerOrder_.push_back(d);
+    }
+    const std::vector<LodTreeDraw>& draws = throughLayer ? layerOrder_ : drawsIn;
     // CONIFER_GPU_LOD_TIMING=1: this pass's CPU time, as drawGpu's draws print theirs.
     static const bool timing = [] {
         const char* e = std::getenv("CONIFER_GPU_LOD_TIMING");
@@ -476,11 +571,17 @@ void LodPass::draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eye, const F
         };
         if (d.level == 4 && treeVolumes_) {
             // Level 4: consecutive trees in one draw, of any prototypes (their slots are
-            // consecutive, back to front; each tree's weight is its record's).
+            // consecutive, back to front; each tree's weight is its record's); through the
+            // layer: all of them, the first slots, front to back.
             std::size_t j = i + 1;
             while (j < draws.size() && draws[j].level == 4) ++j;
-            treeVolumes_->draw(slot, static_cast<int>(j - i));
-            ++frame_.drawCalls;
+            if (throughLayer) {
+                drawTreeLayer(*layer, slot, static_cast<int>(j - i));
+            } else {
+                setVolumeUniforms(false);
+                treeVolumes_->draw(slot, static_cast<int>(j - i));
+                ++frame_.drawCalls;
+            }
             frame_.treeVolumes += static_cast<std::int64_t>(j - i);
             i = j - 1;
             glBindVertexArray(emptyVao_.id());
@@ -578,8 +679,13 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     if (treeVolumes_) {
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
-        treeVolumes_->drawIndirect(0);
-        ++frame_.drawCalls;
+        if (f.volumesFrontToBack && f.layer.layerFramebuffer != 0) {
+            drawTreeLayer(f.layer, 0, -1);
+        } else {
+            setVolumeUniforms(false);
+            treeVolumes_->drawIndirect(0);
+            ++frame_.drawCalls;
+        }
         glBindVertexArray(emptyVao_.id());
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
         bindShared(); // the volumes bind their own tables

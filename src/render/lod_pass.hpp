@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "gl/objects.hpp"
@@ -39,6 +40,7 @@
 #include "render/lod_clusters.hpp"
 #include "render/lod_tree.hpp"
 #include "render/pass_variant.hpp"
+#include "render/render_target.hpp"
 #include "render/tree_pass.hpp"
 #include "world/world.hpp"
 
@@ -109,6 +111,25 @@ struct LodTreeDraw {
     float woodWeight = 1;     // cross-fade weight of the thin (blended) wood
 };
 
+// Level 4's crowns (scene::LodSettings::crownOcclusion; docs/lod.md, "The tree layer"):
+// Off: back to front straight over the frame; Layer: front to back into the frame's tree layer
+// (render::TreeLayerTarget) with the "under" operator, then the layer over the frame (the same
+// image up to float rounding); Cull: the layer, and each crown's fragments read what the
+// crowns in front left (in slices, glTextureBarrier between them): none marched where the
+// pixel is already opaque, the others' march stopped once it is.
+enum class CrownOcclusion { Off, Layer, Cull };
+// "off", "layer", "cull"; InputError naming `key` otherwise.
+CrownOcclusion parseCrownOcclusion(const std::string& mode, const std::string& key);
+// Units and bindings of lod/tree_volume.frag and lod/tree_layer.frag.
+constexpr unsigned kTreeLayerUnit = 6;
+constexpr unsigned kTreeMarchCountBinding = 24;
+
+// Level 4's fragments of the frames counted since LodPass::setCountMarches(true) or the last
+// readMarchCounts(): those that marched the crown, and those the layer culled.
+struct TreeMarchCounts {
+    std::uint64_t marched = 0, culled = 0;
+};
+
 struct LodPassFrameStats {
     std::int64_t drawCalls = 0;
     std::int64_t needleStrips = 0;
@@ -143,7 +164,10 @@ public:
     // `draws` back to front. Frame uniforms bound by the caller, depth test on; leaves
     // blending off and depth writes on. `eyeWorld` picks each tree's order bucket; the
     // frustum and the pixel angle (rad) cull the twig clusters of trees crossing it.
-    void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld, const Frustum& frustum, float pixelAngle);
+    // `layer`: the frame's tree layer, used where crownOcclusion() is not Off (null: level 4
+    // back to front over the frame, as the sun's view draws it).
+    void draw(const std::vector<LodTreeDraw>& draws, glm::vec3 eyeWorld, const Frustum& frustum, float pixelAngle,
+              const TreeLayerTarget* layer = nullptr);
     // The GPU-driven frame (render/gpu_lod.hpp): the same state before and after as draw().
     // Needs hasGpuLod(). frameStats() then holds the draw calls of this frame and the
     // proxies of the counters' frame (gpuLod().counts(), late by up to two frames).
@@ -162,6 +186,13 @@ public:
     // using the bucket orders (slow, allocates; for measuring the ordering error).
     void setExactOrder(bool exact) { exactOrder_ = exact; }
     const LodPassFrameStats& frameStats() const { return frame_; }
+    // Level 4's crowns: back to front, or front to back through the tree layer, culled or not.
+    void setCrownOcclusion(CrownOcclusion mode) { crownOcclusion_ = mode; }
+    CrownOcclusion crownOcclusion() const { return crownOcclusion_; }
+    // Tests and --count-marches: level 4's fragments counted (an atomic add each: slower).
+    void setCountMarches(bool on);
+    // The counts since the last call (waits for the GPU), then zeroed.
+    TreeMarchCounts readMarchCounts();
     std::int64_t geometryBytes() const { return geometryBytes_; }
     // Level 4's per-prototype tables (render/lod_tree.hpp).
     const TreeVolumePass& treeVolumes() const { return *treeVolumes_; }
@@ -212,6 +243,13 @@ private:
     void setFrustum(const Frustum& frustum);
     // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
     bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
+    // Level 4's lod/tree_volume.frag uniforms for a draw that culls against the layer or not.
+    void setVolumeUniforms(bool layerCull);
+    // Level 4's trees front to back into `layer` in kTreeLayerSlices slices (render/gpu_lod.hpp),
+    // then the layer over the frame: the CPU path's draws [firstSlot, firstSlot + count) (their
+    // records front to back), or count < 0, the GPU path's commands in the bound indirect buffer.
+    // Blending on, depth writes off and the depth test on before and after.
+    void drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count);
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
 
@@ -234,6 +272,12 @@ private:
     std::vector<int> maskOffsets_;      // per draw
     std::vector<PrototypeGpu> prototypes_;
     std::unique_ptr<TreeVolumePass> treeVolumes_;
+    gl::Program layerComposite_;        // lod/tree_layer.frag (not in the sun's view)
+    GLint volumeLayerCull_ = -1, volumeCountMarches_ = -1;
+    gl::Buffer marchCounts_;            // lod/tree_volume.frag TreeMarchCounts
+    CrownOcclusion crownOcclusion_ = CrownOcclusion::Cull;
+    bool countMarches_ = false;
+    std::vector<LodTreeDraw> layerOrder_; // the CPU path's draws, level 4 first front to back (reserved)
     bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)
     std::int64_t geometryBytes_ = 0;
     bool exactOrder_ = false;

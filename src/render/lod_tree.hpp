@@ -202,6 +202,8 @@ public:
     // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front).
     void drawIndirect(GLintptr commandOffset);
     const TreeVolumePrototype& prototype(std::size_t i) const { return prototypes_[i]; }
+    // Its program (render::LodPass sets the tree layer's uniforms of lod/tree_volume.frag).
+    GLuint program() const { return program_.id(); }
     // GPU memory: the prototypes' own textures (kept for the sky grids, render/sky_occlusion)
     // and the atlases and records the draws read.
     std::int64_t bytes() const;

@@ -18,6 +18,8 @@ void RenderTarget::resize(int width, int height) {
     width_ = width;
     height_ = height;
     fbo_ = gl::Framebuffer::create();
+    layerFbo_.reset();
+    layerColor_.reset();
     if (width == 0 || height == 0) { // minimised window: keep an empty, unused target
         color_.reset();
         depth_.reset();
@@ -39,6 +41,22 @@ void RenderTarget::resize(int width, int height) {
 void RenderTarget::bindForDrawing() const {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
     glViewport(0, 0, width_, height_);
+}
+
+TreeLayerTarget RenderTarget::treeLayer() {
+    if (width_ == 0 || height_ == 0) return {};
+    if (!layerFbo_) {
+        layerColor_ = gl::Texture2D::create();
+        glTextureStorage2D(layerColor_.id(), 1, GL_RGBA32F, width_, height_);
+        glTextureParameteri(layerColor_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(layerColor_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        layerFbo_ = gl::Framebuffer::create();
+        glNamedFramebufferTexture(layerFbo_.id(), GL_COLOR_ATTACHMENT0, layerColor_.id(), 0);
+        glNamedFramebufferRenderbuffer(layerFbo_.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_.id());
+        if (glCheckNamedFramebufferStatus(layerFbo_.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw std::runtime_error("render target: incomplete tree layer (RGBA32F + the frame's depth)");
+    }
+    return {fbo_.id(), layerFbo_.id(), layerColor_.id(), width_, height_};
 }
 
 image::LinearImage RenderTarget::read() const {

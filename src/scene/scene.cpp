@@ -242,6 +242,9 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
         lod.fail("lim3", "must not be less than lim1 and lim2");
     s.lod.fadeBand = lod.number("fade_band", s.lod.fadeBand, 0.0, 1.0);
     s.lod.twigSelfShadowing = lod.boolean("twig_self_shadowing", s.lod.twigSelfShadowing);
+    s.lod.crownOcclusion = lod.string("crown_occlusion", s.lod.crownOcclusion);
+    if (s.lod.crownOcclusion != "cull" && s.lod.crownOcclusion != "layer" && s.lod.crownOcclusion != "off")
+        lod.fail("crown_occlusion", "expected \"cull\", \"layer\" or \"off\", got \"" + s.lod.crownOcclusion + "\"");
     lod.done();
 
     r.done();

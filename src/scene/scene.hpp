@@ -122,6 +122,11 @@ struct LodSettings {
     // default: the needles of levels 0-2 are lit without shadowing, and each level must
     // reproduce the one below (with it level 3 is 14-30 % darker, docs/lod-accuracy.md).
     bool twigSelfShadowing = false;
+    // Level 4's crowns (render/lod_pass.hpp, "the tree layer"): "cull" draws them front to back
+    // into a layer and stops marching where the crowns in front left the pixel opaque; "layer"
+    // the same layer without the culling (its image equals "off" up to float rounding); "off"
+    // back to front straight over the frame, as before the layer (tests, measurements).
+    std::string crownOcclusion = "cull";
 };
 
 struct Scene {

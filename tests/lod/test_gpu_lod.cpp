@@ -383,7 +383,10 @@ TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
     EXPECT_EQ(counts[1].autoDraws, counts[0].autoDraws) << "level 4: one volume draw for every prototype";
     for (const Count& c : counts) {
         ASSERT_TRUE(c.volumes);
-        EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
+        // Through the tree layer (the default, render/lod_pass.hpp): its slices' draws and the
+        // layer's composite, whatever the prototypes.
+        EXPECT_EQ(c.autoDraws, c.level3 + render::kTreeLayerSlices + 1)
+            << "level 4: the tree layer's slices and composite for every prototype";
     }
 }
 
@@ -423,4 +426,122 @@ TEST_F(LodGpuGl, Level4AtlasShelvesKeepTheImage) {
                 differ, one.rgba.size(), maxAbs);
     EXPECT_GT(sum, 0.0);
     EXPECT_LE(maxAbs, 1.0 / 255) << "the shelves' atlas reads the same cells";
+}
+
+namespace {
+
+// The frame of `r` at `cam` with level 4's crowns drawn as `mode` says (render/lod_pass.hpp).
+image::LinearImage renderCrowns(render::FrameRenderer& r, const scene::Scene& s, const std::string& level,
+                                const std::string& mode, const render::CameraView& cam, render::RenderTarget& target) {
+    scene::LodSettings lod = s.lod;
+    lod.level = level;
+    lod.crownOcclusion = mode;
+    r.setLod(lod);
+    r.render(cam, target);
+    return target.read();
+}
+
+double maxAbsDifference(const image::LinearImage& a, const image::LinearImage& b) {
+    double m = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, static_cast<double>(std::abs(a.rgba[i] - b.rgba[i])));
+    return m;
+}
+
+} // namespace
+
+// The tree layer without culling: level 4's crowns front to back with the "under" operator,
+// then the layer over the frame, is the back-to-front "over" of the crowns, exactly but for
+// float rounding (a sum in another order): on both paths, a lone tree, the 204-tree scene at
+// auto and forced level 4 on a dense stand of 6 prototypes.
+TEST_F(LodGpuGl, TreeLayerFrontToBackIsTheBackToFrontImage) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"single_simple_pine.json", "4"}, {"paper_5_2_204_trees.json", "auto"}, {"paper_5_2_204_trees.json", "4"},
+        {"forest_stand_100.json", "4"}};
+    for (const auto& [file, level] : cases) {
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setWaitForLodCounts(true);
+        r.setCountMarches(true);
+        const render::CameraView cam = render::sceneCamera(s);
+        render::RenderTarget target(240, 135);
+        for (const auto path : {render::FrameRenderer::LodPath::Cpu, render::FrameRenderer::LodPath::Gpu}) {
+            r.setLodPath(path);
+            const std::string what = file + " level " + level + (path == render::FrameRenderer::LodPath::Cpu ? " CPU" : " GPU");
+            const image::LinearImage off = renderCrowns(r, s, level, "off", cam, target);
+            const long long marchesOff = r.stats().treeMarches;
+            const image::LinearImage layer = renderCrowns(r, s, level, "layer", cam, target);
+            const double m = maxAbsDifference(off, layer);
+            std::printf("[tree-layer] %s: %zu level-4 trees, %lld marched fragments; layer vs back to front max %.2e\n",
+                        what.c_str(), r.stats().treesPerLevel[4], marchesOff, m);
+            ASSERT_GT(r.stats().treesPerLevel[4], 0u) << what;
+            EXPECT_GT(marchesOff, 0) << what;
+            EXPECT_EQ(r.stats().treeMarches, marchesOff) << what << ": the layer alone marches the same fragments";
+            EXPECT_EQ(r.stats().treeMarchesCulled, 0) << what;
+            // Radiance of order 1: float rounding of a few dozen blends, 1e-5 absolute.
+            EXPECT_LE(m, 1e-5) << what;
+        }
+    }
+}
+
+// The tree layer's culling (lod/tree_volume.frag): a crown is not marched where the crowns in
+// front left less than ε = TREE_OPAQUE_TRANSMITTANCE (1e-3) of the pixel, and its march stops
+// where they and it leave less. What is dropped lies behind a point of the ray whose
+// transmittance is below ε, so a channel moves by less than ε times the brightest radiance
+// behind that point (a crown's light per covered area, the terrain, the sky). The test takes
+// twice the frame's brightest channel for that radiance (a crown's light per covered area is
+// its pixel's premultiplied colour over its coverage, which no pixel need reach). On the dense
+// stand (forest_stand_100, 6 prototypes, forced level 4) seen along the slope fewer fragments
+// march; both paths cull the same fragments, for the same image.
+TEST_F(LodGpuGl, TreeLayerCullingStaysWithinItsBoundAndMarchesFewer) {
+    constexpr double kEpsilon = 1e-3; // glsl/lod/tree_volume.glsl TREE_OPAQUE_TRANSMITTANCE
+    // (scene, level, view, whether crowns saturate pixels there)
+    const std::vector<std::tuple<std::string, std::string, std::string, bool>> cases = {
+        {"forest_stand_100.json", "4", "scene", true}, {"forest_stand_100.json", "4", "grazing", true},
+        {"paper_5_2_204_trees.json", "auto", "inside", false}};
+    for (const auto& [file, level, view, saturates] : cases) {
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setWaitForLodCounts(true);
+        r.setCountMarches(true);
+        scene::LodSettings lod = s.lod;
+        lod.level = level;
+        r.setLod(lod);
+        render::CameraView cam = viewOf(s, r, view == "grazing" ? "scene" : view);
+        if (view == "grazing") { // low over the stand's near edge, along the crowns
+            cam.eye = {0.0f, r.terrain().height(0, 40) + 8.0f, 40.0f};
+            cam.target = {0.0f, r.terrain().height(0, 0) + 8.0f, 0.0f};
+        }
+        render::RenderTarget target(240, 135);
+        long long culledOn[2] = {0, 0};
+        image::LinearImage culledImage[2];
+        int p = 0;
+        for (const auto path : {render::FrameRenderer::LodPath::Cpu, render::FrameRenderer::LodPath::Gpu}) {
+            r.setLodPath(path);
+            const std::string what = file + " level " + level + " " + view + (p == 0 ? " CPU" : " GPU");
+            const image::LinearImage off = renderCrowns(r, s, level, "off", cam, target);
+            const long long marchesOff = r.stats().treeMarches;
+            const image::LinearImage cull = renderCrowns(r, s, level, "cull", cam, target);
+            const long long marchesCull = r.stats().treeMarches, culled = r.stats().treeMarchesCulled;
+            double brightest = 0;
+            for (float v : off.rgba) brightest = std::max(brightest, static_cast<double>(v));
+            const double m = maxAbsDifference(off, cull), bound = kEpsilon * 2.0 * brightest;
+            std::printf("[tree-layer] %s: %zu level-4 trees; marched fragments %lld -> %lld (%.1f %%), %lld culled; "
+                        "max error %.2e, bound %.2e\n",
+                        what.c_str(), r.stats().treesPerLevel[4], marchesOff, marchesCull,
+                        100.0 * static_cast<double>(marchesCull) / static_cast<double>(std::max(1LL, marchesOff)), culled,
+                        m, bound);
+            ASSERT_GT(r.stats().treesPerLevel[4], 0u) << what;
+            EXPECT_LE(m, bound) << what;
+            if (saturates) {
+                EXPECT_GT(culled, 0) << what;
+                EXPECT_LT(marchesCull, marchesOff) << what;
+            }
+            culledOn[p] = culled;
+            culledImage[p] = cull;
+            ++p;
+        }
+        // The same slices in the same order on both paths: the same fragments culled.
+        EXPECT_EQ(culledOn[0], culledOn[1]) << file << " " << level << " " << view;
+        EXPECT_LE(maxAbsDifference(culledImage[0], culledImage[1]), 1e-6) << file << " " << level << " " << view;
+    }
 }

@@ -28,6 +28,8 @@ TEST(SceneCpu, EmptyObjectGivesDefaults) {
     EXPECT_EQ(s.lod.level, "auto");
     EXPECT_FALSE(s.lod.twigSelfShadowing);
     EXPECT_TRUE(scene::parseScene(R"({"lod": {"twig_self_shadowing": true}})", "s.json", ".").lod.twigSelfShadowing);
+    EXPECT_EQ(s.lod.crownOcclusion, "cull");
+    EXPECT_EQ(scene::parseScene(R"({"lod": {"crown_occlusion": "off"}})", "s.json", ".").lod.crownOcclusion, "off");
     EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
 }
 
@@ -53,6 +55,8 @@ TEST(SceneCpu, ErrorsNameFileKeyPathAndReason) {
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a", "grammar": "nope.lsys"}]})").rfind("s.json: prototypes[0].grammar: file 'nope.lsys' not found", 0), 0u);
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a"}, {"name": "a"}]})"), "s.json: prototypes[1].name: duplicate prototype name 'a'");
     EXPECT_EQ(errorOf(R"({"lod": {"twig_self_shadowing": 1}})").rfind("s.json: lod.twig_self_shadowing: expected", 0), 0u);
+    EXPECT_EQ(errorOf(R"({"lod": {"crown_occlusion": "some"}})"),
+              "s.json: lod.crown_occlusion: expected \"cull\", \"layer\" or \"off\", got \"some\"");
     EXPECT_EQ(errorOf(R"({"forest": {"count": 3}})"), "s.json: forest.count: the forest has trees but the scene defines no prototypes");
 }
 
