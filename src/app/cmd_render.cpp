@@ -311,8 +311,8 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--lim3", o->lim3, "Eye distance (m) from which level 4 (the whole tree) replaces level 3; 0 = derived");
     cmd->add_flag("--stats", o->stats, "Print counts and timings as JSON");
     cmd->add_option("--crown-occlusion", o->crownOcclusion,
-                    "Level 4's crowns: cull (front to back, hidden crowns not marched; default), layer (front to back, "
-                    "no culling), off (back to front)");
+                    "Level 4's crowns: off (back to front; default), layer (front to back through a tree layer), cull "
+                    "(the layer, hidden crowns not marched)");
     cmd->add_option("--time-frames", o->timeFrames,
                     "With --stats: time this many more frames of the view (1 spp), per mode of --time-crown-occlusion");
     cmd->add_option("--time-crown-occlusion", o->timeCrownOcclusion,

@@ -275,7 +275,7 @@ private:
     gl::Program layerComposite_;        // lod/tree_layer.frag (not in the sun's view)
     GLint volumeLayerCull_ = -1, volumeCountMarches_ = -1;
     gl::Buffer marchCounts_;            // lod/tree_volume.frag TreeMarchCounts
-    CrownOcclusion crownOcclusion_ = CrownOcclusion::Cull;
+    CrownOcclusion crownOcclusion_ = CrownOcclusion::Off;
     bool countMarches_ = false;
     std::vector<LodTreeDraw> layerOrder_; // the CPU path's draws, level 4 first front to back (reserved)
     bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)

@@ -122,11 +122,13 @@ struct LodSettings {
     // default: the needles of levels 0-2 are lit without shadowing, and each level must
     // reproduce the one below (with it level 3 is 14-30 % darker, docs/lod-accuracy.md).
     bool twigSelfShadowing = false;
-    // Level 4's crowns (render/lod_pass.hpp, "the tree layer"): "cull" draws them front to back
-    // into a layer and stops marching where the crowns in front left the pixel opaque; "layer"
-    // the same layer without the culling (its image equals "off" up to float rounding); "off"
-    // back to front straight over the frame, as before the layer (tests, measurements).
-    std::string crownOcclusion = "cull";
+    // Level 4's crowns (render/lod_pass.hpp, docs/lod.md "The tree layer"): "off" back to front
+    // straight over the frame; "layer" front to back into a tree layer laid over the frame (the
+    // same image up to float rounding); "cull" the layer, and no march where the crowns in front
+    // left the pixel opaque. Off by default: on the shipped scenes the crowns are translucent
+    // (the default forest culls 3.9 % of its marches) and the layer's composite costs a
+    // fragment a pixel.
+    std::string crownOcclusion = "off";
 };
 
 struct Scene {

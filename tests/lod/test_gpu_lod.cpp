@@ -383,10 +383,7 @@ TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
     EXPECT_EQ(counts[1].autoDraws, counts[0].autoDraws) << "level 4: one volume draw for every prototype";
     for (const Count& c : counts) {
         ASSERT_TRUE(c.volumes);
-        // Through the tree layer (the default, render/lod_pass.hpp): its slices' draws and the
-        // layer's composite, whatever the prototypes.
-        EXPECT_EQ(c.autoDraws, c.level3 + render::kTreeLayerSlices + 1)
-            << "level 4: the tree layer's slices and composite for every prototype";
+        EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
     }
 }
 
@@ -469,8 +466,13 @@ TEST_F(LodGpuGl, TreeLayerFrontToBackIsTheBackToFrontImage) {
             const std::string what = file + " level " + level + (path == render::FrameRenderer::LodPath::Cpu ? " CPU" : " GPU");
             const image::LinearImage off = renderCrowns(r, s, level, "off", cam, target);
             const long long marchesOff = r.stats().treeMarches;
+            const std::size_t drawsOff = r.stats().treeDrawCalls;
             const image::LinearImage layer = renderCrowns(r, s, level, "layer", cam, target);
             const double m = maxAbsDifference(off, layer);
+            // The GPU path: level 4's one draw becomes the slices' kTreeLayerSlices and the composite.
+            if (path == render::FrameRenderer::LodPath::Gpu) {
+                EXPECT_EQ(r.stats().treeDrawCalls, drawsOff + render::kTreeLayerSlices) << what;
+            }
             std::printf("[tree-layer] %s: %zu level-4 trees, %lld marched fragments; layer vs back to front max %.2e\n",
                         what.c_str(), r.stats().treesPerLevel[4], marchesOff, m);
             ASSERT_GT(r.stats().treesPerLevel[4], 0u) << what;

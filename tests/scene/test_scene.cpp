@@ -28,8 +28,8 @@ TEST(SceneCpu, EmptyObjectGivesDefaults) {
     EXPECT_EQ(s.lod.level, "auto");
     EXPECT_FALSE(s.lod.twigSelfShadowing);
     EXPECT_TRUE(scene::parseScene(R"({"lod": {"twig_self_shadowing": true}})", "s.json", ".").lod.twigSelfShadowing);
-    EXPECT_EQ(s.lod.crownOcclusion, "cull");
-    EXPECT_EQ(scene::parseScene(R"({"lod": {"crown_occlusion": "off"}})", "s.json", ".").lod.crownOcclusion, "off");
+    EXPECT_EQ(s.lod.crownOcclusion, "off");
+    EXPECT_EQ(scene::parseScene(R"({"lod": {"crown_occlusion": "cull"}})", "s.json", ".").lod.crownOcclusion, "cull");
     EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
 }
 
