@@ -22,6 +22,9 @@
 //   draw (the CPU path, kept to check the GPU one and for the sun's view): the records of
 //     the given draws (16 bytes per tree and level) and a draw call per tree and kind; the CPU
 //     vectors are reserved at construction, so a steady frame allocates nothing.
+// Level 4's crowns go back to front over the frame, or (CrownOcclusion Layer, Cull) front to
+// back into the frame's tree layer in slices, culled where the crowns in front left the pixel
+// opaque, the layer then laid over the frame (drawTreeLayer; docs/lod.md "The tree layer").
 // A tree that crosses the frustum is culled twig cluster by twig cluster (render/lod_clusters):
 // on the CPU path a mask of its visible clusters goes with its draws, on the GPU path the
 // vertex stage tests each item's cluster sphere; either way the vertex stage drops the rest.
