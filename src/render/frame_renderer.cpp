@@ -260,7 +260,8 @@ void FrameRenderer::drawTreesGpu(const glm::mat4& viewProjection, float pixelAng
     f.lodScale = lodScale_;
     f.pixelAngle = pixelAngle;
     f.clusterCulling = clusterCulling_;
-    f.volumesFrontToBack = lodPass_->crownOcclusion() != CrownOcclusion::Off;
+    // Front to back only into a layer (the records' order and the commands follow this flag).
+    f.volumesFrontToBack = lodPass_->crownOcclusion() != CrownOcclusion::Off && treeLayer_.layerFramebuffer != 0;
     f.layer = treeLayer_;
     lodPass_->drawGpu(f);
     setLimitStats(pixelAngle);
