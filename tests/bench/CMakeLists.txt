@@ -9,13 +9,13 @@ add_executable(test_bench test_bench.cpp)
 target_link_libraries(test_bench PRIVATE conifer_bench conifer_scene conifer_image GTest::gtest_main
                       conifer_warnings)
 target_compile_definitions(test_bench PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
-gtest_discover_tests(test_bench TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(test_bench NO_PRETTY_VALUES TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # Needs a GL context: the runner's level-0 budget on a tiny scene (bench.BenchLevel0SkipGl).
 add_executable(test_bench_level0_skip test_level0_skip.cpp)
 target_link_libraries(test_bench_level0_skip PRIVATE conifer_bench conifer_world GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_bench_level0_skip PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
-gtest_discover_tests(test_bench_level0_skip TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(test_bench_level0_skip NO_PRETTY_VALUES TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 if(TARGET conifer)
     add_test(NAME bench.quick_smoke
@@ -33,4 +33,4 @@ endif()
 add_executable(test_bench_model_error test_model_error.cpp)
 target_link_libraries(test_bench_model_error PRIVATE conifer_bench conifer_world GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_bench_model_error PRIVATE CONIFER_TEST_ASSETS="${CMAKE_SOURCE_DIR}/assets")
-gtest_discover_tests(test_bench_model_error TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(test_bench_model_error NO_PRETTY_VALUES TEST_PREFIX "bench." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

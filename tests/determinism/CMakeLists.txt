@@ -5,7 +5,7 @@ target_link_libraries(test_determinism PRIVATE conifer_lsystem conifer_forest co
                       GTest::gtest_main conifer_warnings)
 target_compile_definitions(test_determinism PRIVATE
     CONIFER_TEST_GRAMMAR_DIR="${CONIFER_ASSETS_SOURCE_DIR}/grammars")
-gtest_discover_tests(test_determinism TEST_PREFIX "determinism." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_determinism NO_PRETTY_VALUES TEST_PREFIX "determinism." DISCOVERY_TIMEOUT 60)
 
 if(TARGET conifer_render)
     set(determinism_backends egl)

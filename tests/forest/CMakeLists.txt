@@ -17,4 +17,4 @@ if(TARGET conifer_lsystem)
     target_compile_definitions(test_forest PRIVATE
         CONIFER_TEST_GRAMMAR_DIR="${CONIFER_ASSETS_SOURCE_DIR}/grammars")
 endif()
-gtest_discover_tests(test_forest TEST_PREFIX "forest." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_forest NO_PRETTY_VALUES TEST_PREFIX "forest." DISCOVERY_TIMEOUT 60)

@@ -14,7 +14,7 @@ if(TARGET GTest::gtest_main)
                           conifer_warnings)
     target_compile_definitions(test_fuzz_regressions PRIVATE
         CONIFER_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-    gtest_discover_tests(test_fuzz_regressions TEST_PREFIX "fuzz." DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(test_fuzz_regressions NO_PRETTY_VALUES TEST_PREFIX "fuzz." DISCOVERY_TIMEOUT 60)
 endif()
 
 if(CONIFER_FUZZ)

@@ -5,4 +5,4 @@ target_compile_definitions(test_gl PRIVATE
 if(CONIFER_WITH_OSMESA)
     target_compile_definitions(test_gl PRIVATE CONIFER_HAVE_OSMESA=1)
 endif()
-gtest_discover_tests(test_gl DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_gl NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60)

@@ -5,7 +5,7 @@ function(conifer_lod_test name timeout)
     target_link_libraries(${name} PRIVATE conifer_render conifer_world conifer_platform conifer_image
                           GTest::gtest_main conifer_warnings)
     target_compile_definitions(${name} PRIVATE CONIFER_TEST_SCENES="${CMAKE_SOURCE_DIR}/assets/scenes")
-    gtest_discover_tests(${name} TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
+    gtest_discover_tests(${name} NO_PRETTY_VALUES TEST_PREFIX "lod." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
 endfunction()
 
 # lod.*: level choice and culling on the CPU (LodCpu), and the LOD passes through a headless GL

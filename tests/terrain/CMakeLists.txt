@@ -1,3 +1,3 @@
 add_executable(test_terrain test_terrain.cpp)
 target_link_libraries(test_terrain PRIVATE conifer_terrain GTest::gtest_main)
-gtest_discover_tests(test_terrain DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_terrain NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60)
