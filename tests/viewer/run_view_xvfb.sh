@@ -31,7 +31,9 @@ cat > "$tmp/path.json" <<'JSON'
 JSON
 # The comparison scene has trees (3 explicit + 4 random pines, explicit needles at level 0).
 forest=$src/assets/scenes/small_forest.json
-xrun "$forest" --level 0 --play "$tmp/path.json" --fixed-dt 0.1 --frames 15 --size 320x180 --no-panel \
+# 12 frames: frame k (from 0) shows t = 0.1 k, so the last one (t = 1.1) is past the path's
+# end (t = 1) and shows its last keyframe; each is a level-0 frame (~1 s on llvmpipe here).
+xrun "$forest" --level 0 --play "$tmp/path.json" --fixed-dt 0.1 --frames 12 --size 320x180 --no-panel \
     --screenshot-at-end "$tmp/shot.png" --window-shot-at-end "$tmp/window.png" > "$tmp/log" 2>&1 \
     || { echo "FAIL: view --play exited $?"; cat "$tmp/log"; fail=1; }
 "$conifer" render "$forest" --level 0 --size 320x180 --eye 40,50,200 --target 0,20,0 --fov 50 -o "$tmp/render.png" \
@@ -86,10 +88,11 @@ xrun "$scene" --play "$tmp/recorded.json" --fixed-dt 0.1 --frames 12 --size 160x
 
 # 5. R with a scene file that no longer loads: the old scene stays (the screenshot equals
 #    the render of the good scene), the error is reported, exit 0. The file is broken once
-#    the window is up; the script then idles for 3000 frames (seconds) before pressing R.
+#    the window is up; the script then idles for 1000 frames before pressing R (~3 s here at
+#    ~3 ms a frame; the shell needs one 50 ms poll and one write).
 cp "$scene" "$tmp/live.json"
 cat > "$tmp/reload.json" <<'JSON'
-{"format": "conifer-view-script", "version": 1, "steps": [{"frames": 3000}, {"frames": 2, "press": ["R"]}]}
+{"format": "conifer-view-script", "version": 1, "steps": [{"frames": 1000}, {"frames": 2, "press": ["R"]}]}
 JSON
 xrun "$tmp/live.json" --script "$tmp/reload.json" --size 160x90 --screenshot-at-end "$tmp/reload.png" \
     > "$tmp/reload.log" 2>&1 &
