@@ -185,15 +185,23 @@ TEST_P(LodTreeErrorGl, DecomposeTheTreeErrorByLevelAndSubject) {
             // CONIFER_LOD_DECOMPOSE=1 every subject (docs/lod-accuracy.md).
             if (!decompose && std::string(sub.name) != "tree") continue;
             const forest::TreeModel part = sub.part(tree);
+            const auto sizeAt = [&](int level) { return std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level]))); };
             for (int v = 0; v < 3; ++v) {
+                // One level-0 reference a view serves the three levels: rendered at the finest of
+                // their footprints (level 1's pixel over its refScale, 0.027 k, against 0.029 k and
+                // 0.030 k for levels 2 and 3) over level 1's field, which holds the tree as
+                // theirs do. Its sums are in level 1's pixels: times (pixel[1] / pixel[level])^2
+                // in a level's. A cone or a twig alone gets few level-0 samples (a cone ~120
+                // at 4 spp): 16 spp there.
+                const bool small = std::string(sub.name).rfind("one ", 0) == 0;
+                const int refScale = static_cast<int>(std::ceil(pixel[1] / (0.03f * k)));
+                const Measure ref1 = measure(s, w, part, 0, views[v], 60, pixel[1], sizeAt(1), small ? 16 : 4, refScale);
                 for (int level = 1; level <= 3; ++level) {
                     // CONIFER_LOD_LEVEL=k: only level k (a decomposition of one level).
                     if (const char* only = std::getenv("CONIFER_LOD_LEVEL"); only && std::atoi(only) != level) continue;
-                    const int size = std::max(4, static_cast<int>(std::ceil(1.15f * height / pixel[level])));
-                    const int refScale = static_cast<int>(std::ceil(pixel[level] / (0.03f * k)));
-                    // A cone or a twig alone gets few level-0 samples (a cone ~120 at 4 spp): 16 spp there.
-                    const bool small = std::string(sub.name).rfind("one ", 0) == 0;
-                    const Measure ref = measure(s, w, part, 0, views[v], 60, pixel[level], size, small ? 16 : 4, refScale);
+                    const int size = sizeAt(level);
+                    const double toLevel = double(pixel[1]) * pixel[1] / (double(pixel[level]) * pixel[level]);
+                    const Measure ref{ref1.coverage * toLevel, ref1.radiance * toLevel};
                     const Measure lv = measure(s, w, part, level, views[v], 60, pixel[level], size, 16, 1);
                     std::printf("[lod-err] %-13s %-9s %-7s level %d: coverage %+6.1f %%, mean radiance %+6.1f %%, "
                                 "premultiplied %+6.1f %% (ref %.2f px, mean %.4f)\n", protoName,
@@ -265,7 +273,11 @@ TEST_P(LodTreeErrorGl, Level1AtLim1MatchesLevel0) {
 // tests/lod/test_lod's measure, the "tree signal" sum(luma - background luma), split between
 // the image rows over the sky and the rows over the ground (the horizontal view at the
 // tree's mid-height sees flat ground behind the tree's lower half).
+// A diagnostic, not a check: it asserts nothing and costs ~3 min of level-0 references a
+// pine, so it runs only with CONIFER_LOD_SKY_GROUND=1 (the whole tree's signal per level is
+// asserted by test_lod and DecomposeTheTreeErrorByLevelAndSubject above).
 TEST_P(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
+    if (std::getenv("CONIFER_LOD_SKY_GROUND") == nullptr) GTEST_SKIP() << "a diagnostic: CONIFER_LOD_SKY_GROUND=1 runs it";
     const LodPrototype& proto = GetParam();
     const char* protoName = proto.name;
     {
