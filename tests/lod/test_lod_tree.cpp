@@ -533,6 +533,64 @@ TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
     }
 }
 
+// A tree of a few pixels off the view axis keeps its solid angle (lod/tree_volume.vert): a pixel
+// at the angle θ off the axis subtends p² cos³θ of the p² it subtends on the axis, so the same
+// tree at the same distance covers 1 / cos³θ as many pixels there. One pine, 3 and 1.5 px
+// across, at the centre of a wide view and 25° off it (the eye turned, not moved), each under 3
+// sub-pixel shifts; the ground the wide view sees is taken out with the same view without the
+// tree. Coverage × cos³θ against the centre's within 3 % (it was cos³ 25° = 0.74 of it when
+// the integrated coverage was spread as if every pixel were on the axis).
+TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
+    const TreeCase& c = kTreeCases[0];
+    const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
+    const world::World w = world::buildWorld(s);
+    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    const float d = 2000.0f, theta = glm::radians(25.0f);
+    const int size = 500;
+    for (float across : {3.0f, 1.5f}) {
+        const float pixelAngle = 1.3f * height / across / d;
+        const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixelAngle * size));
+        auto coverage = [&](bool withTree, float yaw) {
+            scene::Scene sc = s;
+            world::World wc = w;
+            wc.instances[0].position.y += kLift;
+            if (!withTree) wc.instances.clear();
+            render::FrameRenderer r(*shaders_, sc, std::move(wc));
+            scene::LodSettings lod = sc.lod;
+            lod.level = "4";
+            r.setLod(lod);
+            const glm::vec3 target(0, kLift + 0.5f * height, 0), eye = target + d * dir;
+            // The view axis turned by `yaw` about the vertical through the eye.
+            const glm::vec3 toTree = -dir;
+            const glm::vec3 axis(std::cos(yaw) * toTree.x + std::sin(yaw) * toTree.z, toTree.y,
+                                 -std::sin(yaw) * toTree.x + std::cos(yaw) * toTree.z);
+            double sum = 0;
+            const glm::vec2 shifts[] = {{0, 0}, {0.5f, 0.25f}, {0.25f, 0.75f}};
+            for (const glm::vec2 sh : shifts) {
+                const glm::vec3 right = glm::normalize(glm::cross(axis, glm::vec3(0, 1, 0))), up = glm::cross(right, axis);
+                const glm::vec3 offset = d * pixelAngle * (sh.x * right + sh.y * up);
+                const render::CameraView cam{eye + offset, eye + offset + d * axis, fov, 0.5f * d, 2.0f * d};
+                sum += lodtest::measureOverBlackAndWhite(*shaders_, r, sc, cam, size, 1, 1).coverage / std::size(shifts);
+            }
+            return sum;
+        };
+        const double centre = coverage(true, 0) - coverage(false, 0);
+        // The angle between the turned axis and the ray to the tree is the yaw's, seen in the
+        // horizontal plane of a ray 11° up: cos θ' = the dot of the two unit vectors.
+        const glm::vec3 toTree = -dir;
+        const glm::vec3 axis(std::cos(theta) * toTree.x + std::sin(theta) * toTree.z, toTree.y,
+                             -std::sin(theta) * toTree.x + std::cos(theta) * toTree.z);
+        const double cosOff = glm::dot(glm::normalize(axis), toTree);
+        const double off = coverage(true, theta) - coverage(false, theta);
+        const double ratio = off * cosOff * cosOff * cosOff / centre;
+        std::printf("[lod4] %s %.1f px across: %.3f px at the centre, %.3f px %.1f° off the axis, x cos^3 = %.4f of the "
+                    "centre's\n", c.name, across, centre, off, glm::degrees(std::acos(cosOff)), ratio);
+        ASSERT_GT(centre, 0.0);
+        EXPECT_LT(std::abs(ratio - 1), 0.03) << across << " px";
+    }
+}
+
 // Level 4's proxy fitted to the crown hull (TREE_HULL_QUAD, lod/tree_volume.vert) against the
 // grid box's rectangle (the same glsl with TREE_HULL_QUAD 0): a marched tree (24 and 64 px)
 // the same pixels, bit for bit, with fewer fragments; a blended one (6 px, the integrated
