@@ -23,4 +23,16 @@ vec3 skyBackground(vec3 dir) {
     return mix(frame.skyHorizon.rgb, frame.skyZenith.rgb, pow(up, 0.6));
 }
 
+// cos³θ of the unit direction V from a point to the eye, θ its angle to the view axis: a pixel
+// there subtends p² cos³θ of solid angle, p² on the axis (p the pixel angle, viewport.z), so
+// a proxy of n pixels at distance d covers n p² d² cos³θ of world area across V. The axis from
+// the matrices (either depth convention), so the sun's orthographic view, its eye 100 km away
+// along the axis, gets about 1.
+float frameOffAxisCos3(vec3 V) {
+    vec4 a = frame.inverseViewProjection * vec4(0.0, 0.0, 1.0, 1.0);
+    vec4 b = frame.inverseViewProjection * vec4(0.0, 0.0, 0.5, 1.0);
+    float c = clamp(abs(dot(normalize(b.xyz / b.w - a.xyz / a.w), V)), 0.05, 1.0);
+    return c * c * c;
+}
+
 #endif

@@ -119,8 +119,11 @@ void main() {
     float pixelWorld = frame.viewport.z * length(toEye);
     float sizePixels = max(1.0, ceil(2.0 * radius / max(pixelWorld, 1e-30)));
     gl_PointSize = sizePixels;
-    float footprint = (sizePixels * pixelWorld) * (sizePixels * pixelWorld);
     vec3 V = normalize(toEye);
+    // The sprite's sizePixels² pixels, each p² cos³θ of solid angle at the angle θ off the view
+    // axis (p the pixel angle): the world footprint at the cone is (sizePixels p d)² cos³θ
+    // (lib/frame.glsl frameOffAxisCos3; as level 4's small trees, lod/tree_volume.vert).
+    float footprint = (sizePixels * pixelWorld) * (sizePixels * pixelWorld) * frameOffAxisCos3(V);
     float scale = needleConeCoverageScale(uNeedles.x, r, l, footprint);
     float unionHalfUnits = PI * coneUnion(dot(V, axis));
 

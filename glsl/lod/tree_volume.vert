@@ -230,14 +230,9 @@ void main() {
     // (world area across V) subtends A / d² of solid angle, and a pixel at the angle θ off the
     // view axis subtends p² cos³θ (p the pixel angle): each of the proxy's n pixels gets
     // A / (n p² d² cos³θ). (Without the cos³θ the trees off the axis lost up to half their
-    // coverage: -19 % over a 45° view of a stand of 3-px trees.) The axis from the matrices,
-    // so the sun's orthographic view (eye 100 km away along it) gets cos θ = 1 as well.
-    vec4 axisNear = frame.inverseViewProjection * vec4(0.0, 0.0, 1.0, 1.0);
-    vec4 axisMid = frame.inverseViewProjection * vec4(0.0, 0.0, 0.5, 1.0);
-    vec3 viewAxis = normalize(axisMid.xyz / axisMid.w - axisNear.xyz / axisNear.w);
-    float cosTheta = clamp(abs(dot(viewAxis, V)), 0.05, 1.0);
+    // coverage: -19 % over a 45° view of a stand of 3-px trees; lib/frame.glsl).
     vec2 opacity = texture(uOpacity, vec3(treeDirectionCoord(Vt), float(r.blocks.w))).rg;
     vec2 proxyPx = highPx - lowPx;
-    float proxyWorld = proxyPx.x * proxyPx.y * pixelWorld * pixelWorld * cosTheta * cosTheta * cosTheta;
+    float proxyWorld = proxyPx.x * proxyPx.y * pixelWorld * pixelWorld * frameOffAxisCos3(V);
     vOpacity = vec2(min(opacity.x * scale * scale / proxyWorld, 1.0), opacity.y);
 }

@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -538,8 +539,9 @@ TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
 // tree at the same distance covers 1 / cos³θ as many pixels there. One pine, 3 and 1.5 px
 // across, at the centre of a wide view and 25° off it (the eye turned, not moved), each under 3
 // sub-pixel shifts; the ground the wide view sees is taken out with the same view without the
-// tree. Coverage × cos³θ against the centre's within 3 % (it was cos³ 25° = 0.74 of it when
-// the integrated coverage was spread as if every pixel were on the axis).
+// tree. Coverage × cos³θ against the centre's within 3 % at level 4 (it was cos³ 25° = 0.75 of
+// it when the integrated coverage was spread as if every pixel were on the axis), 6 % at level
+// 2 (0.86 / 0.78 before its sprites' footprint took the same cos³θ).
 TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
     const TreeCase& c = kTreeCases[0];
     const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
@@ -548,6 +550,10 @@ TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
     const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
     const float d = 2000.0f, theta = glm::radians(25.0f);
     const int size = 500;
+    // Level 4 (its integrated coverage over the proxy) and level 2 (its cones' point sprites, whose
+    // coverage is likewise per pixel; within 6 %: its 1.5-px tree 0.949, the sprites' whole pixels).
+    const std::pair<const char*, double> levels[] = {{"4", 0.03}, {"2", 0.06}};
+    for (const auto& [level, bound] : levels)
     for (float across : {3.0f, 1.5f}) {
         const float pixelAngle = 1.3f * height / across / d;
         const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixelAngle * size));
@@ -558,7 +564,7 @@ TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
             if (!withTree) wc.instances.clear();
             render::FrameRenderer r(*shaders_, sc, std::move(wc));
             scene::LodSettings lod = sc.lod;
-            lod.level = "4";
+            lod.level = level;
             r.setLod(lod);
             const glm::vec3 target(0, kLift + 0.5f * height, 0), eye = target + d * dir;
             // The view axis turned by `yaw` about the vertical through the eye.
@@ -584,10 +590,10 @@ TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
         const double cosOff = glm::dot(glm::normalize(axis), toTree);
         const double off = coverage(true, theta) - coverage(false, theta);
         const double ratio = off * cosOff * cosOff * cosOff / centre;
-        std::printf("[lod4] %s %.1f px across: %.3f px at the centre, %.3f px %.1f° off the axis, x cos^3 = %.4f of the "
-                    "centre's\n", c.name, across, centre, off, glm::degrees(std::acos(cosOff)), ratio);
+        std::printf("[lod4] %s level %s %.1f px across: %.3f px at the centre, %.3f px %.1f° off the axis, x cos^3 = "
+                    "%.4f of the centre's\n", c.name, level, across, centre, off, glm::degrees(std::acos(cosOff)), ratio);
         ASSERT_GT(centre, 0.0);
-        EXPECT_LT(std::abs(ratio - 1), 0.03) << across << " px";
+        EXPECT_LT(std::abs(ratio - 1), bound) << "level " << level << ", " << across << " px";
     }
 }
 
