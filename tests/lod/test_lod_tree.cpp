@@ -481,6 +481,23 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
     }
 }
 
+namespace {
+// One pine of `c` at the origin, unturned, for the small-tree tests; they look at it from
+// below (the tree 500 m up: the ground is never behind it, whatever the image size).
+struct LonePine {
+    scene::Scene scene;
+    world::World world;
+    float height;
+};
+LonePine lonePine(const TreeCase& c) {
+    scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
+    world::World w = world::buildWorld(s);
+    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
+    return {std::move(s), std::move(w), height};
+}
+const glm::vec3 kFromBelow = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+} // namespace
+
 // Trees of a few pixels and below keep their coverage and do not sparkle: one pine at level 4
 // at 16 down to 0.5 pixels across (its height x 1.3), each at 1 spp under 6 sub-pixel shifts
 // of the camera, against the same tree at 96 px (its fragments all marched, 4 spp): up to
@@ -488,11 +505,11 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
 // vanished between pixel centres or popped into one would change by 100 %).
 TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
     const TreeCase& c = kTreeCases[0];
-    const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
-    const world::World w = world::buildWorld(s);
-    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
-    // From below the tree (500 m up): the ground is never behind it, whatever the image size.
-    const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    const LonePine p = lonePine(c);
+    const scene::Scene& s = p.scene;
+    const world::World& w = p.world;
+    const float height = p.height;
+    const glm::vec3 dir = kFromBelow;
     const float d = 2000.0f;
     const float big = 1.3f * height / 96; // pixel footprint of the 96-px reference
     const Measure ref = measure(s, w, 4, dir, d, big, 96, 4, 1);
@@ -544,10 +561,11 @@ TEST_F(LodTreeGl, SubPixelTreesKeepTheirCoverage) {
 // 2 (0.86 / 0.78 before its sprites' footprint took the same cos³θ).
 TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
     const TreeCase& c = kTreeCases[0];
-    const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
-    const world::World w = world::buildWorld(s);
-    const float height = static_cast<float>(w.prototypes[0].woodHeightWorld);
-    const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    const LonePine p = lonePine(c);
+    const scene::Scene& s = p.scene;
+    const world::World& w = p.world;
+    const float height = p.height;
+    const glm::vec3 dir = kFromBelow;
     const float d = 2000.0f, theta = glm::radians(25.0f);
     const int size = 500;
     // Level 4 (its integrated coverage over the proxy) and level 2 (its cones' point sprites, whose

@@ -11,7 +11,6 @@
 #include "core/error.hpp"
 #include "forest/twig.hpp"
 #include "gl/shader_library.hpp"
-#include "image/image_diff.hpp"
 #include "platform/gl_context.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/crown_overlap.hpp"
@@ -104,7 +103,6 @@ std::string prototypeScene(const LodPrototype& p) {
 // The tree floats this high above the flat ground: the views never see the ground.
 constexpr float kLift = 500.0f;
 
-using lodtest::luma;
 using lodtest::Measure;
 
 class LodTreeErrorGl : public conifer::testing::GlSuite, public ::testing::WithParamInterface<LodPrototype> {
@@ -266,69 +264,6 @@ TEST_P(LodTreeErrorGl, Level1AtLim1MatchesLevel0) {
             // it are drawn over it too (LodPass's draw order; docs/lod-accuracy.md).
             const double maxLight = std::string(proto.name) == "norway_spruce" ? 0.06 : 0.05;
             EXPECT_LT(std::abs(rad), maxLight) << viewNames[v];
-        }
-    }
-}
-
-// tests/lod/test_lod's measure, the "tree signal" sum(luma - background luma), split between
-// the image rows over the sky and the rows over the ground (the horizontal view at the
-// tree's mid-height sees flat ground behind the tree's lower half).
-// A diagnostic, not a check: it asserts nothing and costs ~3 min of level-0 references a
-// pine, so it runs only with CONIFER_LOD_SKY_GROUND=1 (the whole tree's signal per level is
-// asserted by test_lod and DecomposeTheTreeErrorByLevelAndSubject above).
-TEST_P(LodTreeErrorGl, TreeSignalOverSkyAndGround) {
-    if (std::getenv("CONIFER_LOD_SKY_GROUND") == nullptr) GTEST_SKIP() << "a diagnostic: CONIFER_LOD_SKY_GROUND=1 runs it";
-    const LodPrototype& proto = GetParam();
-    const char* protoName = proto.name;
-    {
-        const scene::Scene s = scene::parseScene(prototypeScene(proto), "tree_error.json", CONIFER_TEST_SCENES "/../grammars");
-        std::string emptyText = prototypeScene(proto);
-        const std::string key = R"("trees": [ { "prototype": "pine", "position": [0, 0], "rotation": 20 } ])";
-        emptyText.replace(emptyText.find(key), key.size(), R"("trees": [ ])");
-        const scene::Scene empty = scene::parseScene(emptyText, "tree_error_empty.json", CONIFER_TEST_SCENES "/../grammars");
-        const world::World w = world::buildWorld(s);
-        const float height = static_cast<float>(w.prototypes[0].woodHeightWorld), d = 60;
-        const float fov = 2.0f * glm::degrees(std::atan(0.5f * 1.15f * height / d));
-        const render::CameraView cam{{0, 0.5f * height, d}, {0, 0.5f * height, 0}, fov, 0.5f, 20000};
-        auto renderLevel = [&](const scene::Scene& sc, int level, int size, int spp) {
-            render::FrameRenderer r(*shaders_, sc);
-            scene::LodSettings lod = sc.lod;
-            lod.level = std::to_string(level);
-            r.setLod(lod);
-            render::Supersampler ss(*shaders_);
-            return ss.render(r, cam, size, size, spp);
-        };
-        for (int level = 1; level <= 3; ++level) {
-            const int size = level == 1 ? 64 : level == 2 ? 24 : 8;
-            const image::LinearImage ref = renderLevel(s, 0, size, 64), bg = renderLevel(empty, 0, size, 4);
-            const image::LinearImage bgRef = renderLevel(empty, 0, size, 64);
-            const image::LinearImage img = renderLevel(s, level, size, 4);
-            // test_lod's figures with each image's own background (its fix), on this pine.
-            double sigRef = 0, sigLevel = 0;
-            for (int y = 0; y < size; ++y)
-                for (int x = 0; x < size; ++x) {
-                    sigRef += luma(ref.pixel(x, y)) - luma(bgRef.pixel(x, y));
-                    sigLevel += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
-                }
-            const image::DiffResult diff = image::diffImages(ref, img, image::DiffThresholds{1.0f, 100.0f, 1e30f});
-            std::printf("[lod-err] %s level %d (%dx%d): tree signal %+.1f %% (own backgrounds), RMSE %.4f, PSNR %.1f dB, "
-                        "SSIM %.3f\n", protoName, level, size, size, 100 * (sigLevel / sigRef - 1),
-                        diff.rmse, diff.psnrDb, diff.ssim);
-            double sig[2][2] = {{0, 0}, {0, 0}}, bgSum[2] = {0, 0};
-            for (int y = 0; y < size; ++y)
-                for (int x = 0; x < size; ++x) {
-                    const int half = y < size / 2 ? 0 : 1;
-                    sig[0][half] += luma(ref.pixel(x, y)) - luma(bg.pixel(x, y));
-                    sig[1][half] += luma(img.pixel(x, y)) - luma(bg.pixel(x, y));
-                    bgSum[half] += luma(bg.pixel(x, y));
-                }
-            const double n = 0.5 * size * size;
-            std::printf("[lod-err] %s level %d: rows 0..%d (background luma %.3f) signal ref %.3f level %.3f (%+.1f %%); "
-                        "rows %d.. (background %.3f) ref %.3f level %.3f (%+.1f %%); whole %+.1f %%\n",
-                        protoName, level, size / 2 - 1, bgSum[0] / n, sig[0][0], sig[1][0],
-                        100 * (sig[1][0] / sig[0][0] - 1), size / 2, bgSum[1] / n, sig[0][1], sig[1][1],
-                        100 * (sig[1][1] / sig[0][1] - 1),
-                        100 * ((sig[1][0] + sig[1][1]) / (sig[0][0] + sig[0][1]) - 1));
         }
     }
 }
