@@ -206,7 +206,7 @@ void GpuLod::run(const GpuLodFrame& f) {
     glProgramUniform4fv(cull, cullFrustum_, 6, &f.frustum.planes[0].x);
     glProgramUniform1i(cull, cullForced_, f.forcedLevel);
     glProgramUniform1d(cull, cullFadeBand_, f.lod->fadeBand);
-    lap("set-up");
+    lap("set-up (with the terrain and sky drawn before)");
     glUseProgram(cull);
     glDispatchCompute(groupsFor(static_cast<std::uint32_t>(world_.instances.size())), 1, 1);
     lap("cull");

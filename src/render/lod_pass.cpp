@@ -649,6 +649,18 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
         return e && std::string(e) == "1";
     }();
     const auto drawStart = std::chrono::steady_clock::now();
+    // With the timing, each step is also finished and timed on its own (diagnosis only: the
+    // glFinish serialises what llvmpipe overlaps), level 4's vertex stage apart from its
+    // rasterisation (the same draw once with GL_RASTERIZER_DISCARD first).
+    auto lapStart = drawStart;
+    auto lap = [&](const char* what) {
+        if (!timing) return;
+        glFinish();
+        const auto t = std::chrono::steady_clock::now();
+        std::fprintf(stderr, "gpu_lod: draw step %s %.2f ms\n", what, std::chrono::duration<double, std::milli>(t - lapStart).count());
+        lapStart = t;
+    };
+    lap("before the draws");
 
     bindShared();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, gpu_->records());
@@ -667,6 +679,7 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 1);
     bindKind(wood_);
     for (int s = 0; s < 4; ++s) multiDraw(woodProgram_, GL_TRIANGLES, gpu_->elementOffset(s), itemPrograms[s]);
+    lap("opaque wood");
 
     // Then the blended levels far to near (4, 3, 2, 1), each level's draws of every prototype
     // back to front: per program its thin wood, then its items (docs/lod.md, "GPU-driven
@@ -683,9 +696,16 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
             drawTreeLayer(f.layer, 0, -1);
         } else {
             setVolumeUniforms(false);
+            if (timing) {
+                glEnable(GL_RASTERIZER_DISCARD);
+                treeVolumes_->drawIndirect(0);
+                glDisable(GL_RASTERIZER_DISCARD);
+                lap("level 4 vertex stage alone (discarded, timing only)");
+            }
             treeVolumes_->drawIndirect(0);
             ++frame_.drawCalls;
         }
+        lap("level 4");
         glBindVertexArray(emptyVao_.id());
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());
         bindShared(); // the volumes bind their own tables
@@ -714,6 +734,7 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
             multiDraw(needleProgram_, GL_TRIANGLES, gpu_->elementOffset(6), group);
             break;
         }
+        lap(s == 0 ? "level 3" : s == 1 ? "level 2 sprites" : s == 2 ? "level 2 resolved" : "level 1");
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     if (gpu_->indirectCount()) glBindBuffer(GL_PARAMETER_BUFFER_ARB, 0);
