@@ -111,6 +111,58 @@ bool crownQuad(CrownHullPx h, int corner, float rectArea, out vec2 cornerPx) {
     return true;
 }
 
+// A blended tree's proxy (its integrated coverage spread evenly over the pixels it covers,
+// which must then be counted exactly): a trapezoid around the projected hull, its bottom and
+// top on the pixel rows rowsPx (lowPx.y, highPx.y, integers), its two slanted sides each between
+// an odd and an even sixteenth of a pixel. Then no pixel centre (i + 1/2, j + 1/2) lies on a
+// side: with h = top - bottom rows and m the row, the left side meets the centre's row at
+// xb + (xt - xb) (2m + 1) / (2h), in sixteenths, and equality with 16 i + 8 would make
+// (16 i + 8 - xb) 2h (even) equal (xt - xb) (2m + 1) (odd). So every rasteriser with at least
+// 4 sub-pixel bits (GL's minimum) covers exactly the centres strictly inside, which are
+// counted here in integers. x16: (bottom left, bottom right, top left, top right) in 1/16 px;
+// false where it cannot be made (then the rectangle stays).
+bool crownTrapezoid(CrownHullPx h, vec2 rowsPx, out ivec4 x16, out int pixels) {
+    const float slopes[11] = float[11](-0.5, -0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 0.3, 0.5);
+    float yb = rowsPx.x, height = rowsPx.y - rowsPx.x;
+    // Each side x = c + s (y - yb) of least area between it and the axis over the slopes (c H + s H² / 2).
+    vec2 best = vec2(1e30), c = vec2(0.0), s = vec2(0.0); // (left, right)
+    for (int j = 0; j < 11; ++j) {
+        vec2 cj = vec2(1e30, -1e30);
+        for (int i = 0; i < kHullPoints; ++i) {
+            vec2 px = h.origin + h.across * h.q[i].x + h.axis * h.q[i].y;
+            float x = px.x - slopes[j] * (px.y - yb);
+            cj = vec2(min(cj.x, x), max(cj.y, x));
+        }
+        vec2 mid = cj + 0.5 * slopes[j] * height; // each side's mean x
+        if (-mid.x < best.x) { best.x = -mid.x; c.x = cj.x; s.x = slopes[j]; }
+        if (mid.y < best.y) { best.y = mid.y; c.y = cj.y; s.y = slopes[j]; }
+    }
+    // Outwards onto the grid of sixteenths, with a margin for the float rounding of the projection.
+    const float margin = 0.05;
+    x16 = ivec4(floor(16.0 * (c.x - margin)), ceil(16.0 * (c.y + margin)),
+                floor(16.0 * (c.x + s.x * height - margin)), ceil(16.0 * (c.y + s.y * height + margin)));
+    if (((x16.x ^ x16.z) & 1) == 0) x16.z -= 1; // odd against even: still outwards
+    if (((x16.y ^ x16.w) & 1) == 0) x16.w += 1;
+    int rows = int(height);
+    if (rows <= 0 || rows > 64 || x16.y <= x16.x || x16.w <= x16.z || max(x16.y, x16.w) - min(x16.x, x16.z) > 16 * 64)
+        return false;
+    // The centres strictly inside, row by row, in integers relative to a base that keeps every
+    // term positive (GLSL's division of negative integers is not a floor).
+    int base = ((min(x16.x, x16.z) >> 4) - 1) << 4;
+    ivec4 r = x16 - base;
+    int h16 = 16 * rows;
+    pixels = 0;
+    for (int m = 0; m < rows; ++m) {
+        int dy = 16 * m + 8;
+        int nl = r.x * h16 + (r.z - r.x) * dy - 8 * h16; // 16 h16 (x_left - 8) / 16, > 0
+        int nr = r.y * h16 + (r.w - r.y) * dy - 8 * h16;
+        int first = nl / (16 * h16) + 1;                  // the first centre 16 k + 8 right of the left side
+        int last = (nr + 16 * h16 - 1) / (16 * h16) - 1;  // the last one left of the right side
+        pixels += max(0, last - first + 1);
+    }
+    return pixels > 0;
+}
+
 void main() {
     // Consecutive trees of one draw: records base instance + 0, 1, ... (4 vertices each).
     LodDrawRecord d = lodDraws[lodDrawIndex() + gl_VertexID / 4];
@@ -233,6 +285,22 @@ void main() {
     // coverage: -19 % over a 45° view of a stand of 3-px trees; lib/frame.glsl).
     vec2 opacity = texture(uOpacity, vec3(treeDirectionCoord(Vt), float(r.blocks.w))).rg;
     vec2 proxyPx = highPx - lowPx;
-    float proxyWorld = proxyPx.x * proxyPx.y * pixelWorld * pixelWorld * frameOffAxisCos3(V);
-    vOpacity = vec2(min(opacity.x * scale * scale / proxyWorld, 1.0), opacity.y);
+    float pixelSolid = pixelWorld * pixelWorld * frameOffAxisCos3(V);
+    float spread = opacity.x * scale * scale / (proxyPx.x * proxyPx.y * pixelSolid);
+    // A blended tree: the trapezoid around its hull where it covers fewer pixels than the
+    // rectangle and can hold the coverage without clipping it at 1 (so the sum stays exact).
+    if (vResolved > 0.0 && vResolved < 1.0 && hullInFront && TREE_HULL_QUAD != 0) {
+        ivec4 x16;
+        int pixels;
+        if (crownTrapezoid(hull, vec2(lowPx.y, highPx.y), x16, pixels) && float(pixels) < proxyPx.x * proxyPx.y) {
+            float spreadTrapezoid = opacity.x * scale * scale / (float(pixels) * pixelSolid);
+            if (spreadTrapezoid <= 1.0) {
+                spread = spreadTrapezoid;
+                int x = corner == 0 ? x16.x : corner == 1 ? x16.y : corner == 2 ? x16.z : x16.w;
+                cornerPx = vec2(float(x) / 16.0, corner >= 2 ? highPx.y : lowPx.y);
+                gl_Position = vec4((cornerPx / viewport * 2.0 - 1.0) * clipNear.w, clipNear.z, clipNear.w);
+            }
+        }
+    }
+    vOpacity = vec2(min(spread, 1.0), opacity.y);
 }

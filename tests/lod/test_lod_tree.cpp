@@ -678,9 +678,21 @@ TEST_F(LodTreeGl, HullProxyDrawsThePixelsOfTheBox) {
                     EXPECT_LT(maxAbs, 1e-6) << c.name << " " << across << " px: a marched pixel dropped";
                     EXPECT_NEAR(sumA, sumB, 1e-6 * sumB) << c.name << " " << across << " px";
                 } else {
-                    // Blended: the tree's light over the background, the same in sum.
-                    const double light = sumB - bg * size * size;
-                    EXPECT_NEAR(sumA, sumB, 1e-4 * std::max(std::abs(light), 1e-3 * sumB)) << c.name << " " << across << " px";
+                    // Blended: the same integrated coverage and light, spread over other pixels
+                    // (a trapezoid around the hull, its pixels counted exactly). Measured over a
+                    // black and a white sky: over the scene's sky, whose gradient differs from
+                    // pixel to pixel, moving coverage between pixels moves the sum (1e-5 of it
+                    // from below, the sky behind the tree).
+                    (void)bg;
+                    const scene::Lights sky = hull->scene.lights; // measureOverBlackAndWhite sets the sky
+                    const Measure mh = lodtest::measureOverBlackAndWhite(*shaders_, *hull->renderer, hull->scene, cam, size, 1, 1);
+                    const Measure mb = lodtest::measureOverBlackAndWhite(*shaders_, *box->renderer, box->scene, cam, size, 1, 1);
+                    hull->scene.lights = box->scene.lights = sky;
+                    std::printf("[lod4]   blended: coverage %.6f hull, %.6f box px; light %.6f, %.6f\n", mh.coverage,
+                                mb.coverage, mh.radiance, mb.radiance);
+                    ASSERT_GT(mb.coverage, 0.0);
+                    EXPECT_NEAR(mh.coverage, mb.coverage, 1e-4 * mb.coverage) << c.name << " " << across << " px";
+                    EXPECT_NEAR(mh.radiance, mb.radiance, 1e-4 * mb.radiance) << c.name << " " << across << " px";
                 }
             }
         }
