@@ -46,6 +46,7 @@ const int kHullPoints = TREE_CROWN_RINGS * TREE_CROWN_RING_POINTS;
 struct CrownHullPx {
     vec2 origin, axis, across;
     vec2 q[kHullPoints];
+    vec2 ringLow[TREE_CROWN_RINGS], ringHigh[TREE_CROWN_RINGS]; // each ring's screen rectangle
     vec2 low, high;
 };
 bool projectCrownHull(TreeInstanceGpu t, TreeVolumeRecord rec, vec2 viewport, out CrownHullPx h) {
@@ -58,7 +59,9 @@ bool projectCrownHull(TreeInstanceGpu t, TreeVolumeRecord rec, vec2 viewport, ou
     h.across = vec2(h.axis.y, -h.axis.x);
     h.low = vec2(1e30);
     h.high = vec2(-1e30);
-    for (int r = 0; r < TREE_CROWN_RINGS; ++r)
+    for (int r = 0; r < TREE_CROWN_RINGS; ++r) {
+        h.ringLow[r] = vec2(1e30);
+        h.ringHigh[r] = vec2(-1e30);
         for (int k = 0; k < TREE_CROWN_RING_POINTS; ++k) {
             float phi = 6.28318530718 * float(k) / float(TREE_CROWN_RING_POINTS);
             vec2 ring = crownRing(rec, r);
@@ -68,9 +71,12 @@ bool projectCrownHull(TreeInstanceGpu t, TreeVolumeRecord rec, vec2 viewport, ou
             vec2 px = clipToPx(clip, viewport);
             h.low = min(h.low, px);
             h.high = max(h.high, px);
+            h.ringLow[r] = min(h.ringLow[r], px);
+            h.ringHigh[r] = max(h.ringHigh[r], px);
             vec2 d = px - h.origin;
             h.q[r * TREE_CROWN_RING_POINTS + k] = vec2(dot(d, h.across), dot(d, h.axis));
         }
+    }
     return true;
 }
 
@@ -119,23 +125,31 @@ bool crownQuad(CrownHullPx h, int corner, float rectArea, out vec2 cornerPx) {
 // xb + (xt - xb) (2m + 1) / (2h), in sixteenths, and equality with 16 i + 8 would make
 // (16 i + 8 - xb) 2h (even) equal (xt - xb) (2m + 1) (odd). So every rasteriser with at least
 // 4 sub-pixel bits (GL's minimum) covers exactly the centres strictly inside, which are
-// counted here in integers. x16: (bottom left, bottom right, top left, top right) in 1/16 px;
+// counted here exactly. x16: (bottom left, bottom right, top left, top right) in 1/16 px;
 // false where it cannot be made (then the rectangle stays).
 bool crownTrapezoid(CrownHullPx h, vec2 rowsPx, out ivec4 x16, out int pixels) {
-    const float slopes[11] = float[11](-0.5, -0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 0.3, 0.5);
+    const float slopes[7] = float[7](-0.4, -0.2, -0.1, 0.0, 0.1, 0.2, 0.4);
     float yb = rowsPx.x, height = rowsPx.y - rowsPx.x;
-    // Each side x = c + s (y - yb) of least area between it and the axis over the slopes (c H + s H² / 2).
+    // Each side x = c + s (y - yb): its slope the one of least area between it and the axis
+    // (c H + s H² / 2) holding each ring's screen rectangle (x - s (y - yb) is least and largest
+    // over a rectangle at its corners: 6 rectangles a slope, not 48 points), then c the least
+    // that holds every point of the hull.
     vec2 best = vec2(1e30), c = vec2(0.0), s = vec2(0.0); // (left, right)
-    for (int j = 0; j < 11; ++j) {
+    for (int j = 0; j < 7; ++j) {
         vec2 cj = vec2(1e30, -1e30);
-        for (int i = 0; i < kHullPoints; ++i) {
-            vec2 px = h.origin + h.across * h.q[i].x + h.axis * h.q[i].y;
-            float x = px.x - slopes[j] * (px.y - yb);
-            cj = vec2(min(cj.x, x), max(cj.y, x));
+        for (int r = 0; r < TREE_CROWN_RINGS; ++r) {
+            vec2 sy = slopes[j] * (vec2(h.ringLow[r].y, h.ringHigh[r].y) - yb);
+            cj = vec2(min(cj.x, h.ringLow[r].x - max(sy.x, sy.y)), max(cj.y, h.ringHigh[r].x - min(sy.x, sy.y)));
         }
         vec2 mid = cj + 0.5 * slopes[j] * height; // each side's mean x
         if (-mid.x < best.x) { best.x = -mid.x; c.x = cj.x; s.x = slopes[j]; }
         if (mid.y < best.y) { best.y = mid.y; c.y = cj.y; s.y = slopes[j]; }
+    }
+    c = vec2(1e30, -1e30);
+    for (int i = 0; i < kHullPoints; ++i) {
+        vec2 px = h.origin + h.across * h.q[i].x + h.axis * h.q[i].y;
+        vec2 x = px.x - s * (px.y - yb);
+        c = vec2(min(c.x, x.x), max(c.y, x.y));
     }
     // Outwards onto the grid of sixteenths, with a margin for the float rounding of the projection.
     const float margin = 0.05;
@@ -146,19 +160,22 @@ bool crownTrapezoid(CrownHullPx h, vec2 rowsPx, out ivec4 x16, out int pixels) {
     int rows = int(height);
     if (rows <= 0 || rows > 64 || x16.y <= x16.x || x16.w <= x16.z || max(x16.y, x16.w) - min(x16.x, x16.z) > 16 * 64)
         return false;
-    // The centres strictly inside, row by row, in integers relative to a base that keeps every
-    // term positive (GLSL's division of negative integers is not a floor).
+    // The centres strictly inside, row by row: the centre 16 k + 8 lies right of the left side
+    // where k > (x_left(row) - 8) / 16 = n / (16 h), n an integer (below 2^24 here, exact in
+    // float, as 16 h is), and never an integer multiple of it (no centre on a side); its distance
+    // to one, >= 1 / (16 h) >= 1 / 16384, is far above the float quotient's rounding (4e-6 at the
+    // 70 px it can reach), so the floors below are the exact ones. Relative to a base that keeps
+    // every term positive.
     int base = ((min(x16.x, x16.z) >> 4) - 1) << 4;
-    ivec4 r = x16 - base;
-    int h16 = 16 * rows;
+    vec4 r = vec4(x16 - base);
+    float h16 = float(16 * rows), unit = 16.0 * h16;
     pixels = 0;
     for (int m = 0; m < rows; ++m) {
-        int dy = 16 * m + 8;
-        int nl = r.x * h16 + (r.z - r.x) * dy - 8 * h16; // 16 h16 (x_left - 8) / 16, > 0
-        int nr = r.y * h16 + (r.w - r.y) * dy - 8 * h16;
-        int first = nl / (16 * h16) + 1;                  // the first centre 16 k + 8 right of the left side
-        int last = (nr + 16 * h16 - 1) / (16 * h16) - 1;  // the last one left of the right side
-        pixels += max(0, last - first + 1);
+        float dy = float(16 * m + 8);
+        float nl = r.x * h16 + (r.z - r.x) * dy - 8.0 * h16;
+        float nr = r.y * h16 + (r.w - r.y) * dy - 8.0 * h16;
+        // The first centre right of the left side, the last one left of the right side.
+        pixels += max(0, int(ceil(nr / unit)) - int(floor(nl / unit)) - 1);
     }
     return pixels > 0;
 }
