@@ -58,7 +58,8 @@ uint lodKeyDrawId(uvec2 key) { return key.y & ((1u << (33u - uGroupBits)) - 1u);
 // keys appended, at least one block or all the keys' capacity), then entries of three words
 // (groups, 1, 1) from word 1: entry 0 the block sort, entry m (m = 1 .. log2 of the
 // capacity) the steps of runs of 2^m keys (no groups where the run is longer than the keys
-// sorted), entry log2(capacity) + 1 build_draws.
+// sorted), entry log2(capacity) + 1 build_draws, entry log2(capacity) + 2 level 4's proxy fit
+// (lod/tree_proxy.comp).
 layout(std430, binding = 20) buffer SortDispatch { uint sortDispatch[]; };
 // Per draw id: (instance, fade bits, wood fade bits, flags: bucket in bits 0-4, wood drawn
 // bit 5, crossing the frustum bit 6).

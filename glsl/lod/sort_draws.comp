@@ -41,6 +41,10 @@ void prepare() {
     sortDispatch[1u + 3u * (runs + 1u)] = (n + 63u) / 64u; // build_draws: local size 64
     sortDispatch[2u + 3u * (runs + 1u)] = 1u;
     sortDispatch[3u + 3u * (runs + 1u)] = 1u;
+    // lod/tree_proxy.comp (local size 64): level 4's draws, the first group's.
+    sortDispatch[1u + 3u * (runs + 2u)] = (counters[uint(LOD_PROGRAM_VOLUME)] + 63u) / 64u;
+    sortDispatch[2u + 3u * (runs + 2u)] = 1u;
+    sortDispatch[3u + 3u * (runs + 2u)] = 1u;
 }
 
 void main() {

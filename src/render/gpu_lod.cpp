@@ -109,7 +109,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
     };
     keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 8);
-    sortDispatch_ = frameBuffer(static_cast<GLsizeiptr>(4 * (1 + 3 * (log2Keys + 2))));
+    sortDispatch_ = frameBuffer(static_cast<GLsizeiptr>(4 * (1 + 3 * (log2Keys + 3))));
     // The keys' bits (lod/gpu_lod.glsl): the group below all ones, every draw id.
     groupBits_ = std::max(2, static_cast<int>(std::bit_width(static_cast<unsigned>(groups))));
     if (std::bit_width(static_cast<std::uint64_t>(2 * n)) > static_cast<unsigned>(33 - groupBits_))
@@ -143,6 +143,11 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
 GLintptr GpuLod::elementOffset(int section) const {
     return static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) * kElementCommandBytes;
 }
+GLintptr GpuLod::proxyDispatchOffset() const {
+    // lod/sort_draws.comp prepare: the entry after build_draws'.
+    return static_cast<GLintptr>(4 * (1 + 3 * (std::countr_zero(keyCount_) + 2)));
+}
+
 GLintptr GpuLod::countOffset(LodProgramKind program) const {
     // lod/gpu_lod.glsl lodGroup: the program's.
     return static_cast<GLintptr>(static_cast<std::size_t>(program) * sizeof(std::uint32_t));

@@ -133,6 +133,12 @@ public:
     GLuint arrayCommands() const { return arrayCommands_.id(); }
     GLuint volumeCommands() const { return volumeCommands_.id(); }
     GLuint counters() const { return counters_.id(); }
+    // Level 4's proxy fit (lod/tree_proxy.comp) over the frame's level-4 records, [0, counters[0]):
+    // its indirect dispatch arguments, written by the sort's prepare step; and the most records
+    // it can cover (a tree has at most one level-4 draw, and level 4's are the first group).
+    GLuint dispatchArguments() const { return sortDispatch_.id(); }
+    GLintptr proxyDispatchOffset() const;
+    std::size_t volumeSlots() const { return world_.instances.size(); }
     bool indirectCount() const { return indirectCount_; }
     // Byte offsets: the element commands of section s (0-3 wood of programs 1-4, 4 twigs,
     // 5 resolved cones, 6 needles), every prototype's; the count of the group of `program`

@@ -691,6 +691,10 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glDepthMask(GL_FALSE);
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     if (treeVolumes_) {
+        // The proxies once per tree, then the volumes' vertices read them.
+        treeVolumes_->fitProxiesIndirect(gpu_->counters(), gpu_->dispatchArguments(), gpu_->proxyDispatchOffset(),
+                                         gpu_->volumeSlots());
+        lap("level 4 proxies (compute)");
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
         if (f.volumesFrontToBack && f.layer.layerFramebuffer != 0) {
             drawTreeLayer(f.layer, 0, -1);

@@ -393,6 +393,9 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
                                const PassVariant& variant, TreeVolumeTableCache* cache) {
     program_ = shaders.program({"lod/tree_volume.vert", "lod/tree_volume.frag"}, variant.defines(lodItemDefines()));
     lodDraw_ = glGetUniformLocation(program_.id(), "uLodDraw");
+    proxyProgram_ = shaders.program({"lod/tree_proxy.comp"}, variant.defines());
+    proxyFirst_ = glGetUniformLocation(proxyProgram_.id(), "uFirstSlot");
+    proxyCount_ = gl::dynamicBuffer(16);
     const int dirCells = kTreeDirAzimuth * kTreeDirCos;
     const int lightCells = kTreeLightView * kTreeLightLight * kTreeLightAzimuth;
 
@@ -467,11 +470,40 @@ std::int64_t TreeVolumePass::bytes() const {
     return b + atlasBytes_;
 }
 
+void TreeVolumePass::reserveProxies(std::size_t slots) {
+    if (slots <= proxySlots_) return; // grows only: a steady frame allocates nothing
+    proxySlots_ = std::max<std::size_t>(slots, 2 * proxySlots_);
+    proxies_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(proxySlots_) * kTreeProxyBytes);
+}
+
 void TreeVolumePass::draw(int firstSlot, int count) {
     if (count <= 0) return;
+    // The proxies of these trees, once each (lod/tree_proxy.comp), then their four vertices.
+    reserveProxies(static_cast<std::size_t>(firstSlot) + static_cast<std::size_t>(count));
+    const std::uint32_t n = static_cast<std::uint32_t>(count);
+    glNamedBufferSubData(proxyCount_.id(), 0, sizeof n, &n);
     bindTables();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyCountBinding, proxyCount_.id());
+    glProgramUniform1i(proxyProgram_.id(), proxyFirst_, firstSlot);
+    glUseProgram(proxyProgram_.id());
+    glDispatchCompute((n + 63) / 64, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(program_.id());
     if (lodDraw_ >= 0) glProgramUniform1i(program_.id(), lodDraw_, firstSlot);
     glDrawElementsInstancedBaseInstance(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr, 1, static_cast<GLuint>(firstSlot));
+}
+
+void TreeVolumePass::fitProxiesIndirect(GLuint countBuffer, GLuint dispatchBuffer, GLintptr dispatchOffset,
+                                        std::size_t slots) {
+    reserveProxies(slots);
+    bindTables();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyCountBinding, countBuffer);
+    glProgramUniform1i(proxyProgram_.id(), proxyFirst_, 0);
+    glUseProgram(proxyProgram_.id());
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, dispatchBuffer);
+    glDispatchComputeIndirect(dispatchOffset);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 void TreeVolumePass::drawIndirect(GLintptr commandOffset) {
@@ -482,6 +514,7 @@ void TreeVolumePass::drawIndirect(GLintptr commandOffset) {
 void TreeVolumePass::bindTables() {
     glUseProgram(program_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeVolumeRecordBinding, records_.id());
+    if (proxies_.id() != 0) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyBinding, proxies_.id());
     glBindTextureUnit(0, densityAtlas_.id());
     glBindTextureUnit(1, directionAtlas_.id());
     glBindTextureUnit(2, opacityAtlas_.id());

@@ -184,6 +184,10 @@ struct TreeVolumeRecordGpu {
 static_assert(sizeof(TreeVolumeRecordGpu) == 240 && kTreeCrownRings % 2 == 0, "TreeVolumeRecordGpu must match glsl/lod/tree_volume.glsl");
 // glsl/lod/tree_volume.glsl: the records, and each instance's prototype (LodPass's, bound by the caller).
 constexpr unsigned kTreeVolumeRecordBinding = 23;
+// glsl/lod/tree_proxy.glsl: the proxies (one TreeProxyGpu per draw record slot) and their count.
+constexpr unsigned kTreeProxyBinding = 25;
+constexpr unsigned kTreeProxyCountBinding = 26;
+constexpr GLsizeiptr kTreeProxyBytes = 48; // TreeProxyGpu
 
 class TreeVolumePass {
 public:
@@ -197,10 +201,17 @@ public:
     // render/gpu_lod.hpp kTreePrototypeBinding): blending, depth state and the strip index
     // buffer's VAO set by the caller (render/lod_pass.cpp). The trees' draw records
     // (glsl/lod/lod_items.glsl) from firstSlot on hold their weights.
+    // Their proxies are fitted here first (lod/tree_proxy.comp), so the frame uniforms and the
+    // records must be bound.
     void draw(int firstSlot, int count);
     // The GPU-driven frames (render/gpu_lod.hpp): the one command at byte `commandOffset` of
-    // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front).
+    // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front),
+    // after fitProxiesIndirect.
     void drawIndirect(GLintptr commandOffset);
+    // The GPU-driven frames: the proxies of records [0, n), n the uint at byte 0 of `countBuffer`,
+    // in the dispatch whose arguments are at `dispatchOffset` of `dispatchBuffer` (GpuLod).
+    // `slots`: the records' capacity.
+    void fitProxiesIndirect(GLuint countBuffer, GLuint dispatchBuffer, GLintptr dispatchOffset, std::size_t slots);
     const TreeVolumePrototype& prototype(std::size_t i) const { return prototypes_[i]; }
     // Its program (render::LodPass sets the tree layer's uniforms of lod/tree_volume.frag).
     GLuint program() const { return program_.id(); }
@@ -211,9 +222,14 @@ public:
 
 private:
     void bindTables();
+    void reserveProxies(std::size_t slots);
     void buildAtlases(const std::vector<TreeOccupancy>& occupancies, const std::vector<const std::vector<glm::vec4>*>& lights);
     gl::Program program_;
     GLint lodDraw_ = -1; // uLodDraw, without GL_ARB_shader_draw_parameters
+    gl::Program proxyProgram_; // lod/tree_proxy.comp
+    GLint proxyFirst_ = -1;
+    gl::Buffer proxies_, proxyCount_; // per draw record slot; the CPU path's count
+    std::size_t proxySlots_ = 0;
     std::vector<TreeVolumePrototype> prototypes_;
     gl::Texture3D densityAtlas_, lightAtlas_, occupancyAtlas_;
     gl::Texture2DArray directionAtlas_, opacityAtlas_;
