@@ -618,7 +618,8 @@ TEST_F(LodTreeGl, SmallTreesOffTheViewAxisKeepTheirSolidAngle) {
 // Level 4's proxy fitted to the crown hull (TREE_HULL_QUAD, lod/tree_volume.vert) against the
 // grid box's rectangle (the same glsl with TREE_HULL_QUAD 0): a marched tree (24 and 64 px)
 // the same pixels, bit for bit, with fewer fragments; a blended one (6 px, the integrated
-// coverage spread over a smaller rectangle) the same coverage. Two crowns, views from the
+// coverage spread over a smaller rectangle or the trapezoid around the hull, whose pixels
+// lod/tree_proxy.glsl counts) the same coverage and light. Two crowns, views from the
 // side, above (the axis seen end-on), below and oblique, the tree turned.
 TEST_F(LodTreeGl, HullProxyDrawsThePixelsOfTheBox) {
     const std::filesystem::path boxRoot = std::filesystem::temp_directory_path() / "conifer_test_box_proxy_glsl";
