@@ -710,6 +710,20 @@ TEST_F(LodTreeGl, HullProxyDrawsThePixelsOfTheBox) {
     std::filesystem::remove_all(boxRoot);
 }
 
+// Level 4's proxies (lod/tree_proxy.glsl TreeProxyGpu) are written by the fit and read by the
+// vertex stage from a buffer render::TreeVolumePass sizes with kTreeProxyBytes a slot: the
+// GLSL array's stride must be that.
+TEST_F(LodTreeGl, TreeProxyRecordMatchesTheGlslBlock) {
+    const gl::Program p = shaders_->program({"lod/tree_proxy.comp"});
+    const GLuint member = glGetProgramResourceIndex(p.id(), GL_BUFFER_VARIABLE, "treeProxies[0].corners01");
+    ASSERT_NE(member, GL_INVALID_INDEX);
+    const GLenum props[] = {GL_TOP_LEVEL_ARRAY_STRIDE, GL_OFFSET};
+    GLint values[2] = {-1, -1};
+    glGetProgramResourceiv(p.id(), GL_BUFFER_VARIABLE, member, 2, props, 2, nullptr, values);
+    EXPECT_EQ(values[0], static_cast<GLint>(render::kTreeProxyBytes));
+    EXPECT_EQ(values[1], 0);
+}
+
 // The jump at lim3 (default limits, a 64-px image, the simple pine ~24 px tall): level 3 vs
 // level 4 at lim3 no larger than level 1 vs 2 at lim1 (tests/lod/test_lod: RMSE 0.0388), and
 // `auto` just before and just after lim3 continuous (the fade ends on level 4).
