@@ -46,9 +46,8 @@ void main() {
     TreeInstanceGpu t = trees[vTree];
     vPrototype = int(treeVolumePrototypes[vTree]);
     TreeVolumeRecord r = treeVolumeRecords[vPrototype];
-    vec3 gridMin = r.gridMin.xyz, gridMax = r.gridMax.xyz;
     vBoxMin = r.gridMin;
-    vBoxMax = gridMax;
+    vBoxMax = r.gridMax.xyz;
     vAtlasMin = r.atlasMin.xyz;
     vAtlasMax = r.atlasMax.xyz;
     vOccupancy = r.occupancy;
@@ -63,7 +62,6 @@ void main() {
     int corner = gl_VertexID % 4;
     vec2 cornerPx = corner == 0 ? proxy.corners01.xy : corner == 1 ? proxy.corners01.zw : corner == 2 ? proxy.corners23.xy : proxy.corners23.zw;
     gl_Position = vec4((cornerPx / frame.viewport.xy * 2.0 - 1.0) * proxy.depth.y, proxy.depth.x, proxy.depth.y);
-    float scale = t.positionScale.w;
     vec3 centre = treeToWorld(t, r.sphere.xyz);
     vec3 toEye = frame.eyeWorld.xyz - centre;
     vec3 V = toEye / max(length(toEye), 1e-30);
