@@ -6,6 +6,7 @@
 #include "gl/shader_library.hpp"
 #include "image/image_file.hpp"
 #include "platform/gl_context.hpp"
+#include "render/frame_renderer.hpp"
 #include "render/lod.hpp"
 #include "render/offscreen.hpp"
 #include "render/tree_pass.hpp"
@@ -43,6 +44,7 @@ struct RenderOptions {
     double maxLevel0Seconds = 1800;
     bool cpuLod = false, gpuLod = false;
     std::string crownOcclusion;
+    double crownResolution = -1; // -1: the scene's lod.crown_resolution
     bool countMarches = false;
     int timeFrames = 0;
     std::string timeCrownOcclusion;
@@ -95,6 +97,10 @@ int runRender(const RenderOptions& o) {
         if (o.crownOcclusion != "cull" && o.crownOcclusion != "layer" && o.crownOcclusion != "off")
             throw InputError("--crown-occlusion", "expected cull, layer or off, got '" + o.crownOcclusion + "'");
         scene.lod.crownOcclusion = o.crownOcclusion;
+    }
+    if (o.crownResolution != -1) {
+        render::FrameRenderer::checkCrownResolution(o.crownResolution, "--crown-resolution");
+        scene.lod.crownResolution = o.crownResolution;
     }
     if (!o.path.empty()) {
         // A camera path rendered headless to a folder of frames (for a video or the bench).
@@ -223,6 +229,7 @@ int runRender(const RenderOptions& o) {
                                       s.treesPerLevel[4]}},
                      {"tree_volumes", s.treeVolumes},
                      {"crown_occlusion", scene.lod.crownOcclusion},
+                     {"crown_resolution", s.crownResolution},
                      {"tree_marches", s.treeMarches < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarches)},
                      {"tree_marches_culled", s.treeMarchesCulled < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarchesCulled)},
                      {"trees_fading", s.treesFading}, {"trees_culled", s.treesCulled},
@@ -313,6 +320,9 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--crown-occlusion", o->crownOcclusion,
                     "Level 4's crowns: off (back to front; default), layer (front to back through a tree layer), cull "
                     "(the layer, hidden crowns not marched)");
+    cmd->add_option("--crown-resolution", o->crownResolution,
+                    "Level 4's crowns drawn at this fraction of the image's resolution per axis, 0.125..1, through a "
+                    "tree layer upsampled along depth edges (default: the scene's lod.crown_resolution, 1)");
     cmd->add_option("--time-frames", o->timeFrames,
                     "With --stats: time this many more frames of the view (1 spp), per mode of --time-crown-occlusion");
     cmd->add_option("--time-crown-occlusion", o->timeCrownOcclusion,

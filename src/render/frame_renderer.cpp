@@ -13,6 +13,7 @@
 #include "render/tree_pass.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <glm/gtc/matrix_inverse.hpp>
 
 namespace conifer::render {
@@ -27,6 +28,7 @@ FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scen
 
 FrameRenderer::FrameRenderer(const gl::ShaderLibrary& shaders, const scene::Scene& scene, world::World world)
     : scene_(scene), world_(std::move(world)), frameUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
+      layerUniforms_(gl::dynamicBuffer(sizeof(FrameUniforms))),
       environmentUniforms_(gl::dynamicBuffer(sizeof(EnvironmentUniforms))),
       emptyVao_(gl::VertexArray::create()),
       shaders_(shaders), timerStart_(gl::TimestampQuery::create()), timerEnd_(gl::TimestampQuery::create()),
@@ -152,7 +154,21 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     // is needed (and none is on: thin geometry of either winding must show).
     stats_.level = level_;
     // The tree layer only where level 4 may be drawn through it (made once per target size).
-    treeLayer_ = wholeTreesNeeded() && lod_.crownOcclusion != "off" ? target.treeLayer() : TreeLayerTarget{};
+    // At a reduced crown resolution the layer is used in any mode, at its own size, with the
+    // frame uniforms of its viewport (the pixel angle the level-4 proxies and marches use).
+    const bool reducedCrowns = crownResolution_ < 1.0;
+    treeLayer_ = wholeTreesNeeded() && (lod_.crownOcclusion != "off" || reducedCrowns)
+                     ? target.treeLayer(crownResolution_)
+                     : TreeLayerTarget{};
+    if (treeLayer_.reduced()) {
+        FrameUniforms layerU = u;
+        layerU.viewport = {static_cast<float>(treeLayer_.layerWidth), static_cast<float>(treeLayer_.layerHeight),
+                           2.0f * m.tanHalfFov / static_cast<float>(treeLayer_.layerHeight), m.tanHalfFov};
+        glNamedBufferSubData(layerUniforms_.id(), 0, sizeof layerU, &layerU);
+        treeLayer_.frameUniforms = frameUniforms_.id();
+        treeLayer_.layerUniforms = layerUniforms_.id();
+    }
+    stats_.crownResolution = treeLayer_.reduced() ? crownResolution_ : 1.0;
     if (level_ == 0) {
         treePass_->draw();
         stats_.gpuLod = false;
@@ -192,7 +208,9 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
 void FrameRenderer::setLod(const scene::LodSettings& lod) {
     level_ = parseLodLevel(lod.level, "lod.level");
     const CrownOcclusion crownOcclusion = parseCrownOcclusion(lod.crownOcclusion, "lod.crown_occlusion");
+    checkCrownResolution(lod.crownResolution, "lod.crown_resolution");
     lod_ = lod;
+    crownResolution_ = lod.crownResolution;
     // A different level-3 shader variant: the level passes are rebuilt (the sun's view too).
     if (lodPass_ && lodPass_->twigSelfShadowing() != lod.twigSelfShadowing) {
         lodPass_.reset();
@@ -205,8 +223,31 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     // The level passes' per-prototype tables are built here, once, not inside a frame (the
     // sun's view too).
     if (level_ != 0) ensureLodPass();
-    if (lodPass_) lodPass_->setCrownOcclusion(crownOcclusion);
+    (void)crownOcclusion;
+    if (lodPass_) lodPass_->setCrownOcclusion(layerCrownOcclusion());
     if (shadowPass_) shadowPass_->prepare(lod_);
+}
+
+void FrameRenderer::checkCrownResolution(double fraction, const std::string& key) {
+    if (!(fraction >= scene::kMinCrownResolution && fraction <= 1.0)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "must be in [%g, 1] (a fraction of the frame's resolution per axis), got %g",
+                      scene::kMinCrownResolution, fraction);
+        throw InputError(key, text);
+    }
+}
+
+void FrameRenderer::setCrownResolution(double fraction) {
+    checkCrownResolution(fraction, "crown resolution");
+    crownResolution_ = fraction;
+    if (lodPass_) lodPass_->setCrownOcclusion(layerCrownOcclusion());
+}
+
+// The scene's mode, "layer" where it is "off" but the crowns are drawn at a reduced resolution
+// (they go through the layer then).
+CrownOcclusion FrameRenderer::layerCrownOcclusion() const {
+    const CrownOcclusion mode = parseCrownOcclusion(lod_.crownOcclusion, "lod.crown_occlusion");
+    return mode == CrownOcclusion::Off && crownResolution_ < 1.0 ? CrownOcclusion::Layer : mode;
 }
 
 void FrameRenderer::ensureLodPass() {
@@ -218,7 +259,7 @@ void FrameRenderer::ensureLodPass() {
     lodPassBuildMs_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     lodPass_->setExactOrder(exactOrder_);
     lodPass_->setClusterCulling(clusterCulling_);
-    lodPass_->setCrownOcclusion(parseCrownOcclusion(lod_.crownOcclusion, "lod.crown_occlusion"));
+    lodPass_->setCrownOcclusion(layerCrownOcclusion());
     lodPass_->setCountMarches(countMarches_);
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));

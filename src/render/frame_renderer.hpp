@@ -52,6 +52,7 @@ struct FrameStats {
     std::size_t conesResolved = 0; // of conePoints, drawn as resolved cones (render/lod_pass.hpp)
     double lim1World = 0, lim2World = 0; // of the first prototype at scale 1, times lodScale
     double lodScale = 1;                 // the frame budget's factor on the limits (setLodScale)
+    double crownResolution = 1;          // level 4's tree layer resolution (setCrownResolution)
     // Sun shadows (render/shadow_pass.hpp): maps re-rendered by this frame (0 while the sun
     // and the levels stay as they were).
     std::size_t shadowMapsRendered = 0;
@@ -108,6 +109,13 @@ public:
     // (viewer::FrameBudget). 1 is full quality; a screenshot sets 1 for its capture.
     void setLodScale(double scale);
     double lodScale() const { return lodScale_; }
+    // Level 4's crowns drawn into a tree layer at this fraction of the frame's resolution per
+    // axis, in [scene::kMinCrownResolution, 1] (docs/lod.md "The tree layer at reduced
+    // resolution"); setLod() sets the scene's lod.crown_resolution, a frame budget lowers it
+    // (viewer::FrameBudget), a screenshot sets 1. Throws InputError outside that range.
+    void setCrownResolution(double fraction);
+    double crownResolution() const { return crownResolution_; }
+    static void checkCrownResolution(double fraction, const std::string& key);
     // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
@@ -144,10 +152,11 @@ private:
     void copyProxyCounts(const LodPassFrameStats& f);
     void collectGpuStats(); // after the frame's draws were issued (render/gpu_lod.hpp)
     void setLimitStats(float pixelAngle);
+    CrownOcclusion layerCrownOcclusion() const;
 
     const scene::Scene& scene_;
     world::World world_;
-    gl::Buffer frameUniforms_, environmentUniforms_;
+    gl::Buffer frameUniforms_, layerUniforms_, environmentUniforms_;
     PassVariant variant_;
     // Before the passes that read it (the shadow pass and the levels keep a reference).
     NeedleTableCache tableCache_{defaultTableCacheDir()};
@@ -163,6 +172,7 @@ private:
     scene::LodSettings lod_;
     int level_ = 0;
     double lodScale_ = 1;
+    double crownResolution_ = 1;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     LodPath lodPath_ = LodPath::Auto;

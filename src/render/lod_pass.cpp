@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "forest/twig_light_table.hpp"
+#include "render/frame_uniforms.hpp"
 #include "render/lod.hpp"
 
 #include <algorithm>
@@ -270,7 +271,13 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         geometryBytes_ += treeVolumes_->bytes();
         volumeLayerCull_ = glGetUniformLocation(treeVolumes_->program(), "uLayerCull");
         volumeCountMarches_ = glGetUniformLocation(treeVolumes_->program(), "uCountMarches");
-        if (!variant.shadowCaster) layerComposite_ = shaders.program({"fullscreen.vert", "lod/tree_layer.frag"});
+        if (!variant.shadowCaster) {
+            layerComposite_ = shaders.program({"fullscreen.vert", "lod/tree_layer.frag"});
+            layerDepth_ = shaders.program({"fullscreen.vert", "lod/tree_layer_depth.frag"});
+            layerUpsample_ = shaders.program({"fullscreen.vert", "lod/tree_layer_upsample.frag"});
+            layerDepthFramePerLayer_ = glGetUniformLocation(layerDepth_.id(), "uFramePerLayer");
+            layerUpsampleLayerPerFrame_ = glGetUniformLocation(layerUpsample_.id(), "uLayerPerFrame");
+        }
         marchCounts_ = gl::dynamicBuffer(2 * sizeof(std::uint32_t));
         const std::uint32_t zero = 0;
         glClearNamedBufferData(marchCounts_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
@@ -429,7 +436,32 @@ void LodPass::setVolumeUniforms(bool layerCull) {
 // (Σ_i T_<i c_i, 1 − T_all) laid over the frame B gives the image of the back-to-front draw.
 void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count) {
     const bool cull = crownOcclusion_ == CrownOcclusion::Cull;
+    const bool reduced = layer.reduced();
     glBindFramebuffer(GL_FRAMEBUFFER, layer.layerFramebuffer);
+    if (reduced) {
+        // The layer's own depth: the farthest frame depth under each texel
+        // (lod/tree_layer_depth.frag), written with the colour masked; then the crowns at the
+        // layer's size, with the frame uniforms of that viewport (its pixel angle).
+        glViewport(0, 0, layer.layerWidth, layer.layerHeight);
+        GLint depthFunc = GL_GREATER;
+        glGetIntegerv(GL_DEPTH_FUNC, &depthFunc);
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glDepthMask(GL_TRUE);
+        glDepthFunc(GL_ALWAYS);
+        glUseProgram(layerDepth_.id());
+        glProgramUniform2f(layerDepth_.id(), layerDepthFramePerLayer_,
+                           static_cast<float>(layer.width) / static_cast<float>(layer.layerWidth),
+                           static_cast<float>(layer.height) / static_cast<float>(layer.layerHeight));
+        glBindTextureUnit(7, layer.frameDepthTexture);
+        glBindVertexArray(emptyVao_.id());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        ++frame_.drawCalls;
+        glBindTextureUnit(7, 0);
+        glDepthFunc(static_cast<GLenum>(depthFunc));
+        glDepthMask(GL_FALSE);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, layer.layerUniforms);
+    }
     const float clear[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(layer.layerFramebuffer, GL_COLOR, 0, clear);
     glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE); // dst += (1 − dst.a) src, premultiplied
@@ -453,14 +485,29 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
         size *= 2;
     }
     if (cull) glBindTextureUnit(kTreeLayerUnit, 0);
-    // The layer over the frame (premultiplied over), every pixel once.
+    // The layer over the frame (premultiplied over), every pixel once; a reduced one upsampled
+    // along the frame's depth edges (lod/tree_layer_upsample.frag).
     glBindFramebuffer(GL_FRAMEBUFFER, layer.frameFramebuffer);
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glDisable(GL_DEPTH_TEST);
-    glUseProgram(layerComposite_.id());
     glBindTextureUnit(kTreeLayerUnit, layer.layerTexture);
     glBindVertexArray(emptyVao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    if (reduced) {
+        glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, layer.frameUniforms);
+        glViewport(0, 0, layer.width, layer.height);
+        glUseProgram(layerUpsample_.id());
+        glProgramUniform2f(layerUpsample_.id(), layerUpsampleLayerPerFrame_,
+                           static_cast<float>(layer.layerWidth) / static_cast<float>(layer.width),
+                           static_cast<float>(layer.layerHeight) / static_cast<float>(layer.height));
+        glBindTextureUnit(7, layer.layerDepthTexture);
+        glBindTextureUnit(8, layer.frameDepthTexture);
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindTextureUnit(7, 0);
+        glBindTextureUnit(8, 0);
+    } else {
+        glUseProgram(layerComposite_.id());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
     ++frame_.drawCalls;
     glBindTextureUnit(kTreeLayerUnit, 0);
     glEnable(GL_DEPTH_TEST);

@@ -276,6 +276,8 @@ private:
     std::vector<PrototypeGpu> prototypes_;
     std::unique_ptr<TreeVolumePass> treeVolumes_;
     gl::Program layerComposite_;        // lod/tree_layer.frag (not in the sun's view)
+    gl::Program layerDepth_, layerUpsample_; // the reduced layer's depth and composite
+    GLint layerDepthFramePerLayer_ = -1, layerUpsampleLayerPerFrame_ = -1;
     GLint volumeLayerCull_ = -1, volumeCountMarches_ = -1;
     gl::Buffer marchCounts_;            // lod/tree_volume.frag TreeMarchCounts
     CrownOcclusion crownOcclusion_ = CrownOcclusion::Off;

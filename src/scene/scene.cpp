@@ -245,6 +245,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     s.lod.crownOcclusion = lod.string("crown_occlusion", s.lod.crownOcclusion);
     if (s.lod.crownOcclusion != "cull" && s.lod.crownOcclusion != "layer" && s.lod.crownOcclusion != "off")
         lod.fail("crown_occlusion", "expected \"cull\", \"layer\" or \"off\", got \"" + s.lod.crownOcclusion + "\"");
+    s.lod.crownResolution = lod.number("crown_resolution", s.lod.crownResolution, kMinCrownResolution, 1.0);
     lod.done();
 
     r.done();

@@ -129,7 +129,13 @@ struct LodSettings {
     // (the default forest culls 3.9 % of its marches) and the layer's composite costs a
     // fragment a pixel.
     std::string crownOcclusion = "off";
+    // Level 4's crowns drawn at this fraction of the frame's resolution per axis, in
+    // [kMinCrownResolution, 1] (docs/lod.md "The tree layer at reduced resolution"): below 1
+    // through a tree layer of that size ("layer" where crownOcclusion is "off"), upsampled
+    // along the frame's depth edges. 1, full resolution, by default.
+    double crownResolution = 1.0;
 };
+constexpr double kMinCrownResolution = 0.125;
 
 struct Scene {
     std::string file;        // path given, or "<default>"

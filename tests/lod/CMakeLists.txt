@@ -33,6 +33,9 @@ conifer_lod_test(test_lod_limits 300)
 conifer_lod_test(test_lod_tree 300)
 # The GPU-driven level frames against the CPU path: the same trees per level, the same image.
 conifer_lod_test(test_gpu_lod 300)
+# Level 4's crowns through a tree layer at a fraction of the frame's resolution: main's layer at
+# 1, the tree signal at 1/2 and 1/4, no crown over a near ridge.
+conifer_lod_test(test_tree_layer_resolution 300)
 # Level 4's tables cached on disk and shared in memory: read back bit for bit, bad files
 # recomputed, the key, one computation per process, the same image from the cache.
 conifer_lod_test(test_lod_tree_cache 300)
