@@ -42,6 +42,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr double kDefaultBudgetMs = 100;
+
 struct ViewOptions {
     std::string scene;
     std::string vsync = "on";
@@ -55,7 +57,10 @@ struct ViewOptions {
     std::string screenshotAtEnd, windowShotAtEnd;
     std::string recordTo;
     bool noPanel = false;
-    double budgetMs = 0; // 0: no frame budget (full quality limits)
+    // The frame budget, on by default (docs/viewer.md): a viewer holds its frame rate; 0 turns
+    // it off (full quality every frame).
+    double budgetMs = kDefaultBudgetMs;
+    double crownResolution = -1; // -1: the scene's lod.crown_resolution
 };
 
 // A scene and the renderer drawing it. The renderer keeps a reference to the scene (it reads
@@ -197,7 +202,7 @@ private:
     // Frame budget (--budget-ms, panel): the factor on the LOD limits, and what it costs
     // against full quality, measured once each time the scale settles (measureBudgetError).
     viewer::FrameBudget budget_;
-    double budgetMeasuredScale_ = 1;
+    double budgetMeasuredScale_ = 1, budgetMeasuredResolution_ = 1;
     std::string budgetError_;
     // Editors of settings that need a rebuild (applied with a button, not per keystroke).
     int treeCount_ = 0, seed_ = 1;
@@ -275,11 +280,13 @@ bool Viewer::screenshot(const std::string& file) {
         const render::CameraView cam = cameraViewOf(s, pose_);
         const glm::ivec2 size = window_.framebufferSize();
         // Full quality whatever the frame budget: the budget is for flying, not for images.
-        const double scale = loaded_.renderer->lodScale();
+        const double scale = loaded_.renderer->lodScale(), resolution = loaded_.renderer->crownResolution();
         loaded_.renderer->setLodScale(1);
+        loaded_.renderer->setCrownResolution(s.lod.crownResolution); // the scene's, 1 unless asked
         const image::LinearImage img = supersampler_.render(*loaded_.renderer, cam, size.x, size.y,
                                                             s.image.samplesPerPixel);
         loaded_.renderer->setLodScale(scale);
+        loaded_.renderer->setCrownResolution(resolution);
         image::writeImage(file, img, captureMetadata(s, cam, s.image.samplesPerPixel, window_.info()));
         message("screenshot " + std::to_string(size.x) + "x" + std::to_string(size.y) + " written to " +
                 fs::absolute(file).string());
@@ -292,38 +299,53 @@ bool Viewer::screenshot(const std::string& file) {
 }
 
 void Viewer::applyBudget(float frameMs) {
+    const double sceneResolution = loaded_.scene->lod.crownResolution;
     if (!budget_.active()) {
         if (loaded_.renderer->lodScale() != 1) loaded_.renderer->setLodScale(1);
+        if (loaded_.renderer->crownResolution() != sceneResolution) loaded_.renderer->setCrownResolution(sceneResolution);
         budgetMeasuredScale_ = 1;
+        budgetMeasuredResolution_ = sceneResolution;
         return;
     }
-    loaded_.renderer->setLodScale(budget_.update(frameMs));
+    // The limits stop paying where no tree could move to a coarser level: all at level 4 (or a
+    // forced level). Then the budget lowers the crowns' resolution instead.
+    const render::FrameStats& st = loaded_.renderer->stats();
+    const std::size_t belowLevel4 = st.treesPerLevel[0] + st.treesPerLevel[1] + st.treesPerLevel[2] + st.treesPerLevel[3];
+    const bool limitsAtFloor = st.level >= 0 || (belowLevel4 == 0 && st.treesPerLevel[4] > 0);
+    loaded_.renderer->setLodScale(budget_.update(frameMs, limitsAtFloor));
+    loaded_.renderer->setCrownResolution(std::min(sceneResolution, budget_.crownResolution()));
 }
 
 // The budget's cost in image error: the frame just drawn (at the budget's scale) against the
 // same view at full quality, both one sample per pixel, PSNR and SSIM of the whole frame, and
 // how many trees went to a coarser level. Costs one extra frame, once per settled scale.
 void Viewer::measureBudgetError() {
-    const double scale = budget_.scale();
+    const double scale = budget_.scale(), resolution = loaded_.renderer->crownResolution();
+    const double fullResolution = loaded_.scene->lod.crownResolution;
     budgetMeasuredScale_ = scale;
+    budgetMeasuredResolution_ = resolution;
     const render::FrameStats cut = loaded_.renderer->stats();
     const image::LinearImage cutImage = target_.read();
     render::RenderTarget full(target_.width(), target_.height());
     loaded_.renderer->setLodScale(1);
+    loaded_.renderer->setCrownResolution(fullResolution);
     loaded_.renderer->render(cameraViewOf(*loaded_.scene, pose_), full);
     const render::FrameStats fullStats = loaded_.renderer->stats();
     loaded_.renderer->setLodScale(scale);
+    loaded_.renderer->setCrownResolution(resolution);
     const image::DiffResult d = image::diffImages(full.read(), cutImage, image::DiffThresholds{1.0f, 100.0f, 1e30f});
-    char text[400];
+    char text[480];
     std::snprintf(text, sizeof text,
-                  "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m, lim3 %.1f m), trees at levels "
-                  "1/2/3/4 %zu/%zu/%zu/%zu (full quality %zu/%zu/%zu/%zu); vs full quality PSNR %.1f dB, SSIM %.4f, "
-                  "RMSE %.4f",
-                  budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.lim3World, cut.treesPerLevel[1],
+                  "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m, lim3 %.1f m), crowns at %.3g of "
+                  "the resolution (%dx%d), trees at levels 1/2/3/4 %zu/%zu/%zu/%zu (full quality %zu/%zu/%zu/%zu); "
+                  "vs full quality PSNR %.1f dB, SSIM %.4f, RMSE %.4f",
+                  budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.lim3World, resolution,
+                  render::treeLayerSize(target_.width(), resolution), render::treeLayerSize(target_.height(), resolution),
+                  cut.treesPerLevel[1],
                   cut.treesPerLevel[2], cut.treesPerLevel[3], cut.treesPerLevel[4], fullStats.treesPerLevel[1],
                   fullStats.treesPerLevel[2], fullStats.treesPerLevel[3], fullStats.treesPerLevel[4], d.psnrDb, d.ssim,
                   d.rmse);
-    budgetError_ = scale < 1 ? text : "frame budget " + std::to_string(static_cast<int>(budget_.budgetMs())) +
+    budgetError_ = scale < 1 || resolution < fullResolution ? text : "frame budget " + std::to_string(static_cast<int>(budget_.budgetMs())) +
                                           " ms: met at full quality";
     message(budgetError_);
 }
@@ -465,7 +487,9 @@ int Viewer::run() {
         applyBudget(wallDt * 1000.0f); // the last frame's time sets this frame's LOD scale
         target_.resize(size.x, size.y);
         loaded_.renderer->render(cameraViewOf(*loaded_.scene, pose_), target_);
-        if (budget_.active() && budget_.settled() && budget_.scale() != budgetMeasuredScale_) measureBudgetError();
+        if (budget_.active() && budget_.settled() &&
+            (budget_.scale() != budgetMeasuredScale_ || loaded_.renderer->crownResolution() != budgetMeasuredResolution_))
+            measureBudgetError();
         const render::FrameStats& st = loaded_.renderer->stats();
         frameMs_.push(wallDt * 1000.0f);
         cpuMs_.push(static_cast<float>(st.cpuMs));
@@ -488,8 +512,9 @@ int Viewer::run() {
     }
     // The viewer's own statistics, for measurements from a script (docs/viewer.md).
     std::printf("conifer view: %d frames, frame p50 %.1f ms (%.2f fps), p95 %.1f ms; renderer CPU p50 %.1f ms; "
-                "LOD scale %.2f\n", frame, frameMs_.percentile(50), 1000.0 / std::max(frameMs_.percentile(50), 1e-3f),
-                frameMs_.percentile(95), cpuMs_.percentile(50), loaded_.renderer->lodScale());
+                "LOD scale %.2f, crown resolution %.3g\n", frame, frameMs_.percentile(50),
+                1000.0 / std::max(frameMs_.percentile(50), 1e-3f), frameMs_.percentile(95), cpuMs_.percentile(50),
+                loaded_.renderer->lodScale(), loaded_.renderer->crownResolution());
     std::fflush(stdout);
     if (recorder_.recording()) toggleRecording(); // closing while recording keeps the path
     const bool shotOk = o_.screenshotAtEnd.empty() || screenshot(o_.screenshotAtEnd);
@@ -761,10 +786,12 @@ void Viewer::drawLodControls() {
     if (ImGui::DragFloat("frame budget ms (0 off)", &budget, 1.0f, 0.0f, 2000.0f, "%.0f")) {
         budget_.setBudget(std::max(0.0f, budget));
         budgetMeasuredScale_ = budget_.active() ? -1 : 1; // measure again once settled
+        budgetMeasuredResolution_ = -1;
         if (!budget_.active()) budgetError_.clear();
     }
     if (budget_.active()) {
-        ImGui::Text("budget scale x%.2f%s", budget_.scale(), budget_.settled() ? "" : " (adjusting)");
+        ImGui::Text("budget: LOD limits x%.2f, crowns at %.3g of the resolution%s", budget_.scale(),
+                    loaded_.renderer->crownResolution(), budget_.settled() ? "" : " (adjusting)");
         if (!budgetError_.empty()) ImGui::TextWrapped("%s", budgetError_.c_str());
     }
     if (changed) {
@@ -810,6 +837,7 @@ int runView(const ViewOptions& o) {
     if (!(o.fixedDt >= 0 && o.fixedDt <= 10)) throw InputError("--fixed-dt", "must be in [0, 10] seconds");
     if (o.frames < 0) throw InputError("--frames", "must be 0 (until closed) or more");
     if (!(o.budgetMs >= 0 && o.budgetMs <= 60000)) throw InputError("--budget-ms", "must be in [0, 60000] ms (0: off)");
+    if (o.crownResolution != -1) render::FrameRenderer::checkCrownResolution(o.crownResolution, "--crown-resolution");
     for (const std::string* f : {&o.screenshotAtEnd, &o.windowShotAtEnd}) {
         if (f->empty()) continue;
         if (fs::path(*f).extension() != ".png") throw InputError(*f, "screenshots are .png");
@@ -828,6 +856,7 @@ int runView(const ViewOptions& o) {
         render::parseLodLevel(o.level, "--level"); // auto, 0..3; InputError otherwise
         scene.lod.level = o.level;
     }
+    if (o.crownResolution != -1) scene.lod.crownResolution = o.crownResolution;
     Viewer v(o, std::move(scene), std::move(play), std::move(script));
     return v.run();
 }
@@ -854,8 +883,13 @@ void addViewCommand(CLI::App& app, Action& action) {
     cmd->add_option("--level", o->level, "Level of detail: auto or 0..3 (overrides the scene's lod.level)");
     cmd->add_flag("--no-panel", o->noPanel, "Start with the panel hidden (F1 toggles it)");
     cmd->add_option("--budget-ms", o->budgetMs,
-                    "Frame budget: scale the LOD limits down until a frame takes at most this long, printing the "
-                    "image error it costs (0: off; screenshots are always at full quality)");
+                    "Frame budget: scale the LOD limits down, then level 4's crowns' resolution, until a frame takes "
+                    "at most this long, printing the image error it costs (0: off, full quality every frame; "
+                    "screenshots are always at full quality)")
+        ->capture_default_str();
+    cmd->add_option("--crown-resolution", o->crownResolution,
+                    "Level 4's crowns at this fraction of the window's resolution per axis, 0.125..1 (default: the "
+                    "scene's lod.crown_resolution, 1); with a budget, the most it uses");
     cmd->callback([&action, o] { action = [o] { return runView(*o); }; });
 }
 

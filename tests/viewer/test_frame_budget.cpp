@@ -1,7 +1,8 @@
 // The viewer's frame budget (viewer::FrameBudget) against synthetic frame costs: it settles
 // within the budget when the budget is reachable, gives quality back when the frame gets
 // cheaper, never goes below its floor or above 1, leaves the scale at 1 without a budget, and
-// does not give quality away where a coarser scale is not cheaper.
+// does not give quality away where a coarser scale is not cheaper; its second lever, the
+// crowns' resolution, only once the limits stop paying, and given back first.
 #include "viewer/frame_budget.hpp"
 
 #include <gtest/gtest.h>
@@ -83,4 +84,84 @@ TEST(FrameBudget, IgnoresTheWarmUpFrames) {
     for (int i = 0; i < FrameBudget::kWarmupFrames; ++i) b.update(5000);
     for (int i = 0; i < 50; ++i) b.update(80);
     EXPECT_EQ(b.scale(), 1.0);
+}
+
+// The second lever, level 4's crowns' resolution (FrameBudget::crownResolution): used only once
+// the limits stop paying, given back before them.
+namespace {
+// cost(scale, resolution); atFloor(scale): no tree a lower scale could move (all at level 4).
+struct TwoLevers {
+    std::function<double(double, double)> cost;
+    std::function<bool(double)> atFloor;
+};
+// Runs `frames` frames; `seen(b)` after each update. Returns the cost at the final levers.
+// jitter: the +-fraction of run()'s deterministic noise above.
+double run(FrameBudget& b, const TwoLevers& f, int frames, const std::function<void(const FrameBudget&)>& seen = {},
+           double jitter = 0.1) {
+    for (int i = 0; i < frames; ++i) {
+        const double s = b.scale(), r = b.crownResolution();
+        b.update(f.cost(s, r) * (1.0 + jitter * std::sin(1.7 * i)), f.atFloor(s));
+        if (seen) seen(b);
+    }
+    return f.cost(b.scale(), b.crownResolution());
+}
+} // namespace
+
+TEST(FrameBudget, LowersTheCrownsResolutionWhenEveryTreeIsAtLevel4) {
+    // The default forest: every tree at level 4 at any scale, the frame mostly the crowns'
+    // layer (its cost as its pixels, the square of the resolution) over 30 ms of terrain.
+    const TwoLevers forest{[](double, double r) { return 30 + 500 * r * r; }, [](double) { return true; }};
+    FrameBudget b(100);
+    const double settled = run(b, forest, 300);
+    EXPECT_EQ(b.scale(), 1.0) << "the limits move no tree: left alone";
+    EXPECT_DOUBLE_EQ(b.crownResolution(), 1.0 / 3.0); // 86 ms; 1/2 is 155 ms
+    EXPECT_LE(settled, 100.0);
+    EXPECT_TRUE(b.settled());
+    // Out of reach even at the last rung: it stays there, the scale still 1.
+    FrameBudget tight(40);
+    run(tight, forest, 300);
+    EXPECT_DOUBLE_EQ(tight.crownResolution(), FrameBudget::kCrownResolutions.back());
+    EXPECT_EQ(tight.scale(), 1.0);
+}
+
+TEST(FrameBudget, LimitsFirstThenTheCrownsThenBackInReverse) {
+    // Lower scales pay down to 0.3 (every tree at level 4 below it); the crowns' layer costs too.
+    const TwoLevers scene{[](double s, double r) { return 30 + 300 * s * s + 400 * r * r; },
+                          [](double s) { return s <= 0.3; }};
+    FrameBudget b(120);
+    bool crownsBeforeLimitsStopped = false;
+    run(b, scene, 400, [&](const FrameBudget& x) {
+        if (x.crownResolution() < 1 && x.scale() > 0.3) crownsBeforeLimitsStopped = true;
+    });
+    EXPECT_FALSE(crownsBeforeLimitsStopped) << "the resolution fell while the limits still paid";
+    EXPECT_LE(b.scale(), 0.3);
+    EXPECT_LT(b.crownResolution(), 1.0);
+    EXPECT_LE(scene.cost(b.scale(), b.crownResolution()), 120.0 * 1.1);
+    EXPECT_TRUE(b.settled());
+    // Cheap again (the user looks at the sky): the resolution comes back to 1 before the scale rises.
+    const TwoLevers sky{[](double s, double r) { return 10 + 10 * s + 20 * r * r; }, [](double s) { return s <= 0.3; }};
+    const double lowScale = b.scale();
+    bool scaleRoseFirst = false;
+    run(b, sky, 400, [&](const FrameBudget& x) {
+        if (x.scale() > lowScale && x.crownResolution() < 1) scaleRoseFirst = true;
+    });
+    EXPECT_FALSE(scaleRoseFirst) << "the limits came back before the crowns' resolution";
+    EXPECT_EQ(b.crownResolution(), 1.0);
+    EXPECT_EQ(b.scale(), 1.0);
+}
+
+TEST(FrameBudget, KeepsTheCrownsWhereALowerResolutionIsNotCheaper) {
+    // A forced level 2 (no level 4: the layer's resolution changes nothing): one trial rung,
+    // no gain, back to full resolution and kept there until the retry. Without noise, as
+    // KeepsQualityWhenCoarserIsNotCheaper: a 5-frame median that moves by 5 % reads as a gain.
+    const TwoLevers level2{[](double, double) { return 300.0; }, [](double) { return true; }};
+    FrameBudget b(100);
+    int below = 0;
+    run(b, level2, 140, [&](const FrameBudget& x) { below += x.crownResolution() < 1; }, 0.0);
+    EXPECT_EQ(b.crownResolution(), 1.0);
+    EXPECT_EQ(b.scale(), 1.0);
+    EXPECT_LE(below, 2 * FrameBudget::kFramesPerStep) << "more than one trial rung";
+    EXPECT_TRUE(b.settled());
+    b.setBudget(0); // off: full quality
+    EXPECT_EQ(b.crownResolution(), 1.0);
 }
