@@ -312,7 +312,7 @@ void Viewer::applyBudget(float frameMs) {
     const render::FrameStats& st = loaded_.renderer->stats();
     const std::size_t belowLevel4 = st.treesPerLevel[0] + st.treesPerLevel[1] + st.treesPerLevel[2] + st.treesPerLevel[3];
     const bool limitsAtFloor = st.level >= 0 || (belowLevel4 == 0 && st.treesPerLevel[4] > 0);
-    loaded_.renderer->setLodScale(budget_.update(frameMs, limitsAtFloor));
+    loaded_.renderer->setLodScale(budget_.update(frameMs, limitsAtFloor, st.treesPerLevel[4] > 0));
     loaded_.renderer->setCrownResolution(std::min(sceneResolution, budget_.crownResolution()));
 }
 

@@ -18,7 +18,7 @@ void FrameBudget::setBudget(double budgetMs) {
     warmup_ = kWarmupFrames;
 }
 
-double FrameBudget::update(double frameMs, bool limitsAtFloor) {
+double FrameBudget::update(double frameMs, bool limitsAtFloor, bool crownsInFrame) {
     if (!active() || !(frameMs >= 0)) return scale_; // no budget, or no measurement (NaN)
     if (warmup_ > 0) { // the first frames build shaders and tables: not the scene's cost
         --warmup_;
@@ -34,17 +34,15 @@ double FrameBudget::update(double frameMs, bool limitsAtFloor) {
     const double median = sorted[kFramesPerStep / 2];
     window_.clear();
     framesSinceFloor_ += kFramesPerStep;
-    if (framesSinceFloor_ > kRetryFrames) {
-        floor_ = 0;
-        rungCeiling_ = static_cast<int>(kCrownResolutions.size()) - 1;
-    }
+    framesSinceRungRefused_ += kFramesPerStep;
+    if (framesSinceFloor_ > kRetryFrames) floor_ = 0;
+    if (framesSinceRungRefused_ > kRungRetryFrames) rungCeiling_ = static_cast<int>(kCrownResolutions.size()) - 1;
     // The previous step went down (either lever): did it pay? If not, back to where it came
     // from, and no lower than that for a while.
     const bool scaleDown = scale_ < lastScale_, rungDown = rung_ > lastRung_;
     if (lastMedian_ >= 0 && (scaleDown || rungDown) && median > (1.0 - kMinGain) * lastMedian_) {
-        if (scaleDown) floor_ = lastScale_;
-        if (rungDown) rungCeiling_ = lastRung_;
-        framesSinceFloor_ = 0;
+        if (scaleDown) floor_ = lastScale_, framesSinceFloor_ = 0;
+        if (rungDown) rungCeiling_ = lastRung_, framesSinceRungRefused_ = 0;
         scale_ = lastScale_;
         rung_ = lastRung_;
         lastMedian_ = -1;
@@ -57,7 +55,7 @@ double FrameBudget::update(double frameMs, bool limitsAtFloor) {
     if (median > budgetMs_) {
         // The limits first, while a lower scale can move a tree; then the crowns' resolution.
         if (!limitsAtFloor && scale_ > scaleFloor) next = scale_ * std::clamp(budgetMs_ / median, 0.5, 0.9);
-        else if (rung_ < rungCeiling_) ++nextRung;
+        else if (crownsInFrame && rung_ < rungCeiling_) ++nextRung;
     } else if (median < kHeadroom * budgetMs_) {
         // Quality back in the reverse order: the crowns' resolution, then the limits.
         if (rung_ > 0) {

@@ -15,13 +15,15 @@
 // quality rather than give it away for nothing.
 //
 // A second lever below the limits: level 4's crowns drawn at a reduced resolution (the tree
-// layer, FrameRenderer::setCrownResolution), a rung of kCrownResolutions. It is used once the
-// limits stop paying: every tree already at level 4 (update's `limitsAtFloor`: a lower scale
+// layer, FrameRenderer::setCrownResolution), a rung of kCrownResolutions. It is used where the
+// frame draws level-4 crowns, once the limits stop paying: every tree already at level 4 (update's `limitsAtFloor`: a lower scale
 // changes no tree), or the scale at its floor (minScale or a refused step). Quality comes back
 // in the reverse order: the crowns' resolution first, then the limits. A rung up is taken only
 // where the frame scaled by the layer's pixel ratio, an upper bound of its cost there, fits
 // the budget (so it does not step back down at once); a rung down that saved under kMinGain is
-// undone and refused for kRetryFrames frames, as a step of the scale.
+// undone and refused for kRungRetryFrames frames, fewer than a scale step's kRetryFrames: a
+// lower resolution is never dearer where level 4 is drawn, so a refusal is mostly the noise of
+// a loaded machine (5-frame medians moving by 10-20 % there).
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -36,9 +38,10 @@ public:
     double budgetMs() const { return budgetMs_; }
     bool active() const { return budgetMs_ > 0; }
     // The time of the frame just drawn at scale() and crownResolution(); `limitsAtFloor`:
-    // that frame had no tree a lower scale could move (all at level 4). Returns the scale for
-    // the next frame (crownResolution() its resolution).
-    double update(double frameMs, bool limitsAtFloor = false);
+    // that frame had no tree a lower scale could move (all at level 4); `crownsInFrame`: it
+    // drew level-4 crowns (without, the crowns' resolution is not a lever). Returns the scale
+    // for the next frame (crownResolution() its resolution).
+    double update(double frameMs, bool limitsAtFloor = false, bool crownsInFrame = false);
     double scale() const { return scale_; }
     // Level 4's crowns' resolution for the next frame, a fraction of the frame's per axis.
     double crownResolution() const { return kCrownResolutions[static_cast<std::size_t>(rung_)]; }
@@ -51,6 +54,7 @@ public:
     static constexpr double kHeadroom = 0.7;  // below headroom * budget the scale rises
     static constexpr double kMinGain = 0.05;  // a step down must save this fraction of the frame
     static constexpr int kRetryFrames = 150;  // after which a refused step down is tried again
+    static constexpr int kRungRetryFrames = 30; // the same for a refused rung of the crowns' resolution
     // The crowns' resolutions, full first (per axis: the layer's pixels fall as its square),
     // down to scene::kMinCrownResolution (1/8: the default forest's frame at 960x540 is then
     // mostly its per-tree work, docs/lod.md "The tree layer at reduced resolution").
@@ -62,7 +66,7 @@ private:
     int unchanged_ = 0;
     int warmup_ = kWarmupFrames;
     double floor_ = 0;           // no step below this (a step down that did not pay)
-    int framesSinceFloor_ = 0;
+    int framesSinceFloor_ = 0, framesSinceRungRefused_ = 0;
     double lastMedian_ = -1, lastScale_ = 1; // the step before this one
     int rung_ = 0, lastRung_ = 0;            // index into kCrownResolutions, now and before
     int rungCeiling_ = static_cast<int>(kCrownResolutions.size()) - 1; // no rung beyond (refused)

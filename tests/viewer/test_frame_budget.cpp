@@ -93,6 +93,7 @@ namespace {
 struct TwoLevers {
     std::function<double(double, double)> cost;
     std::function<bool(double)> atFloor;
+    bool crowns = true; // the frame draws level-4 crowns
 };
 // Runs `frames` frames; `seen(b)` after each update. Returns the cost at the final levers.
 // jitter: the +-fraction of run()'s deterministic noise above.
@@ -100,7 +101,7 @@ double run(FrameBudget& b, const TwoLevers& f, int frames, const std::function<v
            double jitter = 0.1) {
     for (int i = 0; i < frames; ++i) {
         const double s = b.scale(), r = b.crownResolution();
-        b.update(f.cost(s, r) * (1.0 + jitter * std::sin(1.7 * i)), f.atFloor(s));
+        b.update(f.cost(s, r) * (1.0 + jitter * std::sin(1.7 * i)), f.atFloor(s), f.crowns);
         if (seen) seen(b);
     }
     return f.cost(b.scale(), b.crownResolution());
@@ -151,17 +152,25 @@ TEST(FrameBudget, LimitsFirstThenTheCrownsThenBackInReverse) {
 }
 
 TEST(FrameBudget, KeepsTheCrownsWhereALowerResolutionIsNotCheaper) {
-    // A forced level 2 (no level 4: the layer's resolution changes nothing): one trial rung,
-    // no gain, back to full resolution and kept there until the retry. Without noise, as
-    // KeepsQualityWhenCoarserIsNotCheaper: a 5-frame median that moves by 5 % reads as a gain.
-    const TwoLevers level2{[](double, double) { return 300.0; }, [](double) { return true; }};
+    // A frame without level 4 (a forced level 2): the crowns' resolution is no lever, never tried.
+    FrameBudget none(100);
+    const TwoLevers level2{[](double, double) { return 300.0; }, [](double) { return true; }, false};
+    run(none, level2, 300, [](const FrameBudget& x) { EXPECT_EQ(x.crownResolution(), 1.0); }, 0.0);
+    EXPECT_TRUE(none.settled());
+    // Crowns whose resolution does not change the frame (its cost all per tree): a trial rung,
+    // no gain, back to full resolution until the retry (kRungRetryFrames), one trial per retry.
+    // Without noise, as KeepsQualityWhenCoarserIsNotCheaper: a 5-frame median that moves by
+    // 5 % reads as a gain.
+    const TwoLevers perTree{[](double, double) { return 300.0; }, [](double) { return true; }, true};
     FrameBudget b(100);
     int below = 0;
-    run(b, level2, 140, [&](const FrameBudget& x) { below += x.crownResolution() < 1; }, 0.0);
-    EXPECT_EQ(b.crownResolution(), 1.0);
+    constexpr int kFrames = 140;
+    run(b, perTree, kFrames, [&](const FrameBudget& x) { below += x.crownResolution() < 1; }, 0.0);
     EXPECT_EQ(b.scale(), 1.0);
-    EXPECT_LE(below, 2 * FrameBudget::kFramesPerStep) << "more than one trial rung";
-    EXPECT_TRUE(b.settled());
+    // Each trial: kFramesPerStep frames a rung down, then at least kRungRetryFrames at 1.
+    const int trials = kFrames / (FrameBudget::kRungRetryFrames + 2 * FrameBudget::kFramesPerStep) + 1;
+    EXPECT_LE(below, trials * FrameBudget::kFramesPerStep) << "more than one trial rung per retry";
+    EXPECT_GE(kFrames - below, kFrames * 3 / 4) << "full resolution most of the time";
     b.setBudget(0); // off: full quality
     EXPECT_EQ(b.crownResolution(), 1.0);
 }
