@@ -251,7 +251,10 @@ private:
     // Level 4's trees front to back into `layer` in kTreeLayerSlices slices (render/gpu_lod.hpp),
     // then the layer over the frame: the CPU path's draws [firstSlot, firstSlot + count) (their
     // records front to back), or count < 0, the GPU path's commands in the bound indirect buffer.
-    // Blending on, depth writes off and the depth test on before and after.
+    // Blending on, depth writes off and the depth test on before and after. A reduced layer
+    // (layer.reduced()) first gets its depth (lod/tree_layer_depth.frag), is drawn with the
+    // frame uniforms of its viewport, and is upsampled over the frame along its depth edges
+    // (lod/tree_layer_upsample.frag); the frame's uniforms and viewport are bound again after.
     void drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count);
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
