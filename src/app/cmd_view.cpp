@@ -4,6 +4,7 @@
 // viewer::CameraPath. Without a display it says so and exits 3, pointing to `render`.
 #include "app/cli_util.hpp"
 #include "app/render_path.hpp"
+#include "bench/tree_metrics.hpp"
 #include "gl/shader_library.hpp"
 #include "image/color.hpp"
 #include "image/image_diff.hpp"
@@ -317,8 +318,10 @@ void Viewer::applyBudget(float frameMs) {
 }
 
 // The budget's cost in image error: the frame just drawn (at the budget's scale) against the
-// same view at full quality, both one sample per pixel, PSNR and SSIM of the whole frame, and
-// how many trees went to a coarser level. Costs one extra frame, once per settled scale.
+// same view at full quality, both one sample per pixel: PSNR, SSIM and the tree signal on the
+// tree pixels (those the trees change at full quality, against the view without trees), PSNR
+// and SSIM of the whole frame, and how many trees went to a coarser level. Costs two extra
+// frames (one of them tree-less), once per settled budget.
 void Viewer::measureBudgetError() {
     const double scale = budget_.scale(), resolution = loaded_.renderer->crownResolution();
     const double fullResolution = loaded_.scene->lod.crownResolution;
@@ -326,6 +329,12 @@ void Viewer::measureBudgetError() {
     budgetMeasuredResolution_ = resolution;
     const render::FrameStats cut = loaded_.renderer->stats();
     const image::LinearImage cutImage = target_.read();
+    // The same view without trees first (the stats left are the full-quality frame's): the
+    // tree pixels (bench/tree_metrics.hpp) and their signal.
+    render::RenderTarget bare(target_.width(), target_.height());
+    loaded_.renderer->setDrawTrees(false);
+    loaded_.renderer->render(cameraViewOf(*loaded_.scene, pose_), bare);
+    loaded_.renderer->setDrawTrees(true);
     render::RenderTarget full(target_.width(), target_.height());
     loaded_.renderer->setLodScale(1);
     loaded_.renderer->setCrownResolution(fullResolution);
@@ -333,18 +342,23 @@ void Viewer::measureBudgetError() {
     const render::FrameStats fullStats = loaded_.renderer->stats();
     loaded_.renderer->setLodScale(scale);
     loaded_.renderer->setCrownResolution(resolution);
-    const image::DiffResult d = image::diffImages(full.read(), cutImage, image::DiffThresholds{1.0f, 100.0f, 1e30f});
-    char text[480];
+    const image::LinearImage fullImage = full.read(), bareImage = bare.read();
+    const bench::TreeMask mask = bench::treeMask(fullImage, bareImage);
+    const bench::TreeErrorSums trees = bench::treeErrorSums(cutImage, bareImage, fullImage, bareImage, mask);
+    const image::DiffResult d = image::diffImages(fullImage, cutImage, image::DiffThresholds{1.0f, 100.0f, 1e30f});
+    char text[640];
     std::snprintf(text, sizeof text,
                   "frame budget %.0f ms: LOD limits x%.2f (lim1 %.1f m, lim2 %.1f m, lim3 %.1f m), crowns at %.3g of "
                   "the resolution (%dx%d), trees at levels 1/2/3/4 %zu/%zu/%zu/%zu (full quality %zu/%zu/%zu/%zu); "
-                  "vs full quality PSNR %.1f dB, SSIM %.4f, RMSE %.4f",
+                  "vs full quality on the tree pixels (%.0f %% of the frame) PSNR %.1f dB, SSIM %.4f, tree signal "
+                  "%+.2f %%; whole frame PSNR %.1f dB, SSIM %.4f, RMSE %.4f",
                   budget_.budgetMs(), scale, cut.lim1World, cut.lim2World, cut.lim3World, resolution,
                   render::treeLayerSize(target_.width(), resolution), render::treeLayerSize(target_.height(), resolution),
                   cut.treesPerLevel[1],
                   cut.treesPerLevel[2], cut.treesPerLevel[3], cut.treesPerLevel[4], fullStats.treesPerLevel[1],
-                  fullStats.treesPerLevel[2], fullStats.treesPerLevel[3], fullStats.treesPerLevel[4], d.psnrDb, d.ssim,
-                  d.rmse);
+                  fullStats.treesPerLevel[2], fullStats.treesPerLevel[3], fullStats.treesPerLevel[4],
+                  100.0 * mask.fraction(), trees.psnrDb(), trees.meanSsim(), 100.0 * trees.signalError(), d.psnrDb,
+                  d.ssim, d.rmse);
     budgetError_ = scale < 1 || resolution < fullResolution ? text : "frame budget " + std::to_string(static_cast<int>(budget_.budgetMs())) +
                                           " ms: met at full quality";
     message(budgetError_);

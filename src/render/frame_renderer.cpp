@@ -169,7 +169,12 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
         treeLayer_.layerUniforms = layerUniforms_.id();
     }
     stats_.crownResolution = treeLayer_.reduced() ? crownResolution_ : 1.0;
-    if (level_ == 0) {
+    if (!drawTrees_) { // the view's background: terrain and sky only (setDrawTrees)
+        stats_.gpuLod = false;
+        for (auto& n : stats_.treesPerLevel) n = 0;
+        stats_.treesCulled = stats_.treesFading = stats_.proxiesDrawn = stats_.treeDrawCalls = 0;
+        stats_.treesCrossing = stats_.clustersTested = stats_.clustersCulled = stats_.proxiesCulled = 0;
+    } else if (level_ == 0) {
         treePass_->draw();
         stats_.gpuLod = false;
         for (auto& n : stats_.treesPerLevel) n = 0;
@@ -182,7 +187,7 @@ void FrameRenderer::render(const CameraView& camera, RenderTarget& target, glm::
     }
     stats_.drawCalls += stats_.treeDrawCalls;
     stats_.submitMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    if (level_ != 0 && stats_.gpuLod) collectGpuStats();
+    if (drawTrees_ && level_ != 0 && stats_.gpuLod) collectGpuStats();
     stats_.treeMarches = stats_.treeMarchesCulled = -1;
     if (countMarches_ && level_ != 0 && lodPass_) {
         const TreeMarchCounts c = lodPass_->readMarchCounts();

@@ -116,6 +116,9 @@ public:
     void setCrownResolution(double fraction);
     double crownResolution() const { return crownResolution_; }
     static void checkCrownResolution(double fraction, const std::string& key);
+    // false: the frames draw no tree, only terrain and sky (the background a tree mask and the
+    // tree signal are measured against: the viewer's budget error, tests). True by default.
+    void setDrawTrees(bool on) { drawTrees_ = on; }
     // Tests: exact per-item back-to-front order every frame instead of the bucket orders.
     void setExactOrder(bool exact);
     // Tests: draw every twig cluster of the trees crossing the frustum (culling on by default).
@@ -173,6 +176,7 @@ private:
     int level_ = 0;
     double lodScale_ = 1;
     double crownResolution_ = 1;
+    bool drawTrees_ = true;
     bool exactOrder_ = false;
     bool clusterCulling_ = true;
     LodPath lodPath_ = LodPath::Auto;

@@ -112,6 +112,30 @@ TEST_F(TreeLayerResolutionGl, FullResolutionIsMainsLayerBitForBit) {
     }
 }
 
+// FrameRenderer::setDrawTrees(false), the background the viewer's budget error measures the
+// tree pixels against: the image of the same scene without trees, bit for bit, on both paths,
+// and the trees back after it.
+TEST_F(TreeLayerResolutionGl, WithoutTreesIsTheTreelessScene) {
+    const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/paper_5_2_204_trees.json"));
+    const scene::Scene bare = withoutTrees(s);
+    render::FrameRenderer r(*shaders_, s), rb(*shaders_, bare);
+    r.setWaitForLodCounts(true);
+    const render::CameraView cam = render::sceneCamera(s);
+    render::RenderTarget target(240, 135);
+    const image::LinearImage want = renderAt(rb, bare, "auto", "off", 1.0, cam, target);
+    for (const Path path : {Path::Cpu, Path::Gpu}) {
+        r.setLodPath(path);
+        const image::LinearImage with = renderAt(r, s, "auto", "off", 1.0, cam, target);
+        r.setDrawTrees(false);
+        const image::LinearImage without = renderAt(r, s, "auto", "off", 1.0, cam, target);
+        EXPECT_EQ(r.stats().treesPerLevel[2] + r.stats().treesPerLevel[4], 0u);
+        r.setDrawTrees(true);
+        EXPECT_EQ(maxAbsDifference(without, want), 0.0);
+        EXPECT_GT(maxAbsDifference(with, want), 0.1) << "the trees are seen";
+        EXPECT_EQ(maxAbsDifference(renderAt(r, s, "auto", "off", 1.0, cam, target), with), 0.0) << "and back";
+    }
+}
+
 // The tree signal at 1/2 and 1/4 against full resolution: each layer texel is one eye ray
 // through the crowns, upsampled bilinearly, so the frame's sum of the layer's coverage is an
 // estimate of the full-resolution one from 1/4 (1/16) of its rays. Bound: 2 % at 1/2, 4 % at
@@ -222,7 +246,9 @@ TEST_F(TreeLayerResolutionGl, NoCrownBleedsOverANearRidge) {
             tree[i] = std::abs(luma(full, i) - luma(treeless, i)) > 1e-4;
             nearCount += near[i];
             treeCount += tree[i];
-            if (near[i]) ASSERT_FALSE(tree[i]) << "a crown in front of the ridge at pixel " << i;
+            if (near[i]) {
+                ASSERT_FALSE(tree[i]) << "a crown in front of the ridge at pixel " << i;
+            }
         }
         ASSERT_GT(nearCount, static_cast<std::size_t>(kW * kH / 10)) << "the ridge fills part of the frame";
         ASSERT_GT(treeCount, 100u) << "crowns are seen over the ridge";
