@@ -738,12 +738,17 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     glDepthMask(GL_FALSE);
     glProgramUniform1i(woodProgram_.program.id(), woodProgram_.woodPass, 2);
     if (treeVolumes_) {
-        // The proxies once per tree, then the volumes' vertices read them.
+        // The proxies once per tree, then the volumes' vertices read them. They are fitted in
+        // the pixels they are drawn in: a reduced tree layer's (its frame uniforms).
+        const bool throughLayer = f.volumesFrontToBack && f.layer.layerFramebuffer != 0;
+        const bool reducedLayer = throughLayer && f.layer.reduced();
+        if (reducedLayer) glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, f.layer.layerUniforms);
         treeVolumes_->fitProxiesIndirect(gpu_->counters(), gpu_->dispatchArguments(), gpu_->proxyDispatchOffset(),
                                          gpu_->volumeSlots());
+        if (reducedLayer) glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, f.layer.frameUniforms);
         lap("level 4 proxies (compute)");
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
-        if (f.volumesFrontToBack && f.layer.layerFramebuffer != 0) {
+        if (throughLayer) {
             drawTreeLayer(f.layer, 0, -1);
         } else {
             setVolumeUniforms(false);
