@@ -13,6 +13,7 @@
 #include "render/offscreen.hpp"
 #include "scene/scene.hpp"
 
+#include "lod_crown_frames.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -424,27 +425,6 @@ TEST_F(LodGpuGl, Level4AtlasShelvesKeepTheImage) {
     EXPECT_GT(sum, 0.0);
     EXPECT_LE(maxAbs, 1.0 / 255) << "the shelves' atlas reads the same cells";
 }
-
-namespace {
-
-// The frame of `r` at `cam` with level 4's crowns drawn as `mode` says (render/lod_pass.hpp).
-image::LinearImage renderCrowns(render::FrameRenderer& r, const scene::Scene& s, const std::string& level,
-                                const std::string& mode, const render::CameraView& cam, render::RenderTarget& target) {
-    scene::LodSettings lod = s.lod;
-    lod.level = level;
-    lod.crownOcclusion = mode;
-    r.setLod(lod);
-    r.render(cam, target);
-    return target.read();
-}
-
-double maxAbsDifference(const image::LinearImage& a, const image::LinearImage& b) {
-    double m = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, static_cast<double>(std::abs(a.rgba[i] - b.rgba[i])));
-    return m;
-}
-
-} // namespace
 
 // The tree layer without culling: level 4's crowns front to back with the "under" operator,
 // then the layer over the frame, is the back-to-front "over" of the crowns, exactly but for

@@ -14,6 +14,7 @@
 #include "scene/scene.hpp"
 #include "terrain/fractal_terrain.hpp"
 
+#include "lod_crown_frames.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -32,24 +33,6 @@ namespace {
 class TreeLayerResolutionGl : public conifer::testing::GlSuite {};
 
 using Path = render::FrameRenderer::LodPath;
-
-image::LinearImage renderAt(render::FrameRenderer& r, const scene::Scene& s, const std::string& level,
-                            const std::string& mode, double resolution, const render::CameraView& cam,
-                            render::RenderTarget& target) {
-    scene::LodSettings lod = s.lod;
-    lod.level = level;
-    lod.crownOcclusion = mode;
-    lod.crownResolution = resolution;
-    r.setLod(lod);
-    r.render(cam, target);
-    return target.read();
-}
-
-double maxAbsDifference(const image::LinearImage& a, const image::LinearImage& b) {
-    double m = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, static_cast<double>(std::abs(a.rgba[i] - b.rgba[i])));
-    return m;
-}
 
 double luma(const image::LinearImage& im, std::size_t pixel) {
     const float* p = &im.rgba[4 * pixel];
@@ -97,17 +80,17 @@ TEST_F(TreeLayerResolutionGl, FullResolutionIsMainsLayerBitForBit) {
         used.setLodPath(path);
         for (const std::string mode : {"off", "layer", "cull"}) {
             const std::string what = std::string(path == Path::Cpu ? "CPU " : "GPU ") + mode;
-            const image::LinearImage want = renderAt(fresh, s, "4", mode, 1.0, cam, a);
-            renderAt(used, s, "4", mode, 0.5, cam, b);
-            renderAt(used, s, "4", mode, 0.25, cam, b);
-            const image::LinearImage got = renderAt(used, s, "4", mode, 1.0, cam, b);
+            const image::LinearImage want = renderCrowns(fresh, s, "4", mode, cam, a, 1.0);
+            renderCrowns(used, s, "4", mode, cam, b, 0.5);
+            renderCrowns(used, s, "4", mode, cam, b, 0.25);
+            const image::LinearImage got = renderCrowns(used, s, "4", mode, cam, b, 1.0);
             EXPECT_EQ(used.stats().crownResolution, 1.0) << what;
             EXPECT_EQ(maxAbsDifference(want, got), 0.0) << what;
         }
         // "off" at 1 is the back-to-front draw: the layer would add its composite's draw.
-        renderAt(fresh, s, "4", "off", 1.0, cam, a);
+        renderCrowns(fresh, s, "4", "off", cam, a, 1.0);
         const std::size_t drawsOff = fresh.stats().treeDrawCalls;
-        renderAt(fresh, s, "4", "layer", 1.0, cam, a);
+        renderCrowns(fresh, s, "4", "layer", cam, a, 1.0);
         EXPECT_GT(fresh.stats().treeDrawCalls, drawsOff);
     }
 }
@@ -122,17 +105,17 @@ TEST_F(TreeLayerResolutionGl, WithoutTreesIsTheTreelessScene) {
     r.setWaitForLodCounts(true);
     const render::CameraView cam = render::sceneCamera(s);
     render::RenderTarget target(240, 135);
-    const image::LinearImage want = renderAt(rb, bare, "auto", "off", 1.0, cam, target);
+    const image::LinearImage want = renderCrowns(rb, bare, "auto", "off", cam, target, 1.0);
     for (const Path path : {Path::Cpu, Path::Gpu}) {
         r.setLodPath(path);
-        const image::LinearImage with = renderAt(r, s, "auto", "off", 1.0, cam, target);
+        const image::LinearImage with = renderCrowns(r, s, "auto", "off", cam, target, 1.0);
         r.setDrawTrees(false);
-        const image::LinearImage without = renderAt(r, s, "auto", "off", 1.0, cam, target);
+        const image::LinearImage without = renderCrowns(r, s, "auto", "off", cam, target, 1.0);
         EXPECT_EQ(r.stats().treesPerLevel[2] + r.stats().treesPerLevel[4], 0u);
         r.setDrawTrees(true);
         EXPECT_EQ(maxAbsDifference(without, want), 0.0);
         EXPECT_GT(maxAbsDifference(with, want), 0.1) << "the trees are seen";
-        EXPECT_EQ(maxAbsDifference(renderAt(r, s, "auto", "off", 1.0, cam, target), with), 0.0) << "and back";
+        EXPECT_EQ(maxAbsDifference(renderCrowns(r, s, "auto", "off", cam, target, 1.0), with), 0.0) << "and back";
     }
 }
 
@@ -152,17 +135,17 @@ TEST_F(TreeLayerResolutionGl, TreeSignalAtHalfAndQuarterResolutionIsWithinItsBou
         r.setWaitForLodCounts(true);
         const render::CameraView cam = render::sceneCamera(s);
         render::RenderTarget target(320, 180);
-        const image::LinearImage treeless = renderAt(rb, bare, c.level, "off", 1.0, cam, target);
+        const image::LinearImage treeless = renderCrowns(rb, bare, c.level, "off", cam, target, 1.0);
         image::LinearImage gpuImage[2];
         for (const Path path : {Path::Cpu, Path::Gpu}) {
             r.setLodPath(path);
-            const image::LinearImage full = renderAt(r, s, c.level, "layer", 1.0, cam, target);
+            const image::LinearImage full = renderCrowns(r, s, c.level, "layer", cam, target, 1.0);
             const double signalFull = treeSignal(full, treeless);
             ASSERT_GT(r.stats().treesPerLevel[4], 0u) << c.file;
             ASSERT_LT(signalFull, 0.0) << c.file << ": the crowns darken the frame";
             int k = 0;
             for (const double resolution : {0.5, 0.25}) {
-                const image::LinearImage im = renderAt(r, s, c.level, "off", resolution, cam, target);
+                const image::LinearImage im = renderCrowns(r, s, c.level, "off", cam, target, resolution);
                 EXPECT_EQ(r.stats().crownResolution, resolution);
                 const double rel = treeSignal(im, treeless) / signalFull - 1.0;
                 const double bound = resolution == 0.5 ? 0.02 : 0.04;
@@ -221,7 +204,7 @@ TEST_F(TreeLayerResolutionGl, NoCrownBleedsOverANearRidge) {
     r.setWaitForLodCounts(true);
     constexpr int kW = 320, kH = 180;
     render::RenderTarget target(kW, kH);
-    const image::LinearImage treeless = renderAt(rb, bare, "4", "off", 1.0, cam, target);
+    const image::LinearImage treeless = renderCrowns(rb, bare, "4", "off", cam, target, 1.0);
     // Nearer than every crown: view depth below 0.8 of the nearest tree's distance less its
     // radius (the crowns' points lie farther along the view axis than that).
     float nearestTree = 1e9f;
@@ -236,7 +219,7 @@ TEST_F(TreeLayerResolutionGl, NoCrownBleedsOverANearRidge) {
     const float nearDepth = clip.z / clip.w; // reversed Z: nearer is larger
     for (const Path path : {Path::Cpu, Path::Gpu}) {
         r.setLodPath(path);
-        const image::LinearImage full = renderAt(r, s, "4", "off", 1.0, cam, target);
+        const image::LinearImage full = renderCrowns(r, s, "4", "off", cam, target, 1.0);
         const std::vector<float> depth = readDepth(target);
         ASSERT_EQ(r.stats().treesPerLevel[4], s.forest.trees.size() - r.stats().treesCulled);
         std::vector<unsigned char> near(depth.size()), tree(depth.size());
@@ -267,7 +250,7 @@ TEST_F(TreeLayerResolutionGl, NoCrownBleedsOverANearRidge) {
                         }
                     edge += byCrown;
                 }
-            const image::LinearImage im = renderAt(r, s, "4", "off", resolution, cam, target);
+            const image::LinearImage im = renderCrowns(r, s, "4", "off", cam, target, resolution);
             // CONIFER_CROWN_RESOLUTION_DUMP=DIR: the frames, to look at.
             if (const char* dir = std::getenv("CONIFER_CROWN_RESOLUTION_DUMP"); dir && path == Path::Gpu) {
                 image::writeImage(std::string(dir) + "/ridge_" + std::to_string(texel) + ".png", im, {});
