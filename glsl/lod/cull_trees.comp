@@ -5,8 +5,9 @@
 // render::LodPass::coneResolved) on the same inputs, the limits in double precision as
 // there, so both choose the same trees at the same levels. The constants come from C++ as
 // uniforms (kProxyReachPixels, kResolvedConePixels, orderBucketDirections): one source.
-// Invocation i: tree i, draw ids 2i and 2i + 1, its keys appended (the key buffer is cleared
-// to all ones before).
+// Invocation i: tree i, draw ids 2i and 2i + 1, its keys in slots 2i and 2i + 1 (the key
+// buffer is cleared to all ones before: an unused slot stays all ones; lod/sort_draws.comp
+// compacts them away), its draws counted.
 #include "lib/frame.glsl"
 #include "tree/tree_instances.glsl"
 #include "lod/gpu_lod.glsl"
@@ -140,9 +141,9 @@ void main() {
         float wNear = 1.0 - c.weightFar;
         drawInfo[2u * i + 1u] = uvec4(i, floatBitsToUint(wNear), floatBitsToUint(nearWood ? wNear : 1.0),
                                       flags | (nearWood ? LOD_FLAG_WOOD : 0u));
-        uint k = atomicAdd(counters[stats + LOD_STAT_DRAWS], 2u);
-        drawKeys[k] = lodDrawKey(gFar, distance, 2u * i);
-        drawKeys[k + 1u] = lodDrawKey(gNear, distance, 2u * i + 1u);
+        atomicAdd(counters[stats + LOD_STAT_DRAWS], 2u);
+        drawKeys[2u * i] = lodDrawKey(gFar, distance, 2u * i);
+        drawKeys[2u * i + 1u] = lodDrawKey(gNear, distance, 2u * i + 1u);
         atomicAdd(counters[gFar], 1u);
         atomicAdd(counters[gNear], 1u);
         atomicAdd(counters[LOD_PROGRAM_COUNTS + pFar * uint(uPrototypeCount) + proto], 1u);
@@ -152,7 +153,8 @@ void main() {
     } else {
         uint program = programOf(c.nearLevel, resolved), g = lodGroup(program, proto);
         drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
-        drawKeys[atomicAdd(counters[stats + LOD_STAT_DRAWS], 1u)] = lodDrawKey(g, distance, 2u * i);
+        atomicAdd(counters[stats + LOD_STAT_DRAWS], 1u);
+        drawKeys[2u * i] = lodDrawKey(g, distance, 2u * i);
         atomicAdd(counters[g], 1u);
         atomicAdd(counters[LOD_PROGRAM_COUNTS + program * uint(uPrototypeCount) + proto], 1u);
         if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);

@@ -2,11 +2,10 @@
 // lod/sort_draws.comp and lod/build_draws.comp share. Mirrors render::LodPrototypeGpu and the
 // layout of render::GpuLod's buffers (std430).
 //
-// A frame: cull_trees appends, per tree seen, one or two draws (a tree in a fade band is drawn
-// at two levels) as sort keys (group, ~distance bits, draw id; the append order varies, the
-// sorted order does not) and counts the draws of each group; sort_draws sorts the keys
-// (bitonic over the next power of two of the draws appended, at least one block; the keys
-// are unique: deterministic); build_draws turns sorted position p into draw record p and the
+// A frame: cull_trees writes, per tree seen, one or two draws (a tree in a fade band is drawn
+// at two levels) as sort keys (group, ~distance bits, draw id) in the tree's two slots (slot =
+// draw id) and counts the draws of each group; sort_draws sorts the keys (a radix sort of the
+// slots, render::DrawKeySort: the keys are unique, the order deterministic); build_draws turns sorted position p into draw record p and the
 // indirect commands of its group. A group is one multi-draw's draws, in the order they are
 // drawn (far levels first), one per program for every prototype (the programs read each tree's
 // constants through its prototype: lod/lod_prototype.glsl, lod/tree_volume.glsl's records and
@@ -38,9 +37,9 @@ layout(std430, binding = 12) readonly buffer LodPrototypes { LodPrototypeGpu pro
 
 // The sort keys, 64 bits each as (high, low) words, compared as one unsigned number: the group
 // in the top uGroupBits bits, then 31 bits of ~floatBits(distance) (distance >= 0: farthest
-// first), then the draw id 2 instance + k in the low 33 - uGroupBits bits. Unused keys are all
-// ones (after every draw). render::GpuLod chooses uGroupBits so that every group fits below
-// all ones and every draw id fits.
+// first), then the draw id 2 instance + k in the low 33 - uGroupBits bits. Unused slots are all
+// ones. render::GpuLod chooses uGroupBits so that every group fits below all ones and every
+// draw id fits.
 layout(std430, binding = 13) buffer DrawKeys { uvec2 drawKeys[]; };
 uniform uint uGroupBits;
 #define LOD_NO_KEY uvec2(0xffffffffu, 0xffffffffu)
@@ -53,13 +52,10 @@ uvec2 lodDrawKey(uint group, float distance, uint drawId) {
 uint lodKeyGroup(uvec2 key) { return key.x >> (32u - uGroupBits); }
 uint lodKeyDrawId(uvec2 key) { return key.y & ((1u << (33u - uGroupBits)) - 1u); }
 
-// Indirect dispatch arguments of the sort and of build_draws (render::GpuLod), written by
-// sort_draws' prepare step: word 0 the number of keys sorted (the next power of two of the
-// keys appended, at least one block or all the keys' capacity), then entries of three words
-// (groups, 1, 1) from word 1: entry 0 the block sort, entry m (m = 1 .. log2 of the
-// capacity) the steps of runs of 2^m keys (no groups where the run is longer than the keys
-// sorted), entry log2(capacity) + 1 build_draws, entry log2(capacity) + 2 level 4's proxy fit
-// (lod/tree_proxy.comp).
+// Indirect dispatch arguments of the sort and of build_draws (render::DrawKeySort), written by
+// sort_draws' prepare step: word 0 the keys counted, word 1 their tiles, then entries of three
+// words (groups, 1, 1): words 2-4 the sort's count and scatter passes after the first (one
+// group per tile), 5-7 build_draws, 8-10 level 4's proxy fit (lod/tree_proxy.comp).
 layout(std430, binding = 20) buffer SortDispatch { uint sortDispatch[]; };
 // Per draw id: (instance, fade bits, wood fade bits, flags: bucket in bits 0-4, wood drawn
 // bit 5, crossing the frustum bit 6).

@@ -1,89 +1,165 @@
 #version 450 core
-// GPU-driven level frames, step 2 (lod/gpu_lod.glsl): a bitonic sort of the frame's draw
-// keys, ascending in (group, ~distance bits, draw id). The keys are unique (the draw id), so
-// the result does not depend on the order the GPU runs the invocations in, nor on the order
-// cull_trees appended them: the same frame sorts the same way on every run and every driver.
-// First a prepare step (uPrepare, one invocation) sizes the dispatches to the keys appended
-// (lod/gpu_lod.glsl SortDispatch); then n keys, n that power of two, in
-// log2(n) (log2(n) + 1) / 2 compare-exchange steps (k, j): element i (bit j clear) against
-// i + j, ascending where bit k of i is clear. render::GpuLod dispatches them as
-//   uJ >= LOCAL_KEYS: one step (k, j) over all keys, in global memory;
-//   uJ == 0: every step (k, j) with j < LOCAL_KEYS of the given uK (uK == 0: all the steps
-//            of the runs up to LOCAL_KEYS keys), each work group on its own block of
-//            LOCAL_KEYS keys in shared memory, with a barrier between steps;
-// so 2^18 keys take 36 global steps and 9 block dispatches instead of 171 global steps.
+// GPU-driven level frames, step 2 (lod/gpu_lod.glsl): the frame's draw keys sorted ascending in
+// (group, ~distance bits, draw id) by a least-significant-digit radix sort, O(n) per digit:
+// 4-bit digits (16 bins, as AMD's FidelityFX parallel sort) over the key's 31 + uGroupBits
+// bits above the draw id, three dispatches a digit (render::DrawKeySort):
+//   uMode 1, count:   each work group the digits of its tile of TILE_KEYS keys (tileDigits,
+//                     digit-major: [digit * tiles + tile]);
+//   uMode 2, scan:    one work group, the exclusive prefix sum of tileDigits (each tile's first
+//                     place for each digit);
+//   uMode 3, scatter: each work group ranks its tile's keys per digit in shared memory, in the
+//                     tile's order, and writes each key at its tile's place for its digit plus
+//                     its rank: a stable pass.
+// The first digit reads cull_trees' slots (slot = draw id, unused slots all ones, skipped: they
+// are compacted away), so the keys enter the sort in draw-id order; each pass is stable, so keys
+// equal in (group, distance) keep the draw-id order: the result is the ascending order of the
+// unique 64-bit keys, the order of the bitonic sort this replaces, whatever the order the GPU
+// runs the invocations in. uMode 0, the prepare step (one invocation), sizes the indirect
+// dispatches to the keys counted (lod/gpu_lod.glsl SortDispatch).
 #include "lod/gpu_lod.glsl"
 
-#define LOCAL_KEYS 1024u
-layout(local_size_x = 512) in; // LOCAL_KEYS / 2: one compare-exchange per invocation and step
+#define RADIX_BITS 4u
+#define RADIX_BINS 16u
+#define SORT_INVOCATIONS 256u
+#define KEYS_PER_INVOCATION 8u
+#define TILE_KEYS 2048u // SORT_INVOCATIONS * KEYS_PER_INVOCATION
+layout(local_size_x = 256) in; // SORT_INVOCATIONS, the scan's one work group too
 
-uniform uint uK; // the size of the bitonic runs being merged (0: all runs up to LOCAL_KEYS)
-uniform uint uJ; // the compare distance (0: the block's steps in shared memory)
-uniform uint uKeyCount; // the keys' capacity, a power of two
-uniform int uPrepare;   // 1: the prepare step
+// The pass's source is drawKeys (binding 13: cull_trees' slots in the first pass), its
+// destination sortedKeys; render::DrawKeySort swaps the two buffers between passes.
+layout(std430, binding = 27) writeonly buffer SortedKeys { uvec2 sortedKeys[]; };
+layout(std430, binding = 28) buffer TileDigits { uint tileDigits[]; };
 
-shared uvec2 block[LOCAL_KEYS];
+uniform int uMode;        // 0 prepare, 1 count, 2 scan, 3 scatter
+uniform uint uShift;      // the digit's lowest bit in the 64-bit key
+uniform int uSlotPass;    // 1: the first digit, over the uSlotCount slots (unused ones skipped)
+uniform uint uSlotCount;  // cull_trees' slots: two per instance
 
-bool keyGreater(uvec2 a, uvec2 b) { return a.x != b.x ? a.x > b.x : a.y > b.y; }
+shared uint digitRanks[RADIX_BINS * SORT_INVOCATIONS]; // [digit * SORT_INVOCATIONS + invocation]
+shared uint partials[SORT_INVOCATIONS];
+
+// The pass's key count and tiles: the slots in the first pass, then the keys counted.
+uint passKeys() { return uSlotPass != 0 ? uSlotCount : sortDispatch[0]; }
+uint passTiles() { return uSlotPass != 0 ? (uSlotCount + TILE_KEYS - 1u) / TILE_KEYS : sortDispatch[1]; }
+
+uint keyDigit(uvec2 key) {
+    // Bits [uShift, uShift + 4) of the 64-bit number (key.x << 32) | key.y.
+    if (uShift >= 32u) return (key.x >> (uShift - 32u)) & (RADIX_BINS - 1u);
+    if (uShift + RADIX_BITS <= 32u) return (key.y >> uShift) & (RADIX_BINS - 1u);
+    return ((key.y >> uShift) | (key.x << (32u - uShift))) & (RADIX_BINS - 1u);
+}
 
 void prepare() {
     uint n = counters[LOD_STATS + LOD_STAT_DRAWS];
-    uint sorted = n <= 2u ? 2u : 1u << uint(findMSB(n - 1u) + 1);
-    sorted = clamp(sorted, min(uKeyCount, LOCAL_KEYS), uKeyCount);
-    sortDispatch[0] = sorted;
-    uint groups = (sorted + LOCAL_KEYS - 1u) / LOCAL_KEYS; // a block, or LOCAL_KEYS / 2 invocations, per group
-    uint runs = uint(findMSB(uKeyCount));
-    for (uint m = 0u; m <= runs; ++m) {
-        sortDispatch[1u + 3u * m] = m == 0u ? (sorted >= LOCAL_KEYS ? groups : 0u) : ((1u << m) <= sorted ? groups : 0u);
-        sortDispatch[2u + 3u * m] = 1u;
-        sortDispatch[3u + 3u * m] = 1u;
-    }
-    sortDispatch[1u + 3u * (runs + 1u)] = (n + 63u) / 64u; // build_draws: local size 64
-    sortDispatch[2u + 3u * (runs + 1u)] = 1u;
-    sortDispatch[3u + 3u * (runs + 1u)] = 1u;
+    uint tiles = (n + TILE_KEYS - 1u) / TILE_KEYS;
+    sortDispatch[0] = n;
+    sortDispatch[1] = tiles;
+    sortDispatch[2] = tiles; // the count and scatter passes after the first: (tiles, 1, 1)
+    sortDispatch[3] = 1u;
+    sortDispatch[4] = 1u;
+    sortDispatch[5] = (n + 63u) / 64u; // build_draws: local size 64
+    sortDispatch[6] = 1u;
+    sortDispatch[7] = 1u;
     // lod/tree_proxy.comp (local size 64): level 4's draws, the first group's.
-    sortDispatch[1u + 3u * (runs + 2u)] = (counters[uint(LOD_PROGRAM_VOLUME)] + 63u) / 64u;
-    sortDispatch[2u + 3u * (runs + 2u)] = 1u;
-    sortDispatch[3u + 3u * (runs + 2u)] = 1u;
+    sortDispatch[8] = (counters[uint(LOD_PROGRAM_VOLUME)] + 63u) / 64u;
+    sortDispatch[9] = 1u;
+    sortDispatch[10] = 1u;
+}
+
+// Inclusive prefix sum of partials[0, count) over the work group (Hillis and Steele), count a
+// power of two no larger than the work group; every invocation must call it.
+void scanPartials(uint lt, uint count) {
+    for (uint offset = 1u; offset < count; offset *= 2u) {
+        uint add = lt < count && lt >= offset ? partials[lt - offset] : 0u;
+        barrier();
+        if (lt < count) partials[lt] += add;
+        barrier();
+    }
+}
+
+void count() {
+    uint lt = gl_LocalInvocationID.x, tile = gl_WorkGroupID.x;
+    if (lt < RADIX_BINS) digitRanks[lt] = 0u;
+    barrier();
+    uint n = passKeys(), first = tile * TILE_KEYS + lt * KEYS_PER_INVOCATION;
+    for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
+        uint i = first + j;
+        if (i >= n) break;
+        uvec2 key = drawKeys[i];
+        if (uSlotPass != 0 && key == LOD_NO_KEY) continue;
+        atomicAdd(digitRanks[keyDigit(key)], 1u);
+    }
+    barrier();
+    if (lt < RADIX_BINS) tileDigits[lt * passTiles() + tile] = digitRanks[lt];
+}
+
+void scan() {
+    // tileDigits[0, entries) in place, each invocation a run of consecutive entries.
+    uint lt = gl_LocalInvocationID.x;
+    uint entries = RADIX_BINS * passTiles();
+    uint run = (entries + SORT_INVOCATIONS - 1u) / SORT_INVOCATIONS;
+    uint first = lt * run, last = min(first + run, entries);
+    uint sum = 0u;
+    for (uint e = first; e < last; ++e) sum += tileDigits[e];
+    partials[lt] = sum;
+    barrier();
+    scanPartials(lt, SORT_INVOCATIONS);
+    uint place = lt == 0u ? 0u : partials[lt - 1u];
+    for (uint e = first; e < last; ++e) {
+        uint c = tileDigits[e];
+        tileDigits[e] = place;
+        place += c;
+    }
+}
+
+void scatter() {
+    uint lt = gl_LocalInvocationID.x, tile = gl_WorkGroupID.x;
+    uint n = passKeys(), tiles = passTiles(), first = tile * TILE_KEYS + lt * KEYS_PER_INVOCATION;
+    uvec2 keys[KEYS_PER_INVOCATION];
+    uint digits[KEYS_PER_INVOCATION];
+    for (uint d = 0u; d < RADIX_BINS; ++d) digitRanks[d * SORT_INVOCATIONS + lt] = 0u;
+    for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
+        uint i = first + j;
+        keys[j] = i < n ? drawKeys[i] : LOD_NO_KEY;
+        bool used = i < n && (uSlotPass == 0 || keys[j] != LOD_NO_KEY);
+        digits[j] = used ? keyDigit(keys[j]) : RADIX_BINS;
+        if (used) digitRanks[digits[j] * SORT_INVOCATIONS + lt] += 1u;
+    }
+    barrier();
+    // Exclusive prefix sum of digitRanks in digit-major order: entry (d, t) becomes the tile's
+    // keys of digits below d plus those of digit d in invocations before t.
+    const uint run = RADIX_BINS; // entries per invocation: RADIX_BINS * SORT_INVOCATIONS in all
+    uint sum = 0u;
+    for (uint e = lt * run; e < (lt + 1u) * run; ++e) sum += digitRanks[e];
+    partials[lt] = sum;
+    barrier();
+    scanPartials(lt, SORT_INVOCATIONS);
+    uint place = lt == 0u ? 0u : partials[lt - 1u];
+    for (uint e = lt * run; e < (lt + 1u) * run; ++e) {
+        uint c = digitRanks[e];
+        digitRanks[e] = place;
+        place += c;
+    }
+    barrier();
+    for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
+        uint d = digits[j];
+        if (d == RADIX_BINS) continue;
+        // Before it: this invocation's earlier keys of its digit (the tile's order is kept).
+        uint before = 0u;
+        for (uint m = 0u; m < j; ++m) before += digits[m] == d ? 1u : 0u;
+        uint rank = digitRanks[d * SORT_INVOCATIONS + lt] - digitRanks[d * SORT_INVOCATIONS] + before;
+        sortedKeys[tileDigits[d * tiles + tile] + rank] = keys[j];
+    }
 }
 
 void main() {
-    uint t = gl_GlobalInvocationID.x;
-    if (uPrepare != 0) {
-        if (t == 0u) prepare();
-        return;
+    if (uMode == 0) {
+        if (gl_GlobalInvocationID.x == 0u) prepare();
+    } else if (uMode == 1) {
+        count();
+    } else if (uMode == 2) {
+        scan();
+    } else {
+        scatter();
     }
-    if (uJ > 0u) {
-        if (2u * t >= sortDispatch[0]) return;
-        uint i = 2u * uJ * (t / uJ) + t % uJ;
-        uint l = i + uJ;
-        bool ascending = (i & uK) == 0u;
-        uvec2 a = drawKeys[i], b = drawKeys[l];
-        if (keyGreater(a, b) == ascending) {
-            drawKeys[i] = b;
-            drawKeys[l] = a;
-        }
-        return;
-    }
-    // The block of this work group, in shared memory (at least LOCAL_KEYS keys sorted here).
-    uint base = gl_WorkGroupID.x * LOCAL_KEYS, lt = gl_LocalInvocationID.x;
-    block[lt] = drawKeys[base + lt];
-    block[lt + LOCAL_KEYS / 2u] = drawKeys[base + lt + LOCAL_KEYS / 2u];
-    barrier();
-    uint kFirst = uK == 0u ? 2u : uK, kLast = uK == 0u ? LOCAL_KEYS : uK;
-    for (uint k = kFirst; k <= kLast; k *= 2u) {
-        for (uint j = min(k, LOCAL_KEYS) / 2u; j > 0u; j /= 2u) {
-            uint i = 2u * j * (lt / j) + lt % j;
-            uint l = i + j;
-            bool ascending = ((base + i) & k) == 0u;
-            uvec2 a = block[i], b = block[l];
-            if (keyGreater(a, b) == ascending) {
-                block[i] = b;
-                block[l] = a;
-            }
-            barrier();
-        }
-    }
-    drawKeys[base + lt] = block[lt];
-    drawKeys[base + lt + LOCAL_KEYS / 2u] = block[lt + LOCAL_KEYS / 2u];
 }

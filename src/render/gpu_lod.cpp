@@ -23,10 +23,8 @@ constexpr unsigned kElementCommandBinding = 16;
 constexpr unsigned kArrayCommandBinding = 17;
 constexpr unsigned kVolumeCommandBinding = 18;
 constexpr int kLocalSize = 64;
-// lod/sort_draws.comp: LOCAL_KEYS keys per block, half as many invocations per work group.
-constexpr std::uint32_t kSortLocalKeys = 1024;
-constexpr std::uint32_t kSortLocalSize = kSortLocalKeys / 2;
 constexpr int kStatsCount = 9; // LOD_STATS_COUNT
+constexpr int kStatDraws = 8;   // LOD_STAT_DRAWS
 constexpr unsigned kSortDispatchBinding = 20;
 constexpr GLsizeiptr kElementCommandBytes = 5 * sizeof(std::uint32_t);
 constexpr GLsizeiptr kArrayCommandBytes = 4 * sizeof(std::uint32_t);
@@ -52,7 +50,6 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
                bool wholeTrees)
     : world_(world), wholeTrees_(wholeTrees), indirectCount_(GLAD_GL_ARB_indirect_parameters) {
     cull_ = shaders.program({"lod/cull_trees.comp"});
-    sort_ = shaders.program({"lod/sort_draws.comp"});
     build_ = shaders.program({"lod/build_draws.comp"});
     auto loc = [](const gl::Program& p, const char* name) { return glGetUniformLocation(p.id(), name); };
     cullFrustum_ = loc(cull_, "uFrustum");
@@ -62,9 +59,6 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     cullReach_ = loc(cull_, "uProxyReachPixels");
     cullResolved_ = loc(cull_, "uResolvedConePixels");
     cullBuckets_ = loc(cull_, "uBucketDirections");
-    sortK_ = loc(sort_, "uK");
-    sortJ_ = loc(sort_, "uJ");
-    sortPrepare_ = loc(sort_, "uPrepare");
     buildCulling_ = loc(build_, "uClusterCulling");
     buildVolumeSlices_ = loc(build_, "uVolumeSlices");
     glProgramUniform1i(build_.id(), loc(build_, "uVolumeFirstSlice"), kTreeLayerFirstSlice);
@@ -93,13 +87,8 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     prototypes_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(std::max<std::size_t>(protos, 1) * sizeof(LodPrototypeGpu)));
     prototypeBytes_ = static_cast<std::int64_t>(sizeof(LodPrototypeGpu));
 
-    // Per frame: two draws per tree at most, sorted in a power of two.
-    keyCount_ = std::bit_ceil(static_cast<std::uint32_t>(std::max<std::size_t>(2 * n, 2)));
-    const int log2Keys = std::countr_zero(keyCount_), log2Local = std::countr_zero(kSortLocalKeys);
-    // The sort's dispatches (run()): every step below a block, else one for the blocks' runs,
-    // then per longer run its global steps and one for the blocks.
-    sortPasses_ = log2Keys <= log2Local ? log2Keys * (log2Keys + 1) / 2
-                                        : 1 + (log2Keys - log2Local) * (log2Keys - log2Local + 1) / 2 + (log2Keys - log2Local);
+    // Per frame: two draws per tree at most, a slot each (slot = draw id, lod/cull_trees.comp).
+    keyCount_ = static_cast<std::uint32_t>(std::max<std::size_t>(2 * n, 2));
     // lod/gpu_lod.glsl Counters: the groups (one per program, every prototype's draws), the
     // statistics, the wood draws per prototype, the draws per (program, prototype).
     const std::size_t groups = kLodPrograms;
@@ -109,12 +98,13 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
     };
     keys_ = frameBuffer(static_cast<GLsizeiptr>(keyCount_) * 8);
-    sortDispatch_ = frameBuffer(static_cast<GLsizeiptr>(4 * (1 + 3 * (log2Keys + 3))));
     // The keys' bits (lod/gpu_lod.glsl): the group below all ones, every draw id.
     groupBits_ = std::max(2, static_cast<int>(std::bit_width(static_cast<unsigned>(groups))));
     if (std::bit_width(static_cast<std::uint64_t>(2 * n)) > static_cast<unsigned>(33 - groupBits_))
         throw std::runtime_error("GpuLod: " + std::to_string(n) + " instances and " + std::to_string(protos) +
                                  " prototypes do not fit the 64-bit draw keys");
+    sort_ = std::make_unique<DrawKeySort>(shaders, keyCount_, groupBits_);
+    frameBytes_ += sort_->bytes();
     drawInfo_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * 16);
     records_ = frameBuffer(static_cast<GLsizeiptr>(2 * n) * static_cast<GLsizeiptr>(sizeof(LodDrawRecord)));
     counters_ = frameBuffer(counterWords_ * 4);
@@ -132,9 +122,8 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     glProgramUniform3fv(cull_.id(), cullBuckets_, kOrderBuckets, &orderBucketDirections()[0].x);
     glProgramUniform1i(cull_.id(), cullWholeTrees_, wholeTrees ? 1 : 0);
     // The same sizes in every step (a location of -1, a step without the uniform, is not sent).
-    for (GLuint id : {cull_.id(), sort_.id(), build_.id()}) {
+    for (GLuint id : {cull_.id(), build_.id()}) {
         glProgramUniform1i(id, glGetUniformLocation(id, "uInstanceCount"), static_cast<GLint>(n));
-        glProgramUniform1ui(id, glGetUniformLocation(id, "uKeyCount"), keyCount_);
         glProgramUniform1ui(id, glGetUniformLocation(id, "uGroupBits"), static_cast<GLuint>(groupBits_));
         glProgramUniform1i(id, glGetUniformLocation(id, "uPrototypeCount"), static_cast<GLint>(protos));
     }
@@ -143,10 +132,9 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
 GLintptr GpuLod::elementOffset(int section) const {
     return static_cast<GLintptr>(section) * static_cast<GLintptr>(world_.instances.size()) * kElementCommandBytes;
 }
-GLintptr GpuLod::proxyDispatchOffset() const {
-    // lod/sort_draws.comp prepare: the entry after build_draws'.
-    return static_cast<GLintptr>(4 * (1 + 3 * (std::countr_zero(keyCount_) + 2)));
-}
+GLintptr GpuLod::proxyDispatchOffset() const { return DrawKeySort::kProxyDispatchOffset; }
+GLuint GpuLod::dispatchArguments() const { return sort_->dispatchArguments(); }
+int GpuLod::sortPasses() const { return sort_->dispatches(); }
 
 GLintptr GpuLod::countOffset(LodProgramKind program) const {
     // lod/gpu_lod.glsl lodGroup: the program's.
@@ -198,7 +186,6 @@ void GpuLod::run(const GpuLodFrame& f) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreePrototypeBinding, f.prototypes);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kPrototypeBinding, prototypes_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawKeyBinding, keys_.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortDispatchBinding, sortDispatch_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDrawInfoBinding, drawInfo_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kCounterBinding, counters_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kLodDrawRecordBinding, records_.id());
@@ -216,42 +203,19 @@ void GpuLod::run(const GpuLodFrame& f) {
     glDispatchCompute(groupsFor(static_cast<std::uint32_t>(world_.instances.size())), 1, 1);
     lap("cull");
 
-    // 2. Sort: log2(n) (log2(n) + 1) / 2 passes, whatever the number of trees seen.
-    // 2. Sort: the prepare step sizes the dispatches to the keys appended (lod/sort_draws.comp),
-    // then blocks of kSortLocalKeys keys in shared memory and the longer compare distances in
-    // global memory; the CPU issues the same dispatches whatever the number of trees seen.
-    const GLuint sort = sort_.id();
-    glUseProgram(sort);
+    // 2. Sort: a radix sort of the slots (render::DrawKeySort), the same dispatches whatever
+    // the number of trees seen; it leaves its result bound as build_draws' drawKeys.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glProgramUniform1i(sort, sortPrepare_, 1);
-    glDispatchCompute(1, 1, 1);
-    glProgramUniform1i(sort, sortPrepare_, 0);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
-    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, sortDispatch_.id());
-    auto entry = [](int e) { return static_cast<GLintptr>(4 * (1 + 3 * e)); };
-    auto step = [&](std::uint32_t k, std::uint32_t j) {
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        glProgramUniform1ui(sort, sortK_, k);
-        glProgramUniform1ui(sort, sortJ_, j);
-        glDispatchComputeIndirect(entry(k == 0 ? 0 : std::countr_zero(k)));
-    };
-    if (keyCount_ < kSortLocalKeys) {
-        for (std::uint32_t k = 2; k <= keyCount_; k *= 2)
-            for (std::uint32_t j = k / 2; j > 0; j /= 2) step(k, j);
-    } else {
-        step(0, 0); // every run up to kSortLocalKeys keys, in the blocks
-        for (std::uint32_t k = 2 * kSortLocalKeys; k <= keyCount_; k *= 2) {
-            for (std::uint32_t j = k / 2; j >= kSortLocalKeys; j /= 2) step(k, j);
-            step(k, 0); // j < kSortLocalKeys, in the blocks
-        }
-    }
+    sort_->sort(keys_.id(), counters_.id());
     lap("sort");
     // 3. Records and commands.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(build_.id(), buildCulling_, f.clusterCulling ? 1 : 0);
     glProgramUniform1i(build_.id(), buildVolumeSlices_, f.volumesFrontToBack ? kTreeLayerSlices : 0);
     glUseProgram(build_.id());
-    glDispatchComputeIndirect(entry(std::countr_zero(keyCount_) + 1));
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortDispatchBinding, sort_->dispatchArguments());
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, sort_->dispatchArguments());
+    glDispatchComputeIndirect(DrawKeySort::kBuildDispatchOffset);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     glUseProgram(0);
@@ -275,15 +239,18 @@ void GpuLod::collectCounts() {
 }
 
 std::vector<GpuLod::Draw> GpuLod::readDraws() const {
-    std::vector<glm::uvec2> keys(keyCount_);
+    std::uint32_t count = 0;
+    glGetNamedBufferSubData(counters_.id(), (kLodPrograms + kStatDraws) * 4, 4, &count);
+    std::vector<glm::uvec2> keys(count);
     std::vector<glm::uvec4> info(2 * world_.instances.size());
-    glGetNamedBufferSubData(keys_.id(), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec2)), keys.data());
+    if (count > 0)
+        glGetNamedBufferSubData(sort_->result(keys_.id()), 0, static_cast<GLsizeiptr>(keys.size() * sizeof(glm::uvec2)),
+                                keys.data());
     if (!info.empty())
         glGetNamedBufferSubData(drawInfo_.id(), 0, static_cast<GLsizeiptr>(info.size() * sizeof(glm::uvec4)), info.data());
     const std::uint32_t gb = static_cast<std::uint32_t>(groupBits_), idMask = (1u << (33 - gb)) - 1u;
     std::vector<Draw> out;
     for (const glm::uvec2& k : keys) {
-        if (k.x == 0xffffffffu && k.y == 0xffffffffu) break;
         const std::uint32_t group = k.x >> (32 - gb);
         const glm::uvec4 d = info.at(k.y & idMask);
         Draw draw;

@@ -5,7 +5,8 @@
 // (resident, beside the vertex stages' TreeInstanceGpu), per frame per prototype its limits
 // (render::resolveLodLimits: per-prototype CPU work), then three compute steps,
 //   lod/cull_trees.comp   frustum, level and fade, order bucket, sprites or resolved cones;
-//   lod/sort_draws.comp   a bitonic sort of the draws by (group, distance, id): deterministic;
+//   lod/sort_draws.comp   a radix sort of the draws by (group, distance, id): deterministic
+//                         (render::DrawKeySort);
 //   lod/build_draws.comp  the draw records and the indirect commands, per group in order;
 // and LodPass::drawGpu issues one glMultiDraw*IndirectCount per program and kind for every
 // prototype at once (LodPass's merged buffers, lod/lod_prototype.glsl; glMultiDraw*Indirect
@@ -16,11 +17,13 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "gl/objects.hpp"
 #include "gl/shader_library.hpp"
+#include "render/draw_key_sort.hpp"
 #include "render/lod.hpp"
 #include "render/render_target.hpp"
 #include "world/world.hpp"
@@ -136,7 +139,7 @@ public:
     // Level 4's proxy fit (lod/tree_proxy.comp) over the frame's level-4 records, [0, counters[0]):
     // its indirect dispatch arguments, written by the sort's prepare step; and the most records
     // it can cover (a tree has at most one level-4 draw, and level 4's are the first group).
-    GLuint dispatchArguments() const { return sortDispatch_.id(); }
+    GLuint dispatchArguments() const;
     GLintptr proxyDispatchOffset() const;
     std::size_t volumeSlots() const { return world_.instances.size(); }
     bool indirectCount() const { return indirectCount_; }
@@ -157,19 +160,19 @@ public:
     std::int64_t frameBytes() const { return frameBytes_; }
     std::int64_t prototypeBytes() const { return prototypeBytes_; }
     std::uint32_t keyCount() const { return keyCount_; }
-    int sortPasses() const { return sortPasses_; } // the sort's dispatches per frame
+    int sortPasses() const; // the sort's dispatches per frame
 
 private:
     void readCounters(int ring);
 
     const world::World& world_;
-    gl::Program cull_, sort_, build_;
+    gl::Program cull_, build_;
+    std::unique_ptr<DrawKeySort> sort_;
     GLint cullFrustum_ = -1, cullForced_ = -1, cullFadeBand_ = -1, cullWholeTrees_ = -1, cullReach_ = -1,
           cullResolved_ = -1, cullBuckets_ = -1;
-    GLint sortK_ = -1, sortJ_ = -1, sortPrepare_ = -1;
     GLint buildCulling_ = -1, buildVolumeSlices_ = -1;
     gl::Buffer spheres_, prototypes_, keys_, drawInfo_, counters_, records_;
-    gl::Buffer elementCommands_, arrayCommands_, volumeCommands_, sortDispatch_;
+    gl::Buffer elementCommands_, arrayCommands_, volumeCommands_;
     int groupBits_ = 2;
     std::array<gl::Buffer, kCounterFrames> counterRing_;
     std::vector<LodPrototypeGpu> prototypeData_;
@@ -178,7 +181,6 @@ private:
     bool indirectCount_ = false;
     bool waitForCounts_ = false;
     std::uint32_t keyCount_ = 0, counterWords_ = 0;
-    int sortPasses_ = 0;
     std::uint64_t frame_ = 0;
     std::int64_t residentBytes_ = 0, frameBytes_ = 0, prototypeBytes_ = 0;
     GpuLodCounts counts_;

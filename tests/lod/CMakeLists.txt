@@ -46,3 +46,5 @@ conifer_lod_test(test_lod_wood 900)
 # The CPU path's level choice per tree from its own prototype's limits (resolved once per
 # prototype a frame).
 conifer_lod_test(test_lod_choice 300)
+# The GPU-driven frame's radix sort (render::DrawKeySort) against std::sort of the same keys.
+conifer_lod_test(test_draw_key_sort 300)
