@@ -1,15 +1,17 @@
 #version 450 core
 // GPU-driven level frames, step 2 (lod/gpu_lod.glsl): the frame's draw keys sorted ascending in
 // (group, ~distance bits, draw id) by a least-significant-digit radix sort, O(n) per digit:
-// 4-bit digits (16 bins, as AMD's FidelityFX parallel sort) over the key's 31 + uGroupBits
-// bits above the draw id, three dispatches a digit (render::DrawKeySort):
-//   uMode 1, count:   each work group the digits of its tile of TILE_KEYS keys (tileDigits,
-//                     digit-major: [digit * tiles + tile]);
+// 6-bit digits (64 bins) over the key's 31 + uGroupBits bits above the draw id (6 digits for
+// 34 bits), two dispatches a digit and one count before the first (render::DrawKeySort):
+//   uMode 1, count:   the first digit only: each work group the digits of its tile of
+//                     TILE_KEYS keys (tileDigits, digit-major: [digit * tiles + tile]);
 //   uMode 2, scan:    one work group, the exclusive prefix sum of tileDigits (each tile's first
-//                     place for each digit);
+//                     place for each digit), and nextTileDigits zeroed;
 //   uMode 3, scatter: each work group ranks its tile's keys per digit in shared memory, in the
 //                     tile's order, and writes each key at its tile's place for its digit plus
-//                     its rank: a stable pass.
+//                     its rank (a stable pass); and counts the next digit of each key into the
+//                     tile it lands in (nextTileDigits: atomic counts, so the same whatever the
+//                     invocations' order), which spares the next digit its count pass.
 // The first digit reads cull_trees' slots (slot = draw id, unused slots all ones, skipped: they
 // are compacted away), so the keys enter the sort in draw-id order; each pass is stable, so keys
 // equal in (group, distance) keep the draw-id order: the result is the ascending order of the
@@ -18,35 +20,39 @@
 // dispatches to the keys counted (lod/gpu_lod.glsl SortDispatch).
 #include "lod/gpu_lod.glsl"
 
-#define RADIX_BITS 4u
-#define RADIX_BINS 16u
-#define SORT_INVOCATIONS 256u
-#define KEYS_PER_INVOCATION 8u
+#define RADIX_BITS 6u
+#define RADIX_BINS 64u
+#define SORT_INVOCATIONS 64u // one per bin (digitBase)
+#define KEYS_PER_INVOCATION 32u
 #define TILE_KEYS 2048u // SORT_INVOCATIONS * KEYS_PER_INVOCATION
-layout(local_size_x = 256) in; // SORT_INVOCATIONS, the scan's one work group too
+layout(local_size_x = 64) in; // SORT_INVOCATIONS, the scan's one work group too
 
 // The pass's source is drawKeys (binding 13: cull_trees' slots in the first pass), its
-// destination sortedKeys; render::DrawKeySort swaps the two buffers between passes.
+// destination sortedKeys; render::DrawKeySort swaps the two buffers, and the two digit counts,
+// between passes.
 layout(std430, binding = 27) writeonly buffer SortedKeys { uvec2 sortedKeys[]; };
 layout(std430, binding = 28) buffer TileDigits { uint tileDigits[]; };
+layout(std430, binding = 29) buffer NextTileDigits { uint nextTileDigits[]; };
 
 uniform int uMode;        // 0 prepare, 1 count, 2 scan, 3 scatter
 uniform uint uShift;      // the digit's lowest bit in the 64-bit key
 uniform int uSlotPass;    // 1: the first digit, over the uSlotCount slots (unused ones skipped)
+uniform int uLastDigit;   // 1: no next digit to count
 uniform uint uSlotCount;  // cull_trees' slots: two per instance
 
 shared uint digitRanks[RADIX_BINS * SORT_INVOCATIONS]; // [digit * SORT_INVOCATIONS + invocation]
 shared uint partials[SORT_INVOCATIONS];
+shared uint digitBase[RADIX_BINS];
 
 // The pass's key count and tiles: the slots in the first pass, then the keys counted.
 uint passKeys() { return uSlotPass != 0 ? uSlotCount : sortDispatch[0]; }
 uint passTiles() { return uSlotPass != 0 ? (uSlotCount + TILE_KEYS - 1u) / TILE_KEYS : sortDispatch[1]; }
 
-uint keyDigit(uvec2 key) {
-    // Bits [uShift, uShift + 4) of the 64-bit number (key.x << 32) | key.y.
-    if (uShift >= 32u) return (key.x >> (uShift - 32u)) & (RADIX_BINS - 1u);
-    if (uShift + RADIX_BITS <= 32u) return (key.y >> uShift) & (RADIX_BINS - 1u);
-    return ((key.y >> uShift) | (key.x << (32u - uShift))) & (RADIX_BINS - 1u);
+// Bits [shift, shift + RADIX_BITS) of the 64-bit number (key.x << 32) | key.y.
+uint keyDigit(uvec2 key, uint shift) {
+    if (shift >= 32u) return (key.x >> (shift - 32u)) & (RADIX_BINS - 1u);
+    if (shift + RADIX_BITS <= 32u) return (key.y >> shift) & (RADIX_BINS - 1u);
+    return ((key.y >> shift) | (key.x << (32u - shift))) & (RADIX_BINS - 1u);
 }
 
 void prepare() {
@@ -54,7 +60,7 @@ void prepare() {
     uint tiles = (n + TILE_KEYS - 1u) / TILE_KEYS;
     sortDispatch[0] = n;
     sortDispatch[1] = tiles;
-    sortDispatch[2] = tiles; // the count and scatter passes after the first: (tiles, 1, 1)
+    sortDispatch[2] = tiles; // the scatter passes after the first: (tiles, 1, 1)
     sortDispatch[3] = 1u;
     sortDispatch[4] = 1u;
     sortDispatch[5] = (n + 63u) / 64u; // build_draws: local size 64
@@ -66,31 +72,33 @@ void prepare() {
     sortDispatch[10] = 1u;
 }
 
-// Inclusive prefix sum of partials[0, count) over the work group (Hillis and Steele), count a
-// power of two no larger than the work group; every invocation must call it.
-void scanPartials(uint lt, uint count) {
-    for (uint offset = 1u; offset < count; offset *= 2u) {
-        uint add = lt < count && lt >= offset ? partials[lt - offset] : 0u;
+// Inclusive prefix sum of partials[] over the work group (Hillis and Steele); every invocation
+// must call it.
+void scanPartials(uint lt) {
+    for (uint offset = 1u; offset < SORT_INVOCATIONS; offset *= 2u) {
+        uint add = lt >= offset ? partials[lt - offset] : 0u;
         barrier();
-        if (lt < count) partials[lt] += add;
+        partials[lt] += add;
         barrier();
     }
 }
 
+bool usedKey(uint i, uint n, out uvec2 key) {
+    key = i < n ? drawKeys[i] : LOD_NO_KEY;
+    return i < n && (uSlotPass == 0 || key != LOD_NO_KEY);
+}
+
 void count() {
     uint lt = gl_LocalInvocationID.x, tile = gl_WorkGroupID.x;
-    if (lt < RADIX_BINS) digitRanks[lt] = 0u;
+    digitBase[lt] = 0u; // SORT_INVOCATIONS == RADIX_BINS
     barrier();
     uint n = passKeys(), first = tile * TILE_KEYS + lt * KEYS_PER_INVOCATION;
     for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
-        uint i = first + j;
-        if (i >= n) break;
-        uvec2 key = drawKeys[i];
-        if (uSlotPass != 0 && key == LOD_NO_KEY) continue;
-        atomicAdd(digitRanks[keyDigit(key)], 1u);
+        uvec2 key;
+        if (usedKey(first + j, n, key)) atomicAdd(digitBase[keyDigit(key, uShift)], 1u);
     }
     barrier();
-    if (lt < RADIX_BINS) tileDigits[lt * passTiles() + tile] = digitRanks[lt];
+    tileDigits[lt * passTiles() + tile] = digitBase[lt];
 }
 
 void scan() {
@@ -103,27 +111,27 @@ void scan() {
     for (uint e = first; e < last; ++e) sum += tileDigits[e];
     partials[lt] = sum;
     barrier();
-    scanPartials(lt, SORT_INVOCATIONS);
+    scanPartials(lt);
     uint place = lt == 0u ? 0u : partials[lt - 1u];
     for (uint e = first; e < last; ++e) {
         uint c = tileDigits[e];
         tileDigits[e] = place;
         place += c;
     }
+    // The next digit's counts, accumulated by this digit's scatter (over the keys' tiles).
+    if (uLastDigit == 0) {
+        uint next = RADIX_BINS * sortDispatch[1];
+        for (uint e = lt; e < next; e += SORT_INVOCATIONS) nextTileDigits[e] = 0u;
+    }
 }
 
 void scatter() {
     uint lt = gl_LocalInvocationID.x, tile = gl_WorkGroupID.x;
     uint n = passKeys(), tiles = passTiles(), first = tile * TILE_KEYS + lt * KEYS_PER_INVOCATION;
-    uvec2 keys[KEYS_PER_INVOCATION];
-    uint digits[KEYS_PER_INVOCATION];
     for (uint d = 0u; d < RADIX_BINS; ++d) digitRanks[d * SORT_INVOCATIONS + lt] = 0u;
     for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
-        uint i = first + j;
-        keys[j] = i < n ? drawKeys[i] : LOD_NO_KEY;
-        bool used = i < n && (uSlotPass == 0 || keys[j] != LOD_NO_KEY);
-        digits[j] = used ? keyDigit(keys[j]) : RADIX_BINS;
-        if (used) digitRanks[digits[j] * SORT_INVOCATIONS + lt] += 1u;
+        uvec2 key;
+        if (usedKey(first + j, n, key)) digitRanks[keyDigit(key, uShift) * SORT_INVOCATIONS + lt] += 1u;
     }
     barrier();
     // Exclusive prefix sum of digitRanks in digit-major order: entry (d, t) becomes the tile's
@@ -133,7 +141,7 @@ void scatter() {
     for (uint e = lt * run; e < (lt + 1u) * run; ++e) sum += digitRanks[e];
     partials[lt] = sum;
     barrier();
-    scanPartials(lt, SORT_INVOCATIONS);
+    scanPartials(lt);
     uint place = lt == 0u ? 0u : partials[lt - 1u];
     for (uint e = lt * run; e < (lt + 1u) * run; ++e) {
         uint c = digitRanks[e];
@@ -141,14 +149,19 @@ void scatter() {
         place += c;
     }
     barrier();
+    // Digit d's first place in the output, less its first place in the tile.
+    digitBase[lt] = tileDigits[lt * tiles + tile] - digitRanks[lt * SORT_INVOCATIONS];
+    barrier();
+    uint nextTiles = sortDispatch[1], nextShift = uShift + RADIX_BITS;
     for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
-        uint d = digits[j];
-        if (d == RADIX_BINS) continue;
-        // Before it: this invocation's earlier keys of its digit (the tile's order is kept).
-        uint before = 0u;
-        for (uint m = 0u; m < j; ++m) before += digits[m] == d ? 1u : 0u;
-        uint rank = digitRanks[d * SORT_INVOCATIONS + lt] - digitRanks[d * SORT_INVOCATIONS] + before;
-        sortedKeys[tileDigits[d * tiles + tile] + rank] = keys[j];
+        uvec2 key;
+        if (!usedKey(first + j, n, key)) continue;
+        uint d = keyDigit(key, uShift);
+        // After this invocation's earlier keys of its digit: the tile's order is kept.
+        uint at = digitBase[d] + digitRanks[d * SORT_INVOCATIONS + lt];
+        digitRanks[d * SORT_INVOCATIONS + lt] += 1u;
+        sortedKeys[at] = key;
+        if (uLastDigit == 0) atomicAdd(nextTileDigits[keyDigit(key, nextShift) * nextTiles + at / TILE_KEYS], 1u);
     }
 }
 

@@ -11,6 +11,7 @@ constexpr unsigned kCounterBinding = 15;
 constexpr unsigned kDispatchBinding = 20;
 constexpr unsigned kSortedBinding = 27;
 constexpr unsigned kTileDigitsBinding = 28;
+constexpr unsigned kNextTileDigitsBinding = 29;
 constexpr std::uint32_t kRadixBins = 1u << DrawKeySort::kRadixBits;
 constexpr GLsizeiptr kDispatchWords = 11;
 enum Mode : GLint { Prepare = 0, Count = 1, Scan = 2, Scatter = 3 };
@@ -23,6 +24,7 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
     mode_ = glGetUniformLocation(id, "uMode");
     shift_ = glGetUniformLocation(id, "uShift");
     slotPass_ = glGetUniformLocation(id, "uSlotPass");
+    lastDigit_ = glGetUniformLocation(id, "uLastDigit");
     glProgramUniform1ui(id, glGetUniformLocation(id, "uSlotCount"), slotCount_);
     // The sorted bits: the key's 64 above the draw id's 33 - groupBits (lod/gpu_lod.glsl).
     digits_ = (31 + groupBits_ + kRadixBits - 1) / kRadixBits;
@@ -32,7 +34,7 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
     };
     sorted_ = buffer(static_cast<GLsizeiptr>(slotCount_) * 8);
-    tileDigits_ = buffer(static_cast<GLsizeiptr>(std::max<std::uint32_t>(tiles, 1) * kRadixBins * 4));
+    for (gl::Buffer& b : tileDigits_) b = buffer(static_cast<GLsizeiptr>(std::max<std::uint32_t>(tiles, 1) * kRadixBins * 4));
     dispatch_ = buffer(kDispatchWords * 4);
 }
 
@@ -41,23 +43,28 @@ void DrawKeySort::sort(GLuint slots, GLuint counters) {
     glUseProgram(id);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kCounterBinding, counters);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kDispatchBinding, dispatch_.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTileDigitsBinding, tileDigits_.id());
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(id, mode_, Prepare);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, dispatch_.id());
     const GLuint slotTiles = (slotCount_ + kTileKeys - 1) / kTileKeys;
-    // The first digit from the slots into sorted_, then back and forth between the two.
+    // The first digit from the slots into sorted_, then back and forth between the two; each
+    // digit's scatter counts the next digit into the other tile-count buffer.
     GLuint source = slots, destination = sorted_.id();
+    GLuint digitCounts = tileDigits_[0].id(), nextDigitCounts = tileDigits_[1].id();
     const std::uint32_t idBits = static_cast<std::uint32_t>(33 - groupBits_);
     for (int d = 0; d < digits_; ++d) {
         const bool slotPass = d == 0;
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSourceBinding, source);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortedBinding, destination);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTileDigitsBinding, digitCounts);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kNextTileDigitsBinding, nextDigitCounts);
+        glProgramUniform1i(id, lastDigit_, d + 1 == digits_ ? 1 : 0);
         glProgramUniform1ui(id, shift_, idBits + static_cast<std::uint32_t>(kRadixBits * d));
         glProgramUniform1i(id, slotPass_, slotPass ? 1 : 0);
         for (GLint mode : {Count, Scan, Scatter}) {
+            if (mode == Count && !slotPass) continue; // counted by the previous digit's scatter
             glProgramUniform1i(id, mode_, mode);
             if (mode == Scan)
                 glDispatchCompute(1, 1, 1);
@@ -68,6 +75,7 @@ void DrawKeySort::sort(GLuint slots, GLuint counters) {
             glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         }
         std::swap(source, destination);
+        std::swap(digitCounts, nextDigitCounts);
     }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSourceBinding, result(slots));

@@ -1,11 +1,13 @@
 #pragma once
 // The GPU-driven frame's sort (glsl/lod/sort_draws.comp): the frame's draw keys, 64 bits each
 // (lod/gpu_lod.glsl lodDrawKey: group, ~distance bits, draw id), ascending, by a
-// least-significant-digit radix sort of 4-bit digits over the bits above the draw id: per digit
-// a count, a scan and a stable scatter, O(n) each, so 3 dispatches a digit plus a prepare step
-// whatever the number of trees (9 digits: 28 dispatches). The input is cull_trees' slots (slot =
+// least-significant-digit radix sort of 6-bit digits over the bits above the draw id: per digit
+// a scan and a stable scatter that also counts the next digit, O(n) each, and a count before
+// the first, so 2 dispatches a digit plus two whatever the number of trees (6 digits: 14
+// dispatches). The input is cull_trees' slots (slot =
 // draw id, unused slots all ones), so ties in (group, distance) keep the draw-id order: the
 // order is the unique keys' ascending order, deterministic and the same on every driver.
+#include <array>
 #include <cstdint>
 
 #include "gl/objects.hpp"
@@ -17,7 +19,7 @@ class DrawKeySort {
 public:
     // lod/sort_draws.comp: TILE_KEYS, RADIX_BITS.
     static constexpr std::uint32_t kTileKeys = 2048;
-    static constexpr int kRadixBits = 4;
+    static constexpr int kRadixBits = 6;
     // The dispatch arguments the prepare step writes (bytes into dispatchArguments()): the
     // passes after the first, build_draws (one invocation per key, local size 64), level 4's
     // proxy fit (one per level-4 draw, counters[0], local size 64).
@@ -37,13 +39,14 @@ public:
     GLuint dispatchArguments() const { return dispatch_.id(); }
 
     int digits() const { return digits_; }
-    int dispatches() const { return 1 + 3 * digits_; }
+    int dispatches() const { return 2 + 2 * digits_; }
     std::int64_t bytes() const { return bytes_; } // the sorted keys, the tiles' digit counts, the arguments
 
 private:
     gl::Program program_;
-    GLint mode_ = -1, shift_ = -1, slotPass_ = -1;
-    gl::Buffer sorted_, tileDigits_, dispatch_;
+    GLint mode_ = -1, shift_ = -1, slotPass_ = -1, lastDigit_ = -1;
+    gl::Buffer sorted_, dispatch_;
+    std::array<gl::Buffer, 2> tileDigits_; // this digit's tile counts, and the next digit's
     std::uint32_t slotCount_ = 0;
     int groupBits_ = 3, digits_ = 0;
     std::int64_t bytes_ = 0;

@@ -146,7 +146,7 @@ TEST_F(DrawKeySortGl, EqualDistancesKeepTheDrawIdOrder) {
 TEST_F(DrawKeySortGl, DispatchesDoNotDependOnTheKeyCount) {
     const render::DrawKeySort small(*shaders_, 2, kGroupBits), large(*shaders_, 200000, kGroupBits);
     EXPECT_EQ(small.dispatches(), large.dispatches());
-    EXPECT_EQ(large.digits(), 9); // 34 bits above the draw id in 4-bit digits
+    EXPECT_EQ(large.digits(), 6); // 34 bits above the draw id in 6-bit digits
 }
 
 } // namespace
