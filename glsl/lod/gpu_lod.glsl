@@ -40,7 +40,7 @@ layout(std430, binding = 12) readonly buffer LodPrototypes { LodPrototypeGpu pro
 // first), then the draw id 2 instance + k in the low 33 - uGroupBits bits. Unused slots are all
 // ones. render::GpuLod chooses uGroupBits so that every group fits below all ones and every
 // draw id fits.
-layout(std430, binding = 13) buffer DrawKeys { uvec2 drawKeys[]; };
+layout(std430, binding = 13) coherent buffer DrawKeys { uvec2 drawKeys[]; }; // coherent: lod/sort_draws.comp's one tile
 uniform uint uGroupBits;
 #define LOD_NO_KEY uvec2(0xffffffffu, 0xffffffffu)
 

@@ -12,6 +12,10 @@
 //                     its rank (a stable pass); and counts the next digit of each key into the
 //                     tile it lands in (nextTileDigits: atomic counts, so the same whatever the
 //                     invocations' order), which spares the next digit its count pass.
+//   uMode 4, one tile: where all the slots fit one tile (render::DrawKeySort: up to 1 024
+//                     trees), every digit in one work group, the same stable ranking per digit
+//                     (two dispatches in all, not 14: on llvmpipe each dispatch costs a wake-up
+//                     of the driver's threads).
 // The first digit reads cull_trees' slots (slot = draw id, unused slots all ones, skipped: they
 // are compacted away), so the keys enter the sort in draw-id order; each pass is stable, so keys
 // equal in (group, distance) keep the draw-id order: the result is the ascending order of the
@@ -30,11 +34,13 @@ layout(local_size_x = 64) in; // SORT_INVOCATIONS, the scan's one work group too
 // The pass's source is drawKeys (binding 13: cull_trees' slots in the first pass), its
 // destination sortedKeys; render::DrawKeySort swaps the two buffers, and the two digit counts,
 // between passes.
-layout(std430, binding = 27) writeonly buffer SortedKeys { uvec2 sortedKeys[]; };
+// (coherent: one tile reads in one digit what its invocations wrote in the last.)
+layout(std430, binding = 27) coherent buffer SortedKeys { uvec2 sortedKeys[]; };
 layout(std430, binding = 28) buffer TileDigits { uint tileDigits[]; };
 layout(std430, binding = 29) buffer NextTileDigits { uint nextTileDigits[]; };
 
-uniform int uMode;        // 0 prepare, 1 count, 2 scan, 3 scatter
+uniform int uMode;        // 0 prepare, 1 count, 2 scan, 3 scatter, 4 one tile
+uniform int uDigits;      // one tile: the digits, from uShift up
 uniform uint uShift;      // the digit's lowest bit in the 64-bit key
 uniform int uSlotPass;    // 1: the first digit, over the uSlotCount slots (unused ones skipped)
 uniform int uLastDigit;   // 1: no next digit to count
@@ -165,6 +171,52 @@ void scatter() {
     }
 }
 
+// Every digit of the keys of one tile (uSlotCount <= TILE_KEYS), back and forth between drawKeys
+// (the slots: even digits read them) and sortedKeys, as count, scan and scatter do over tiles.
+void oneTile() {
+    uint lt = gl_LocalInvocationID.x, first = lt * KEYS_PER_INVOCATION;
+    uint n = uSlotCount;
+    for (int p = 0; p < uDigits; ++p) {
+        bool even = p % 2 == 0;
+        uint shift = uShift + uint(p) * RADIX_BITS;
+        for (uint d = 0u; d < RADIX_BINS; ++d) digitRanks[d * SORT_INVOCATIONS + lt] = 0u;
+        uvec2 keys[KEYS_PER_INVOCATION];
+        for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
+            uint i = first + j;
+            keys[j] = i >= n ? LOD_NO_KEY : even ? drawKeys[i] : sortedKeys[i];
+            bool used = i < n && (p > 0 || keys[j] != LOD_NO_KEY);
+            if (!used) keys[j] = LOD_NO_KEY; // the keys are never all ones (the group is below all ones)
+            else digitRanks[keyDigit(keys[j], shift) * SORT_INVOCATIONS + lt] += 1u;
+        }
+        barrier();
+        const uint run = RADIX_BINS;
+        uint sum = 0u;
+        for (uint e = lt * run; e < (lt + 1u) * run; ++e) sum += digitRanks[e];
+        partials[lt] = sum;
+        barrier();
+        scanPartials(lt);
+        uint place = lt == 0u ? 0u : partials[lt - 1u];
+        uint total = partials[SORT_INVOCATIONS - 1u];
+        for (uint e = lt * run; e < (lt + 1u) * run; ++e) {
+            uint c = digitRanks[e];
+            digitRanks[e] = place;
+            place += c;
+        }
+        barrier();
+        for (uint j = 0u; j < KEYS_PER_INVOCATION; ++j) {
+            if (keys[j] == LOD_NO_KEY) continue;
+            uint d = keyDigit(keys[j], shift);
+            uint at = digitRanks[d * SORT_INVOCATIONS + lt];
+            digitRanks[d * SORT_INVOCATIONS + lt] += 1u;
+            if (even) sortedKeys[at] = keys[j];
+            else drawKeys[at] = keys[j];
+        }
+        n = total; // the slots compacted into the keys
+        memoryBarrierBuffer();
+        barrier();
+    }
+}
+
 void main() {
     if (uMode == 0) {
         if (gl_GlobalInvocationID.x == 0u) prepare();
@@ -172,7 +224,9 @@ void main() {
         count();
     } else if (uMode == 2) {
         scan();
-    } else {
+    } else if (uMode == 3) {
         scatter();
+    } else {
+        oneTile();
     }
 }

@@ -14,7 +14,7 @@ constexpr unsigned kTileDigitsBinding = 28;
 constexpr unsigned kNextTileDigitsBinding = 29;
 constexpr std::uint32_t kRadixBins = 1u << DrawKeySort::kRadixBits;
 constexpr GLsizeiptr kDispatchWords = 11;
-enum Mode : GLint { Prepare = 0, Count = 1, Scan = 2, Scatter = 3 };
+enum Mode : GLint { Prepare = 0, Count = 1, Scan = 2, Scatter = 3, OneTile = 4 };
 } // namespace
 
 DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCount, int groupBits)
@@ -25,6 +25,7 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
     shift_ = glGetUniformLocation(id, "uShift");
     slotPass_ = glGetUniformLocation(id, "uSlotPass");
     lastDigit_ = glGetUniformLocation(id, "uLastDigit");
+    glProgramUniform1i(id, glGetUniformLocation(id, "uDigits"), (31 + groupBits_ + kRadixBits - 1) / kRadixBits);
     glProgramUniform1ui(id, glGetUniformLocation(id, "uSlotCount"), slotCount_);
     // The sorted bits: the key's 64 above the draw id's 33 - groupBits (lod/gpu_lod.glsl).
     digits_ = (31 + groupBits_ + kRadixBits - 1) / kRadixBits;
@@ -47,13 +48,25 @@ void DrawKeySort::sort(GLuint slots, GLuint counters) {
     glProgramUniform1i(id, mode_, Prepare);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    const std::uint32_t idBits = static_cast<std::uint32_t>(33 - groupBits_);
+    if (oneTile()) {
+        // Every digit in one work group (lod/sort_draws.comp oneTile): the slots and sorted_
+        // in turn, the result where the tiles' passes leave it (result()).
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSourceBinding, slots);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSortedBinding, sorted_.id());
+        glProgramUniform1ui(id, shift_, idBits);
+        glProgramUniform1i(id, mode_, OneTile);
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSourceBinding, result(slots));
+        return;
+    }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, dispatch_.id());
     const GLuint slotTiles = (slotCount_ + kTileKeys - 1) / kTileKeys;
     // The first digit from the slots into sorted_, then back and forth between the two; each
     // digit's scatter counts the next digit into the other tile-count buffer.
     GLuint source = slots, destination = sorted_.id();
     GLuint digitCounts = tileDigits_[0].id(), nextDigitCounts = tileDigits_[1].id();
-    const std::uint32_t idBits = static_cast<std::uint32_t>(33 - groupBits_);
     for (int d = 0; d < digits_; ++d) {
         const bool slotPass = d == 0;
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSourceBinding, source);

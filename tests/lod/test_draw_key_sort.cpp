@@ -2,8 +2,9 @@
 // std::sort of the same 64-bit keys (lod/gpu_lod.glsl lodDrawKey: group, 31 bits of ~distance,
 // draw id), through a headless GL context: random keys with ties in distance and group, equal
 // distances everywhere, unused slots between the keys, key counts that are not powers of two
-// and span several tiles, 0 and 1 keys. The keys are unique (the draw id), so the order is
-// defined and must be identical; and the prepare step's dispatch arguments must cover the keys.
+// and span several tiles (the tiles' passes) or fit one (the one-work-group sort), 0 and 1
+// keys. The keys are unique (the draw id), so the order is defined and must be identical; and
+// the prepare step's dispatch arguments must cover the keys.
 #include "render/draw_key_sort.hpp"
 
 #include "support/gl_suite.hpp"
@@ -125,8 +126,12 @@ TEST_F(DrawKeySortGl, NoKeysAndOneKey) {
 }
 
 TEST_F(DrawKeySortGl, RandomKeysWithTiesMatchStdSort) {
-    // Within one tile, across a few tiles, across many (not powers of two), and every slot used.
+    // Within one tile (the one-work-group sort), at its limit and one past it, across a few
+    // tiles, across many (not powers of two), and every slot used.
     expectSameOrder(*shaders_, randomSlots(1000, 0.6, {}, 5, 3));
+    expectSameOrder(*shaders_, randomSlots(render::DrawKeySort::kTileKeys, 0.9, {}, 5, 10));
+    expectSameOrder(*shaders_, randomSlots(render::DrawKeySort::kTileKeys + 1, 0.9, {}, 5, 11));
+    expectSameOrder(*shaders_, randomSlots(render::DrawKeySort::kTileKeys, 0.9, {3.0f, 3.0f, 40.0f}, 5, 12));
     expectSameOrder(*shaders_, randomSlots(5001, 0.6, {3.0f, 3.0f, 117.25f, 2048.0f, 0.5f}, 5, 4));
     expectSameOrder(*shaders_, randomSlots(77777, 0.35, {}, 5, 5));
     expectSameOrder(*shaders_, randomSlots(30011, 1.0, {}, 5, 6));
@@ -143,9 +148,12 @@ TEST_F(DrawKeySortGl, EqualDistancesKeepTheDrawIdOrder) {
     expectSameOrder(*shaders_, randomSlots(6000, 0.5, {42.0f}, 5, 9));
 }
 
-TEST_F(DrawKeySortGl, DispatchesDoNotDependOnTheKeyCount) {
+TEST_F(DrawKeySortGl, DispatchesAreBoundedWhateverTheKeyCount) {
     const render::DrawKeySort small(*shaders_, 2, kGroupBits), large(*shaders_, 200000, kGroupBits);
-    EXPECT_EQ(small.dispatches(), large.dispatches());
+    const render::DrawKeySort medium(*shaders_, 20000, kGroupBits);
+    EXPECT_EQ(medium.dispatches(), large.dispatches());
+    EXPECT_EQ(small.dispatches(), 2); // one tile: the prepare step and one work group
+    EXPECT_EQ(large.dispatches(), 14);
     EXPECT_EQ(large.digits(), 6); // 34 bits above the draw id in 6-bit digits
 }
 

@@ -342,9 +342,9 @@ TEST_F(LodGpuGl, SubmissionWorkIsFlatInTheTreeCount) {
     EXPECT_GT(work[1].drawn, 2 * work[0].drawn) << "the larger scene draws more trees";
     for (std::size_t i = 1; i < work.size(); ++i) {
         EXPECT_EQ(work[i].gpuDraws, work[0].gpuDraws) << "GPU path: draw calls independent of the tree count";
-        // The radix sort's dispatches: two a digit and two more, whatever the tree count
-        // (render::DrawKeySort).
-        EXPECT_EQ(work[i].sortPasses, work[0].sortPasses) << "GPU path: sort dispatches independent of the tree count";
+        // The radix sort's dispatches: two a digit and two more whatever the tree count, two
+        // where every slot fits one tile (render::DrawKeySort).
+        EXPECT_LE(work[i].sortPasses, 14) << "GPU path: sort dispatches bounded whatever the tree count";
     }
 }
 
