@@ -25,7 +25,8 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
     shift_ = glGetUniformLocation(id, "uShift");
     slotPass_ = glGetUniformLocation(id, "uSlotPass");
     lastDigit_ = glGetUniformLocation(id, "uLastDigit");
-    glProgramUniform1i(id, glGetUniformLocation(id, "uDigits"), (31 + groupBits_ + kRadixBits - 1) / kRadixBits);
+    glProgramUniform1i(id, glGetUniformLocation(id, "uDigits"),
+                       (31 + groupBits_ + kRadixBits - 1) / kRadixBits);
     glProgramUniform1ui(id, glGetUniformLocation(id, "uSlotCount"), slotCount_);
     // The sorted bits: the key's 64 above the draw id's 33 - groupBits (lod/gpu_lod.glsl).
     digits_ = (31 + groupBits_ + kRadixBits - 1) / kRadixBits;
@@ -35,7 +36,8 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
         return gl::dynamicBuffer(std::max<GLsizeiptr>(bytes, 16));
     };
     sorted_ = buffer(static_cast<GLsizeiptr>(slotCount_) * 8);
-    for (gl::Buffer& b : tileDigits_) b = buffer(static_cast<GLsizeiptr>(std::max<std::uint32_t>(tiles, 1) * kRadixBins * 4));
+    for (gl::Buffer& b : tileDigits_)
+        b = buffer(static_cast<GLsizeiptr>(std::max<std::uint32_t>(tiles, 1) * kRadixBins * 4));
     dispatch_ = buffer(kDispatchWords * 4);
 }
 
@@ -77,7 +79,8 @@ void DrawKeySort::sort(GLuint slots, GLuint counters) {
         glProgramUniform1ui(id, shift_, idBits + static_cast<std::uint32_t>(kRadixBits * d));
         glProgramUniform1i(id, slotPass_, slotPass ? 1 : 0);
         for (GLint mode : {Count, Scan, Scatter}) {
-            if (mode == Count && !slotPass) continue; // counted by the previous digit's scatter
+            if (mode == Count && !slotPass)
+                continue; // counted by the previous digit's scatter
             glProgramUniform1i(id, mode_, mode);
             if (mode == Scan)
                 glDispatchCompute(1, 1, 1);

@@ -4,9 +4,9 @@
 // least-significant-digit radix sort of 6-bit digits over the bits above the draw id: per digit
 // a scan and a stable scatter that also counts the next digit, O(n) each, and a count before
 // the first, so 2 dispatches a digit plus two whatever the number of trees (6 digits: 14
-// dispatches; 2 where all the slots fit one tile, up to 1 024 trees). The input is cull_trees' slots (slot =
-// draw id, unused slots all ones), so ties in (group, distance) keep the draw-id order: the
-// order is the unique keys' ascending order, deterministic and the same on every driver.
+// dispatches; 2 where all the slots fit one tile, up to 1 024 trees). The input is cull_trees'
+// slots (slot = draw id, unused slots all ones), so ties in (group, distance) keep the draw-id
+// order: the order is the unique keys' ascending order, deterministic and the same on every driver.
 #include <array>
 #include <cstdint>
 
@@ -42,7 +42,8 @@ public:
     // Where every slot fits one tile, the whole sort is one work group: two dispatches.
     bool oneTile() const { return slotCount_ <= kTileKeys; }
     int dispatches() const { return oneTile() ? 2 : 2 + 2 * digits_; }
-    std::int64_t bytes() const { return bytes_; } // the sorted keys, the tiles' digit counts, the arguments
+    // GPU memory: the sorted keys, the tiles' digit counts, the dispatch arguments.
+    std::int64_t bytes() const { return bytes_; }
 
 private:
     gl::Program program_;
