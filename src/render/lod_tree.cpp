@@ -143,9 +143,56 @@ TreeCrownHull treeCrownHull(const TreeVolumeGrid& grid) {
     return hull;
 }
 
+namespace {
+
+// A resolved twig's alpha across its strip (glsl/lod/twig_strip.frag: the medium's chord
+// opacity, lodTwigChordOpacity, scaled to the twig's union): the chord's depth through a
+// medium of density ∝ 1/ρ (lib/twig.glsl twigChordOpacity), τ(u) ∝ asinh(√(1 − u²) / |u|)
+// at offset u of R, with its depth scale chosen so that the width mean is the strip's mean
+// alpha a. kResolvedMeans means a = (i + ½) / kResolvedMeans, kResolvedOffsets offsets |u|.
+constexpr int kResolvedMeans = 64, kResolvedOffsets = 32;
+struct ResolvedTwigProfile {
+    std::array<float, kResolvedMeans * kResolvedOffsets> alpha{};
+    ResolvedTwigProfile() {
+        std::array<double, kResolvedOffsets> depth{};
+        for (int j = 0; j < kResolvedOffsets; ++j) {
+            const double u = (j + 0.5) / kResolvedOffsets;
+            depth[static_cast<std::size_t>(j)] = std::asinh(std::sqrt(1.0 - u * u) / std::max(u, 0.02));
+        }
+        auto mean = [&](double k) {
+            double m = 0;
+            for (double t : depth) m += (1.0 - std::exp(-k * t)) / kResolvedOffsets;
+            return m;
+        };
+        for (int i = 0; i < kResolvedMeans; ++i) {
+            const double target = (i + 0.5) / kResolvedMeans;
+            double lo = 0, hi = 1;
+            while (mean(hi) < target && hi < 1e6) hi *= 2;
+            for (int it = 0; it < 50; ++it) ((mean(0.5 * (lo + hi)) < target) ? lo : hi) = 0.5 * (lo + hi);
+            for (int j = 0; j < kResolvedOffsets; ++j)
+                alpha[static_cast<std::size_t>(i * kResolvedOffsets + j)] =
+                    static_cast<float>(1.0 - std::exp(-0.5 * (lo + hi) * depth[static_cast<std::size_t>(j)]));
+        }
+    }
+    // Alpha at offset u (of R) across a strip of mean alpha a.
+    float at(double a, double u) const {
+        const int i = std::clamp(static_cast<int>(a * kResolvedMeans), 0, kResolvedMeans - 1);
+        const int j = std::clamp(static_cast<int>(std::abs(u) * kResolvedOffsets), 0, kResolvedOffsets - 1);
+        // Between the tabulated means, linearly (a is exact at the nodes' centres).
+        const double x = a * kResolvedMeans - 0.5 - i;
+        const int i2 = std::clamp(x < 0 ? i - 1 : i + 1, 0, kResolvedMeans - 1);
+        const double f = std::min(std::abs(x), 1.0);
+        return static_cast<float>((1 - f) * alpha[static_cast<std::size_t>(i * kResolvedOffsets + j)] +
+                                  f * alpha[static_cast<std::size_t>(i2 * kResolvedOffsets + j)]);
+    }
+};
+
+} // namespace
+
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel,
                                           const CrownOverlapLevel* crownTwigs) {
+    static const ResolvedTwigProfile resolvedProfile;
     const int cells = kTreeDirAzimuth * kTreeDirCos;
     std::vector<double> out(static_cast<std::size_t>(cells), 0.0);
     const glm::dvec3 centre = tree.sphereCentre;
@@ -153,6 +200,9 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
     const double step = pixelWorld / samplesPerPixel;
     const int n = static_cast<int>(std::ceil(2.0 * radius / step));
     std::vector<float> transmittance(static_cast<std::size_t>(n) * n);
+    const double twigRadius = tree.cone.rimRadiusWorld;
+    // glsl/lod/strip.vert: a twig at least a pixel wide is drawn resolved.
+    const bool twigsResolved = twigRadius >= 0.5 * pixelWorld;
     for (int k = 0; k < cells; ++k) {
         const int ia = k % kTreeDirAzimuth, ic = k / kTreeDirAzimuth;
         const double c = -1.0 + 2.0 * (ic + 0.5) / kTreeDirCos, sn = std::sqrt(std::max(0.0, 1.0 - c * c));
@@ -161,39 +211,65 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
         const glm::dvec3 h = std::abs(V.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
         const glm::dvec3 e1 = glm::normalize(glm::cross(h, V)), e2 = glm::cross(V, e1);
         std::fill(transmittance.begin(), transmittance.end(), 1.0f);
-        // The twigs' alpha scale of this view and footprint (glsl/lod/strip.vert: the
-        // direction's elevation, the pixel over the twig radius; the same for every twig).
+        // The unresolved twigs' alpha scale of this view and footprint (glsl/lod/strip.vert:
+        // the direction's elevation, the pixel over the twig radius; the same for every twig).
         const double crownScale =
-            crownTwigs ? crownOverlapScale(*crownTwigs, V.y, pixelWorld / std::max(tree.cone.rimRadiusWorld, 1e-30)) : 1.0;
+            crownTwigs ? crownOverlapScale(*crownTwigs, V.y, pixelWorld / std::max(twigRadius, 1e-30)) : 1.0;
         for (std::size_t i = 0; i < elements.size(); ++i) {
             const TreeElementGpu& e = elements[i];
+            const bool wood = e.axisKind.w > 0.5f;
             const double ci = coverage[static_cast<std::size_t>(k) * elements.size() + i];
             if (!(ci > 0)) continue;
             const glm::dvec3 a = glm::dvec3(e.axisKind), p0 = glm::dvec3(e.baseLength) - centre;
             const double len = e.baseLength.w;
-            const double r = e.axisKind.w > 0.5f ? e.params.x : tree.cone.rimRadiusWorld;
-            // The strip (glsl/lod/strip.vert): half width max(r, half a pixel), its ends
-            // dilated by the half width, along the projected axis.
+            const double r = wood ? e.params.x : twigRadius;
             const glm::dvec2 q0(glm::dot(p0, e1), glm::dot(p0, e2));
             glm::dvec2 along(glm::dot(a, e1), glm::dot(a, e2));
             const double alongLen = glm::length(along) * len;
             along = glm::length(along) > 1e-9 ? glm::normalize(along) : glm::dvec2(1, 0);
             const glm::dvec2 across(-along.y, along.x);
-            const double hw = std::max(r, 0.5 * pixelWorld);
-            const double scale = e.axisKind.w > 0.5f ? 1.0 : crownScale; // the wood is not scaled
-            const double layer = std::min(1.0, scale * ci / (2.0 * hw * (alongLen + 2.0 * hw)));
+            // The strip as glsl/lod/strip.vert places it and its fragments cover it:
+            //   wood: half width r + ½ pixel, no caps (segments of a branch abut), alpha the
+            //     fraction of the pixel's width the branch covers (lod/needle_strip.frag);
+            //   a resolved twig: half width R, discarded past its ends, the chord profile
+            //     (ResolvedTwigProfile) with the twig's union as its sum, no crown scale;
+            //   an unresolved twig: half width ½ pixel, ends dilated alike, its union spread
+            //     evenly (clamped to opaque), times the crown overlap scale.
+            double hw, halfAlong, layer;
+            if (wood) {
+                hw = r + 0.5 * pixelWorld;
+                halfAlong = 0.5 * alongLen;
+                layer = 0;
+            } else if (twigsResolved) {
+                if (!(alongLen > 1e-9 * r)) continue; // end-on: the strip has no length to draw
+                hw = r;
+                halfAlong = 0.5 * alongLen;
+                layer = std::min(1.0, ci / (2.0 * hw * alongLen));
+            } else {
+                hw = 0.5 * pixelWorld;
+                halfAlong = 0.5 * alongLen + hw;
+                layer = crownScale * std::min(1.0, ci / (2.0 * hw * (alongLen + 2.0 * hw)));
+            }
             const glm::dvec2 mid = q0 + along * (0.5 * alongLen);
-            const double halfAlong = 0.5 * alongLen + hw;
             const double reach = halfAlong + hw;
             const int x0 = std::max(0, static_cast<int>((mid.x - reach + radius) / step));
             const int x1 = std::min(n - 1, static_cast<int>((mid.x + reach + radius) / step));
             const int y0 = std::max(0, static_cast<int>((mid.y - reach + radius) / step));
             const int y1 = std::min(n - 1, static_cast<int>((mid.y + reach + radius) / step));
+            const double widthPixels = 2.0 * r / pixelWorld;
             for (int y = y0; y <= y1; ++y)
                 for (int x = x0; x <= x1; ++x) {
                     const glm::dvec2 s = glm::dvec2(-radius + (x + 0.5) * step, -radius + (y + 0.5) * step) - mid;
-                    if (std::abs(glm::dot(s, along)) <= halfAlong && std::abs(glm::dot(s, across)) <= hw)
-                        transmittance[static_cast<std::size_t>(y) * n + x] *= static_cast<float>(1.0 - layer);
+                    const double u = glm::dot(s, across);
+                    if (!(std::abs(glm::dot(s, along)) <= halfAlong && std::abs(u) <= hw)) continue;
+                    double alpha = layer;
+                    if (wood) {
+                        const double d = u / pixelWorld;
+                        alpha = std::clamp(std::min(d + 0.5 * widthPixels, 0.5) - std::max(d - 0.5 * widthPixels, -0.5), 0.0, 1.0);
+                    } else if (twigsResolved) {
+                        alpha = resolvedProfile.at(layer, u / hw);
+                    }
+                    transmittance[static_cast<std::size_t>(y) * n + x] *= static_cast<float>(1.0 - alpha);
                 }
         }
         double covered = 0;

@@ -101,12 +101,15 @@ struct TreeCrownHull {
 TreeCrownHull treeCrownHull(const TreeVolumeGrid& grid);
 
 // Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
-// of the direction tables, composited as level 3 draws it: every element a strip along its
-// projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
-// its coverage C_i(V) spread evenly (coverage[k * elements + i], glsl/lod/tree_coverage.comp),
-// the strips blended as independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld,
-// orthographic, samplesPerPixel^2 samples per pixel. With crownTwigs, each twig strip's alpha
-// is scaled by the crown overlap table as glsl/lod/strip.vert scales it (level 3 as drawn).
+// of the direction tables, composited as level 3 draws it (glsl/lod/strip.vert, twig_strip.frag,
+// needle_strip.frag): an unresolved twig a strip a pixel wide with ends dilated by half a
+// pixel, its coverage C_i(V) (coverage[k * elements + i], glsl/lod/tree_coverage.comp) spread
+// evenly; a resolved twig (R at least half a pixel) a strip of its width 2R, not dilated,
+// with the medium's chord profile across; the wood a strip of its width plus a pixel without
+// caps, each sample covered by the fraction of the pixel's width the branch covers; blended as
+// independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld, orthographic,
+// samplesPerPixel^2 samples per pixel. With crownTwigs, each unresolved twig strip's alpha is
+// scaled by the crown overlap table as glsl/lod/strip.vert scales it.
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel,
                                           const CrownOverlapLevel* crownTwigs = nullptr);

@@ -437,41 +437,26 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
                             100 * rel(signal(l4), signal(ref)), 100 * rel(l3.coverage, ref.coverage),
                             100 * rel(l3.meanRadiance(), ref.meanRadiance()), 100 * rel(signal(l3), signal(ref)));
             std::printf("\n");
-            // The complex pine at lim3's pixel: +7 / +14 % against level 3 from the side and the
-            // front, where level 3 as drawn (-5.7 % against level 0) and the composite of its
-            // strips that Ω is calibrated on (render::level3LayeredCoverage) part; level 3 is
-            // never drawn for it in auto (lim2 > 10 lim3: level 2 fades into 4), and against
-            // level 0 level 4 is +1…+8 % (+13…+18 % with Ω at 24 px): 15 % there, open (docs/lod.md).
-            // The species from above: level 4 -5.5 % (spruce, coverage and signal) and -5.8 %
-            // (Scots pine, signal) against level 3 since the wood is drawn without caps at its
-            // true coverage (level 3's wood -4 ... -10 %, docs/lod-accuracy.md) and Ω calibrated
-            // at 48 px: 7 % on the species, 5 % where level 0 checks it too.
-            // Since level 3's crown overlap table (issue #16) and Ω calibrated on level 3 with it
-            // (render/lod_tree.cpp step 6), measured at this 63-px footprint: level 4 against
-            // level 3 +5.2 / +7.2 / +5.5 % on the simple pine, where level 3 itself is -5 … -7 %
-            // against level 0 and level 4 only -1.3 / +0.1 / +0.0 %; the complex pine +16.3 %
-            // front (+11.2 % against level 0); the species within the 8 % below (docs/lod.md).
-            // 8 % (17 %) until level 3's footprint error at lim3 is taken out; against level 0
-            // the bound below stays.
-            const double vs3 = std::string(c.name) == "complex pine" ? 0.17 : 0.08;
-            EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), vs3) << c.name << " " << viewNames[v];
+            // Coverage and tree signal within 5 % of level 3 (issue #14) since Ω is calibrated on
+            // level 3's strips as drawn (render::level3LayeredCoverage: resolved twigs with their
+            // chord profile and no dilated ends, the wood's pixel fractions). Measured: -2.5 ...
+            // +4.1 % coverage on the pines (the complex pine from the front the most, +16.2 %
+            // before), -1.6 ... +0.9 % on the species (-3.2 ... -6.4 % before).
+            EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             // Light per covered area: within 5 % on the pines; the Scots pine seen from above was
             // +4.9 %, then +6.1 % after main's species changes (the light table averages 24 of its
             // 15 000 twigs, turned about the trunk): 7 % there, open (docs/lod.md). Then +9.3 %
             // once levels 3 and 4 drew the wood without caps between segments (level 3's wood
             // coverage -4 ... -10 %, level 4 vs 3 coverage within 3 % again, the light per
-            // covered area not taken apart yet; docs/lod-accuracy.md): 10 % on the species.
+            // covered area not taken apart yet; docs/lod-accuracy.md): 10 % on the species
+            // (measured now -3.9 ... -4.9 % the Scots pine, -5.6 ... -8.4 % the spruce: open).
             EXPECT_LT(std::abs(rel(l4.meanRadiance(), l3.meanRadiance())), c.levelZero ? 0.05 : 0.10)
                 << c.name << " " << viewNames[v];
-            EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), vs3) << c.name << " " << viewNames[v];
-            // Against the needles, level 4 is no worse than level 3 by more than 5 points (the
-            // complex pine's level 3 over-covers by 2-17 %, docs/lod-accuracy.md; what level 3
-            // gains, level 4 inherits).
-            // The complex pine from the front: level 4 +11.2 % against level 0, level 3 -4.4 %
-            // (7 points: the crown table Ω follows is fitted over azimuths; this view is one).
-            const double vs0 = std::string(c.name) == "complex pine" ? 0.07 : 0.05;
+            EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
+            // Against the needles, level 4 is no worse than level 3 by more than 5 points (what
+            // level 3 gains, level 4 inherits; the complex pine from the front was 7 points).
             EXPECT_LT(std::abs(rel(l4.coverage, ref.coverage)),
-                      std::abs(rel(l3.coverage, ref.coverage)) + (c.levelZero ? vs0 : vs3)); // species: ref is level 3
+                      std::abs(rel(l3.coverage, ref.coverage)) + 0.05); // species: ref is level 3
             if (c.levelZero) {
                 EXPECT_LT(std::abs(rel(l4.meanRadiance(), ref.meanRadiance())),
                           std::abs(rel(l3.meanRadiance(), ref.meanRadiance())) + 0.05);
@@ -714,4 +699,40 @@ TEST_F(LodTreeGl, LevelTwoFadesIntoLevelFourOnBothPaths) {
                 "CPU path: %.3f %% of pixels over 2/255, max %.4f\n", cs.lim2World, cs.treesPerLevel[2],
                 cs.treesPerLevel[3], cs.treesPerLevel[4], cs.treesFading, 100 * d.failFraction, d.maxAbs);
     EXPECT_TRUE(d.passed) << 100 * d.failFraction << " % of pixels over 2/255, max " << d.maxAbs;
+}
+
+// Level 4's Ω is calibrated on render::level3LayeredCoverage, level 3's strips composited on
+// the CPU: that model against level 3 as drawn (16 spp, 300 m away, the tree turned 0 so that
+// tree and world directions agree) at lim3's pixel, from four direction cells of the tables
+// (7 degrees below and above the horizontal, 39 and 61 degrees up). Before the model drew the resolved twigs'
+// chord profile undilated and the wood's pixel fractions as strip.vert / twig_strip.frag and
+// needle_strip.frag do, it over-covered the complex pine by 4-11 % and the simple pine by 3-7 %.
+TEST_F(LodTreeGl, Level3LayeredCoverageIsLevel3AsDrawn) {
+    for (int ci : {0, 1}) {
+        const TreeCase& c = kTreeCases[ci];
+        const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
+        const world::World w = world::buildWorld(s);
+        const forest::TreeModel& tree = w.prototypes[0].model;
+        const float pixel = static_cast<float>(render::level4PixelWorld(tree));
+        const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
+        const int size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / pixel));
+        render::NeedleTableCache cache(render::defaultTableCacheDir());
+        const render::LodPass pass(*shaders_, w, false, cache, {}, true);
+        const render::TreeVolumePrototype& p = pass.treeVolumes().prototype(0);
+        const auto r3 = levelRenderer(s, w, 3);
+        for (const glm::ivec2 cell : {glm::ivec2(5, render::kTreeDirCos / 2 - 1), glm::ivec2(12, render::kTreeDirCos / 2),
+                                      glm::ivec2(2, render::kTreeDirCos - 2), glm::ivec2(9, render::kTreeDirCos - 1)}) {
+            const int k = cell.y * render::kTreeDirAzimuth + cell.x;
+            const double cc = -1.0 + 2.0 * (cell.y + 0.5) / render::kTreeDirCos, sn = std::sqrt(1 - cc * cc);
+            const double az = 2.0 * 3.14159265358979 * (cell.x + 0.5) / render::kTreeDirAzimuth;
+            const glm::vec3 V(static_cast<float>(sn * std::cos(az)), static_cast<float>(cc), static_cast<float>(sn * std::sin(az)));
+            const Measure l3 = measure(*r3, w, V, 300.0f, pixel, size, 16, 1);
+            const double drawn = l3.coverage * pixel * pixel, model = p.layeredCoverage[static_cast<std::size_t>(k)];
+            std::printf("[lod4] %s cell (%d, %d), cos %.3f: level 3's layered model %.3f m^2, drawn %.3f m^2 (%+.1f %%)\n",
+                        c.name, cell.x, cell.y, cc, model, drawn, 100 * (model / drawn - 1));
+            // Measured -3.4 ... -0.6 %: the chord profile is the medium's of uniform density
+            // ∝ 1/ρ, not the tabulated twig's.
+            EXPECT_LT(std::abs(model / drawn - 1), 0.05) << c.name << " cell " << cell.x << ", " << cell.y;
+        }
+    }
 }
