@@ -8,7 +8,8 @@
 // clumping index of one direction 4-6 % off on the simple pine: the rays alias its branches). A tree drawn as a
 // square of whole pixels then keeps exactly this coverage, at any size below a pixel.
 // Also, for the clumping calibration (render/lod_tree.cpp), A(V) with the extinction scaled
-// by each of TREE_CLUMPING_STEPS factors Ω_j = 2^((j - 4) / 2): clumping[k * 8 + j].
+// by each of TREE_CLUMPING_STEPS factors Ω_j = 2^((j - 4) / 2) on the twigs' share of the
+// depth (the wood's left alone): clumping[k * 8 + j].
 #include "lib/tree.glsl"
 #include "lod/tree_elements.glsl"
 
@@ -47,8 +48,12 @@ void main() {
             TreeMarch m = treeVolumeMarch(uDensity, vol, o, -V, g.xz);
             covered += 1.0 - m.transmittance;
             twig += m.twig;
+            // Ω scales the twigs' depth only: level 3 draws the wood at its true coverage, not
+            // clumped (the same steps, so the depths add exactly).
             float tau = -log(max(m.transmittance, 1e-30));
-            for (int j = 0; j < TREE_CLUMPING_STEPS; ++j) scaled[j] += 1.0 - exp(-exp2(0.5 * float(j - 4)) * tau);
+            float tauWood = min(-log(max(treeVolumeMarch(uDensity, vol, o, -V, vec2(0.0, g.z)).transmittance, 1e-30)), tau);
+            for (int j = 0; j < TREE_CLUMPING_STEPS; ++j)
+                scaled[j] += 1.0 - exp(-exp2(0.5 * float(j - 4)) * (tau - tauWood) - tauWood);
         }
     for (int j = 0; j < TREE_CLUMPING_STEPS; ++j) clumping[idx * TREE_CLUMPING_STEPS + j] = scaled[j] * h * h;
     result[idx] = vec4(covered * h * h, covered > 0.0 ? twig / covered : 1.0, 0.0, 0.0);

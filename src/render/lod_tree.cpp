@@ -450,8 +450,8 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
         const double x = std::clamp(2.0 * logOmega + 4.0, 0.0, kClumpingSteps - 1.0);
         const int j = std::min(static_cast<int>(x), kClumpingSteps - 2);
         p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(a[j] + (x - j) * (a[j + 1] - a[j]));
+        // The twigs' factor only (tree_opacity.comp): level 3's wood is drawn at its coverage.
         p.directionTable[static_cast<std::size_t>(k)].x *= p.clumping[static_cast<std::size_t>(k)];
-        p.directionTable[static_cast<std::size_t>(k)].z *= p.clumping[static_cast<std::size_t>(k)];
     }
     const auto t6 = now();
     p.madeMs = ms(t0, t6);

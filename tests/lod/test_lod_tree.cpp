@@ -381,7 +381,7 @@ TEST_F(LodTreeGl, TablesMatchTheirDefinitions) {
         double worstCalibration = 0, minOmega = 1e9, maxOmega = 0;
         for (std::size_t k = 0; k < cells; ++k) {
             const glm::vec4 d = p.directionTable[k];
-            meanG += glm::dvec2(d.x, d.z) / double(p.clumping[k]) / double(cells);
+            meanG += glm::dvec2(d.x / double(p.clumping[k]), d.z) / double(cells); // Ω on the twigs only
             minOmega = std::min(minOmega, double(p.clumping[k]));
             maxOmega = std::max(maxOmega, double(p.clumping[k]));
             // The clumping index makes the marched coverage level 3's layered composite: A(V)
@@ -441,7 +441,7 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             // level 3's strips as drawn (render::level3LayeredCoverage: resolved twigs with their
             // chord profile and no dilated ends, the wood's pixel fractions). Measured: -2.5 ...
             // +4.1 % coverage on the pines (the complex pine from the front the most, +16.2 %
-            // before), -1.6 ... +0.9 % on the species (-3.2 ... -6.4 % before).
+            // before), -1.9 ... +0.4 % on the species (-3.2 ... -6.4 % before).
             EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             // Light per covered area: within 5 % on the pines; the Scots pine seen from above was
             // +4.9 %, then +6.1 % after main's species changes (the light table averages 24 of its
@@ -449,7 +449,10 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             // once levels 3 and 4 drew the wood without caps between segments (level 3's wood
             // coverage -4 ... -10 %, level 4 vs 3 coverage within 3 % again, the light per
             // covered area not taken apart yet; docs/lod-accuracy.md): 10 % on the species
-            // (measured now -3.9 ... -4.9 % the Scots pine, -5.6 ... -8.4 % the spruce: open).
+            // Since Ω scales the twigs' extinction only (tree_opacity.comp; it scaled the wood's
+            // too): the spruce -5.6 ... -8.4 % -> -1.4 ... -0.6 %, the Scots pine -3.9 / -4.9 /
+            // -0.6 % -> +3.3 / +2.5 / +9.1 % (from above: open, not the light table's sample
+            // size: 96 twigs and 32 segments left it at +8.3 %).
             EXPECT_LT(std::abs(rel(l4.meanRadiance(), l3.meanRadiance())), c.levelZero ? 0.05 : 0.10)
                 << c.name << " " << viewNames[v];
             EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
