@@ -105,14 +105,16 @@ LodLimits treeLodLimits(const LodLimits& resolved, const scene::LodSettings& lod
 // table's coverage (render/crown_overlap.hpp) and level 4's Ω follows it: the Scots pine's level
 // 4 against level 3 at 24 px went 0.322 -> 0.373 (signal -17.3 -> -19.2 %), at 48 px 0.277 ->
 // 0.319, levels 2-3's 0.15 -> 0.16 (tests/lod/test_lod_limits); level 4 is still chosen only at
-// lim3's 48 px and below. Left: an absolute, per-prototype error target.
+// lim3's 48 px and below. Since Ω is fitted on level 3's strips as drawn and on the twigs only
+// (branch crownfit), 0.332 at 24 px (signal -11.9 %) and 0.283 at 48 px, levels 2-3's 0.163 /
+// 0.144: the margin is 0.2 again. Left: an absolute, per-prototype error target.
 // The density grid has kTreeVolumeGridCells cells along that extent, one per pixel at lim3
 // (two at kTreeVolumeCells pixels): 24 cells blurred the optical depth of the complex pine's
 // branches over two pixels and covered 6-10 % more than level 3.
 constexpr int kTreeVolumeCells = 24;
 constexpr int kTreeVolumeGridCells = 48;
 constexpr double kLevel4TreePixels = 48;
-constexpr double kLevel4ErrorMargin = 0.25;
+constexpr double kLevel4ErrorMargin = 0.2;
 double treeVolumeCellWorld(const forest::TreeModel& tree); // largest extent / kTreeVolumeCells
 // Lim3's pixel in tree space: largest extent / kLevel4TreePixels (the tree's size at lim3).
 double level4PixelWorld(const forest::TreeModel& tree);
