@@ -54,7 +54,10 @@ struct TreeVolume {
 
 // The ray's entry and exit distances through the box [lo, hi] (slab test); t1 < t0: missed.
 vec2 treeBoxInterval(vec3 lo, vec3 hi, vec3 origin, vec3 dir) {
-    vec3 inv = 1.0 / max(abs(dir), vec3(1e-12)) * sign(dir + vec3(1e-30));
+    // A component exactly 0 (a table direction on the horizon) taken as 1e-12: with
+    // sign(dir + 1e-30) the interval came out empty there on llvmpipe (the horizon cells'
+    // marched coverage 0, their clumping index at its clamp).
+    vec3 inv = 1.0 / mix(dir, vec3(1e-12), lessThan(abs(dir), vec3(1e-12)));
     vec3 a = (lo - origin) * inv, b = (hi - origin) * inv;
     vec3 tNear = min(a, b), tFar = max(a, b);
     float t0 = max(max(tNear.x, tNear.y), max(tNear.z, 0.0));

@@ -47,6 +47,8 @@ uniform float uTwigRadius; // R = l sin(phi), tree space
 out vec4 vTwigLight;
 out float vTwigGain;
 out float vCrownScale; // unresolved: lod/crown_overlap.glsl at this end
+flat out float vTipWorld; // resolved: the last cone's needles past the axis, l cos(phi) - dh/2
+out float vChordDepthScale; // resolved: the chords' depth scale at this end (lod/twig_light.glsl)
 #endif
 
 out vec3 vPositionWorld;
@@ -148,6 +150,13 @@ void main() {
     vAcrossPixels = side * hw / pixelWorld;
     vWidthPixels = 2.0 * re / pixelWorld;
 #endif
+#if ITEM_KIND == 2
+    // A resolved twig: the last cone's needles reach l cos(phi) past its apex, (n - 1/2) dh
+    // along the axis (forest/twig.cpp), so the strip goes on past the cylinder's top
+    // (lod/twig_strip.frag spreads the twig's union over the cylinder and this tip).
+    vTipWorld = max(uNeedles.z * s * cos(uNeedles.w) - 0.5 * vConeSpacingWorld, 0.0);
+    if (top && vResolved > 0.5) ext = max(ext, vTipWorld * sv);
+#endif
     vec3 p = pe + side * hw * across + (top ? ext : -ext) * along;
 
 #if ITEM_KIND == 1
@@ -186,10 +195,17 @@ void main() {
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;
     vCrownScale = 1.0;
+    vChordDepthScale = 1.0;
+#if !TWIG_SELF_SHADOWING
+    // Resolved: the twig's union over the strip, in its chords' optical depth (V at this end).
+    if (vResolved > 0.5)
+        vChordDepthScale =
+            lodTwigResolvedDepthScale(normalize(eye - pe), axis, len, vTipWorld, vConeSpacingWorld, s);
+#endif
     if (vResolved < 0.5) {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
-        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
+        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, 1.0, s, vConeSpacingWorld, uDiffuse * vTint,
                                   sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
         // The crown's twigs overlap in a correlated way below the pixel (edge-on whorls).

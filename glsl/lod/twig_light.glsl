@@ -29,20 +29,43 @@ uniform vec4 uNeedles; // N, r, l (tree space), phi (rad)
 #endif
 
 #if !TWIG_SELF_SHADOWING
-// A resolved chord's opacity: the medium's chord profile across the width (twigChordOpacity,
-// within 5.3 % per chord of the explicit needles, docs/twig.md), scaled so that its width
-// average is the table's opacity (4 chords, 4-point Gauss-Legendre as the width average).
-float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float tableOpacity) {
-    float mean = 0.0;
-    for (int i = 0; i < 4; ++i) {
+// A resolved twig's chords: the medium's chord profile across the width (twigChordOpacity,
+// within 5.3 % per chord of the explicit needles, docs/twig.md) with its optical depth scaled
+// by k, 1 - (1 - a(u))^k (Beer-Lambert in the number of needles), k such that the width average
+// is meanOpacity. The width average by 8-point Gauss-Legendre in x = sin(pi/2 t^3) as
+// twigShadeWidthAveragedNodes: within 0.6 % of the exact mean of 1 - e^(-k tau(u)) for the
+// medium's profile at every k, where 4 points were up to 8 % under (docs/lod.md). Scaling the
+// opacity itself (a(u) k, at most 1) lost what the dense middle chords could not take.
+float lodTwigChordDepthScale(vec3 V, vec3 axis, TwigParams p, float meanOpacity) {
+    float depth[8], weight[8];
+    for (int i = 0; i < 8; ++i) {
         float x, wt;
-        gaussLegendreNode(4, (i < 2) ? 1 - i : i - 2, x, wt);
-        float t = (i < 2) ? -x : x;
+        gaussLegendreNode(8, (i < 4) ? 3 - i : i - 4, x, wt);
+        float t = (i < 4) ? -x : x;
         float psi = 0.5 * TWIG_PI * t * t * t;
-        mean += 0.5 * wt * cos(psi) * 1.5 * TWIG_PI * t * t * twigChordOpacity(V, axis, sin(psi), p);
+        weight[i] = 0.5 * wt * cos(psi) * 1.5 * TWIG_PI * t * t;
+        depth[i] = -log(max(1.0 - twigChordOpacity(V, axis, sin(psi), p), 1e-6));
     }
-    float chord = twigChordOpacity(V, axis, clamp(across, -1.0, 1.0), p);
-    return clamp(chord * tableOpacity / max(mean, 1e-6), 0.0, 1.0);
+    // The mean m(k) = sum w (1 - e^(-k tau)) rises and is concave in k: after the first step
+    // Newton's iterates approach the root from below (start: the medium's own k = 1).
+    float target = clamp(meanOpacity, 0.0, 0.999);
+    float k = 1.0;
+    for (int it = 0; it < 12; ++it) {
+        float m = 0.0, dm = 0.0;
+        for (int i = 0; i < 8; ++i) {
+            float e = exp(-k * depth[i]);
+            m += weight[i] * (1.0 - e);
+            dm += weight[i] * depth[i] * e;
+        }
+        k = max(k + (target - m) / max(dm, 1e-12), 0.0);
+    }
+    return k;
+}
+
+// The opacity of the chord at `across` (of R) with its depth scaled by depthScale.
+float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float depthScale) {
+    float a = twigChordOpacity(V, axis, clamp(across, -1.0, 1.0), p);
+    return 1.0 - pow(max(1.0 - a, 1e-6), depthScale);
 }
 #endif
 
@@ -53,15 +76,17 @@ float lodTwigChordOpacity(vec3 V, vec3 axis, float across, TwigParams p, float t
 // (lib/twig.glsl twigShadeVisible, lod/twig_table.glsl: measured against the explicit needles
 // in tests/twig, docs/twig.md), the same mean per covered area on every chord of a resolved
 // twig. With it, the needle-normalised medium with shadow rays (twigShade).
-vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float scale, float coneSpacingWorld, vec3 kd,
-                  vec4 sunVisible, float skyVisible) {
+// resolvedDepthScale (resolved, without self-shadowing): the chords' depth scale k,
+// lodTwigResolvedDepthScale (lod/strip.vert); unused elsewhere.
+vec4 lodTwigLight(vec3 V, vec3 axis, float across, bool resolved, float resolvedDepthScale, float scale,
+                  float coneSpacingWorld, vec3 kd, vec4 sunVisible, float skyVisible) {
     TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
                               uShininess);
     vec3 radiance = vec3(0.0);
 #if !TWIG_SELF_SHADOWING
     TwigVisibility vis = twigVisibility(dot(V, axis), p.coneSpacing / p.needleLength,
                                          1.0 + 2.0 * p.needleRadius / p.twigRadius);
-    float opacity = resolved ? lodTwigChordOpacity(V, axis, across, p, vis.opacity) : vis.opacity;
+    float opacity = resolved ? lodTwigChordOpacity(V, axis, across, p, resolvedDepthScale) : vis.opacity;
     float lightScale = opacity / max(vis.opacity, 1e-6); // the light per covered area is the table's
     for (int i = 0; i < frame.counts.x; ++i) {
         TwigShading t = twigShadeVisible(frame.sunDirToLight[i].xyz, V, axis, p, vis);
@@ -108,15 +133,32 @@ float lodTwigWidthOpacity(vec3 V, vec3 axis, float scale, float coneSpacingWorld
 // (render::twigOverlapTable), instead of the medium's width-averaged opacity over the
 // cylinder's projected area (which treats the cones as independent layers). The returned
 // gain g multiplies the coverage; the light keeps its mean per covered area.
-float lodTwigUnionGain(vec3 V, vec3 axis, float lengthWorld, float coneSpacingWorld, float scale, float opacity) {
-    if (!(opacity > 0.0)) return 0.0;
+float lodTwigUnionArea(vec3 V, vec3 axis, float lengthWorld, float coneSpacingWorld, float scale) {
     float cv = dot(V, axis);
     float n = max(floor(lengthWorld / max(coneSpacingWorld, 1e-30) + 0.5), 1.0);
     float l = uNeedles.z * scale, r = uNeedles.y * scale;
-    float twigArea = twigUnionFraction(n, coneSpacingWorld / l, cv, uNeedles.w) * n * coneUnion(cv) * uNeedles.x * r * l;
-    float twigRadius = l * sin(uNeedles.w);
-    float mediumArea = opacity * needleProjectedArea(V, axis, twigRadius, lengthWorld);
-    return twigArea / max(mediumArea, 1e-30);
+    return twigUnionFraction(n, coneSpacingWorld / l, cv, uNeedles.w) * n * coneUnion(cv) * uNeedles.x * r * l;
 }
+
+float lodTwigUnionGain(vec3 V, vec3 axis, float lengthWorld, float coneSpacingWorld, float scale, float opacity) {
+    if (!(opacity > 0.0)) return 0.0;
+    float twigRadius = uNeedles.z * scale * sin(uNeedles.w);
+    float mediumArea = opacity * needleProjectedArea(V, axis, twigRadius, lengthWorld);
+    return lodTwigUnionArea(V, axis, lengthWorld, coneSpacingWorld, scale) / max(mediumArea, 1e-30);
+}
+
+#if !TWIG_SELF_SHADOWING
+// A resolved twig (lod/twig_strip.frag) carries the explicit twig's union as the unresolved
+// strips do, over the sides of its cylinder (no caps: the strip is discarded past its ends)
+// and the last cone's tip beyond it (tipWorld, lod/strip.vert): its chords' depth scale k.
+float lodTwigResolvedDepthScale(vec3 V, vec3 axis, float lengthWorld, float tipWorld, float coneSpacingWorld,
+                                float scale) {
+    TwigParams p = twigParams(uNeedles.x, uNeedles.y * scale, uNeedles.z * scale, uNeedles.w, coneSpacingWorld,
+                              uShininess);
+    float sides = 2.0 * p.twigRadius * (lengthWorld + tipWorld) * length(cross(axis, V));
+    float mean = lodTwigUnionArea(V, axis, lengthWorld, coneSpacingWorld, scale) / max(sides, 1e-30);
+    return lodTwigChordDepthScale(V, axis, p, mean);
+}
+#endif
 
 #endif

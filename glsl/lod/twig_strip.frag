@@ -2,7 +2,9 @@
 // Level 3: a twig (seed §4.2.3) drawn as a strip over its cylinder of radius R = l sin(phi)
 // (glsl/lod/strip.vert with ITEM_KIND 2). At least a pixel wide, the fragment's eye ray
 // crosses the cylinder on the chord at offset vAcross * R (the sign along axis x V, as
-// twigShade expects): twigShade gives that chord's opacity and light (lod/twig_light.glsl).
+// twigShade expects): that chord's opacity, its optical depth scaled so that the strip (the
+// cylinder and the last cone's tip past it) carries the explicit twig's union, and the table's
+// light per covered area (lod/twig_light.glsl).
 // Narrower than a pixel, a fragment stands for the whole width: the width average, which does
 // not change along the strip, comes from the vertices (vTwigLight, vTwigGain), times the
 // cylinder's share of the strip (vCoverage) normalised to the twig's true union, times the
@@ -26,6 +28,8 @@ flat in float vResolved;
 flat in vec3 vTint;
 flat in float vScale;
 flat in float vConeSpacingWorld;
+flat in float vTipWorld; // lod/strip.vert: the last cone's reach past the cylinder
+in float vChordDepthScale; // resolved: the chords' depth scale k (lod/twig_light.glsl)
 #if SKY_OCCLUSION
 in float vSkyVisible; // lib/sky_occlusion.glsl, from the strip's ends
 #else
@@ -37,24 +41,12 @@ flat in float vFade; // the draw record's cross-fade weight (lod/lod_items.glsl)
 
 void main() {
     if (vResolved > 0.5) {
-        if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld) discard;
+        if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld + vTipWorld) discard;
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
         vec3 axis = normalize(vAxisWorld);
-        vec4 c = lodTwigLight(V, axis, vAcross, true, vScale, vConeSpacingWorld, uDiffuse * vTint,
-                              sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible);
-#if !TWIG_SELF_SHADOWING
-        // Normalised to the explicit twig's union as the unresolved strips are (the medium's
-        // chords cover the cylinder, which stops short of the last cone's tips: the sun's
-        // view of one pine cast 5.5 % too little shadow, tests/shadow); light per covered
-        // area kept, a chord never more than opaque.
-        // The resolved strip draws the cylinder's sides only (no caps, discarded past its
-        // ends), so the union goes to the sides' area.
-        float gain = lodTwigUnionGain(V, axis, vLengthWorld, vConeSpacingWorld, vScale,
-                                      lodTwigWidthOpacity(V, axis, vScale, vConeSpacingWorld))
-                   * needleProjectedArea(V, axis, vRadiusWorld, vLengthWorld)
-                   / max(2.0 * vRadiusWorld * vLengthWorld * length(cross(axis, V)), 1e-30);
-        c *= min(gain, 1.0 / max(c.a, 1e-6));
-#endif
+        // The twig's union over the strip, in the chords' optical depth (lod/strip.vert).
+        vec4 c = lodTwigLight(V, axis, vAcross, true, vChordDepthScale, vScale, vConeSpacingWorld,
+                              uDiffuse * vTint, sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible);
         outColor = finishFragment(vFade * c);
         return;
     }

@@ -203,6 +203,7 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
     const double twigRadius = tree.cone.rimRadiusWorld;
     // glsl/lod/strip.vert: a twig at least a pixel wide is drawn resolved.
     const bool twigsResolved = twigRadius >= 0.5 * pixelWorld;
+    const double tipReach = tree.cone.axialReachWorld; // l cos φ past the last cone's apex
     for (int k = 0; k < cells; ++k) {
         const int ia = k % kTreeDirAzimuth, ic = k / kTreeDirAzimuth;
         const double c = -1.0 + 2.0 * (ic + 0.5) / kTreeDirCos, sn = std::sqrt(std::max(0.0, 1.0 - c * c));
@@ -231,11 +232,12 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
             // The strip as glsl/lod/strip.vert places it and its fragments cover it:
             //   wood: half width r + ½ pixel, no caps (segments of a branch abut), alpha the
             //     fraction of the pixel's width the branch covers (lod/needle_strip.frag);
-            //   a resolved twig: half width R, discarded past its ends, the chord profile
-            //     (ResolvedTwigProfile) with the twig's union as its sum, no crown scale;
+            //   a resolved twig: half width R, from its base to the last cone's reach past
+            //     the cylinder (l cos φ − dh/2), the chord profile (ResolvedTwigProfile) with
+            //     the twig's union as its sum, no crown scale;
             //   an unresolved twig: half width ½ pixel, ends dilated alike, its union spread
             //     evenly (clamped to opaque), times the crown overlap scale.
-            double hw, halfAlong, layer;
+            double hw, halfAlong, layer, drawnAlong = alongLen;
             if (wood) {
                 hw = r + 0.5 * pixelWorld;
                 halfAlong = 0.5 * alongLen;
@@ -243,14 +245,15 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
             } else if (twigsResolved) {
                 if (!(alongLen > 1e-9 * r)) continue; // end-on: the strip has no length to draw
                 hw = r;
-                halfAlong = 0.5 * alongLen;
-                layer = std::min(1.0, ci / (2.0 * hw * alongLen));
+                drawnAlong = alongLen / len * (len + std::max(tipReach - 0.5 * e.params.y, 0.0));
+                halfAlong = 0.5 * drawnAlong;
+                layer = std::min(1.0, ci / (2.0 * hw * drawnAlong));
             } else {
                 hw = 0.5 * pixelWorld;
                 halfAlong = 0.5 * alongLen + hw;
                 layer = crownScale * std::min(1.0, ci / (2.0 * hw * (alongLen + 2.0 * hw)));
             }
-            const glm::dvec2 mid = q0 + along * (0.5 * alongLen);
+            const glm::dvec2 mid = q0 + along * (0.5 * drawnAlong);
             const double reach = halfAlong + hw;
             const int x0 = std::max(0, static_cast<int>((mid.x - reach + radius) / step));
             const int x1 = std::min(n - 1, static_cast<int>((mid.x + reach + radius) / step));

@@ -46,10 +46,13 @@ static_assert(sizeof(TreeElementGpu) == 48, "TreeElementGpu must match glsl/lod/
 std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree);
 
 // Direction tables (glsl/lib/tree.glsl treeDirectionCoord): equal solid-angle cells.
-// 16 x 8 cells: 32 x 16 took 27 s of start-up for the Norway spruce's 21 826 elements
-// (coverage 4.7 s, level 3's layered composite 22 s).
+// 16 x 9 cells: 32 x 16 took 27 s of start-up for the Norway spruce's 21 826 elements
+// (coverage 4.7 s, level 3's layered composite 22 s). An odd count of cos cells puts one on
+// the horizon, where level 3's coverage dips (whorls edge-on: the complex pine 198 m^2 at
+// cos 0, 212 / 222 at cos -/+0.125); 8 cells, centred at +-0.125, interpolated over the dip
+// (level 4 +5.9 % against level 3 there, docs/lod.md).
 constexpr int kTreeDirAzimuth = 16;
-constexpr int kTreeDirCos = 8;
+constexpr int kTreeDirCos = 9;
 // Light table nodes (treeLightCoord): cos θ_V, cos θ_L, azimuth between them.
 constexpr int kTreeLightView = 10, kTreeLightLight = 10, kTreeLightAzimuth = 8;
 // How many twigs and wood segments (evenly spread over the prototype's lists) the light

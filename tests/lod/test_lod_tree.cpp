@@ -440,9 +440,10 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
             std::printf("\n");
             // Coverage and tree signal within 5 % of level 3 (issue #14) since Ω is calibrated on
             // level 3's strips as drawn (render::level3LayeredCoverage: resolved twigs with their
-            // chord profile and no dilated ends, the wood's pixel fractions). Measured: -2.5 ...
-            // +4.1 % coverage on the pines (the complex pine from the front the most, +16.2 %
-            // before), -1.9 ... +0.4 % on the species (-3.2 ... -6.4 % before).
+            // chord profile and no dilated ends, the wood's pixel fractions). Measured: -3.4 ...
+            // +3.7 % coverage on the pines (+16.2 % before, the complex pine from the front; +5.9 %
+            // there with 8 cos cells, none on the horizon, where level 3's coverage dips),
+            // -0.3 ... +3.0 % on the species (-3.2 ... -6.4 % before).
             EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             // Light per covered area: within 5 % on the pines; the Scots pine seen from above was
             // +4.9 %, then +6.1 % after main's species changes (the light table averages 24 of its
@@ -815,9 +816,10 @@ TEST_F(LodTreeGl, Level3LayeredCoverageIsLevel3AsDrawn) {
             const double drawn = l3.coverage * pixel * pixel, model = p.layeredCoverage[static_cast<std::size_t>(k)];
             std::printf("[lod4] %s cell (%d, %d), cos %.3f: level 3's layered model %.3f m^2, drawn %.3f m^2 (%+.1f %%)\n",
                         c.name, cell.x, cell.y, cc, model, drawn, 100 * (model / drawn - 1));
-            // Measured -3.4 ... -0.6 %: the chord profile is the medium's of uniform density
-            // ∝ 1/ρ, not the tabulated twig's.
-            EXPECT_LT(std::abs(model / drawn - 1), 0.05) << c.name << " cell " << cell.x << ", " << cell.y;
+            // Measured -0.8 ... +0.1 % (the chord profile is the medium's of density ∝ 1/ρ, not
+            // the tabulated twig's); -3.4 ... -0.6 % while the drawn chords' width mean came from
+            // 4 Gauss-Legendre points, up to 8 % under their exact mean (lod/twig_light.glsl).
+            EXPECT_LT(std::abs(model / drawn - 1), 0.02) << c.name << " cell " << cell.x << ", " << cell.y;
         }
     }
 }

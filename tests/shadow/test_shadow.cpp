@@ -156,12 +156,13 @@ TEST_F(ShadowGl, GroundTransmittanceUnderOnePineAtEachLevelMatchesExplicitNeedle
     double occludedRef = 0;
     for (const glm::vec4& p : points) occludedRef += (1.0 - reference.transmittance(glm::dvec3(p))) * cellArea;
     ASSERT_GT(occludedRef, 1.0); // m^2: the shadow is on the grid
-    // Goal 5 % (issue #15), met by levels 0-2 (texel 5 cm: level 2's cones drawn resolved) and
-    // by level 4, which casts through its own volume (glsl/lod/tree_volume.frag, SHADOW_CASTER):
-    // -1.4 % here, -1.3 ... -1.9 % at 256-2048 texels. Level 3: -4.8 % here (-1.1 / -5.0 /
-    // -5.1 % at 256 / 512 / 2048 texels) since its resolved twigs are normalised to the explicit
-    // twig's union as the sub-pixel strips are (lod/twig_strip.frag; it was -5.45 %, the
-    // medium's cylinder stopping short of the last cone's tips; docs/shadows.md).
+    // Goal 5 % (issue #15), met at every level. Level 4 casts through its own volume
+    // (glsl/lod/tree_volume.frag, SHADOW_CASTER): -0.1 % here, -0.4 ... +0.0 % at 256-2048
+    // texels. Level 3: -1.5 % here (-0.8 / -1.5 / -1.7 % at 256 / 512 / 2048 texels) since its
+    // resolved twigs reach the last cone's tips and carry the twig's union in their chords'
+    // optical depth (lod/strip.vert, lod/twig_light.glsl); it was -4.8 % (-1.1 ... -5.1 %), the
+    // union spread over the cylinder alone and clamped where the chords were dense
+    // (docs/shadows.md).
     const double bound[5] = {0.05, 0.05, 0.05, 0.05, 0.05};
     for (int level = 0; level <= 4; ++level) {
         const std::vector<glm::vec4> v = groundVisibility(s, std::to_string(level), points, &renderer);
