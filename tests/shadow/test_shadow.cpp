@@ -157,7 +157,7 @@ TEST_F(ShadowGl, GroundTransmittanceUnderOnePineAtEachLevelMatchesExplicitNeedle
     for (const glm::vec4& p : points) occludedRef += (1.0 - reference.transmittance(glm::dvec3(p))) * cellArea;
     ASSERT_GT(occludedRef, 1.0); // m^2: the shadow is on the grid
     // Goal 5 % (issue #15), met at every level. Level 4 casts through its own volume
-    // (glsl/lod/tree_volume.frag, SHADOW_CASTER): -0.1 % here, -0.4 ... +0.0 % at 256-2048
+    // (glsl/lod/tree_volume.frag, SHADOW_CASTER): -0.1 % here, -0.6 ... -0.1 % at 256-2048
     // texels. Level 3: -1.5 % here (-0.8 / -1.5 / -1.7 % at 256 / 512 / 2048 texels) since its
     // resolved twigs reach the last cone's tips and carry the twig's union in their chords'
     // optical depth (lod/strip.vert, lod/twig_light.glsl); it was -4.8 % (-1.1 ... -5.1 %), the
