@@ -65,6 +65,9 @@ flat out float vConeSpacingWorld;
 flat out float vFade;         // the record's cross-fade weight (lod/lod_items.glsl)
 #if SKY_OCCLUSION
 out float vSkyVisible; // the sky's visibility through the crown at this end
+#if ITEM_KIND == 2
+flat out vec2 vSkyEnds; // twig: S over the cones at the base (x) and the top (y)
+#endif
 #else
 float vSkyVisible;     // 1: no varying without occlusion
 #endif
@@ -186,8 +189,16 @@ void main() {
     vHeightTree = top ? baseTree.y + lenTree * axisTree.y : baseTree.y;
 #endif
 #if ITEM_KIND == 2
-    // Over the needles of a cone at this end (lib/sky_occlusion.glsl), as levels 0-2 take it.
-    vSkyVisible = skyVisibilityNeedles(top ? baseTree + axisTree * lenTree : baseTree, axisTree, uNeedles.z, uNeedles.w);
+    // Over the needles of a cone at each end (lib/sky_occlusion.glsl), as levels 0-2 take it.
+    // Both ends at every vertex: a resolved strip's vertices lie past the covered span by
+    // unequal dilations (R / s_v below, the tip above), so lod/twig_strip.frag interpolates
+    // over the covered span itself; the unresolved strips keep the per-end varying.
+    float skyBase = skyVisibilityNeedles(baseTree, axisTree, uNeedles.z, uNeedles.w);
+    float skyTop = skyVisibilityNeedles(baseTree + axisTree * lenTree, axisTree, uNeedles.z, uNeedles.w);
+    vSkyVisible = top ? skyTop : skyBase;
+#if SKY_OCCLUSION
+    vSkyEnds = vec2(skyBase, skyTop);
+#endif
 #else
     vSkyVisible = skyVisibility(top ? baseTree + axisTree * lenTree : baseTree);
 #endif

@@ -32,6 +32,7 @@ flat in float vTipWorld; // lod/strip.vert: the last cone's reach past the cylin
 in float vChordDepthScale; // resolved: the chords' depth scale k (lod/twig_light.glsl)
 #if SKY_OCCLUSION
 in float vSkyVisible; // lib/sky_occlusion.glsl, from the strip's ends
+flat in vec2 vSkyEnds; // resolved: S over the cones at the base (x) and the top (y)
 #else
 const float vSkyVisible = 1.0;
 #endif
@@ -44,9 +45,19 @@ void main() {
         if (vAlongWorld < 0.0 || vAlongWorld > vLengthWorld + vTipWorld) discard;
         vec3 V = normalize(frame.eyeWorld.xyz - vPositionWorld);
         vec3 axis = normalize(vAxisWorld);
+#if SKY_OCCLUSION
+        // S from the base's cones to the top's over the covered span [0, n dh + tip], each
+        // cone's share of it alike as the explicit needles weigh them (not over the vertices'
+        // span: dilated R / s_v below and by the tip above, it put a twig seen near end-on at
+        // its top's S, the crown's rim; level 3 then kept 1.074 of level 0's occluded sky).
+        float t = clamp(vAlongWorld / max(vLengthWorld + vTipWorld, 1e-30), 0.0, 1.0);
+        float skyVisible = mix(vSkyEnds.x, vSkyEnds.y, t);
+#else
+        float skyVisible = 1.0;
+#endif
         // The twig's union over the strip, in the chords' optical depth (lod/strip.vert).
         vec4 c = lodTwigLight(V, axis, vAcross, true, vChordDepthScale, vScale, vConeSpacingWorld,
-                              uDiffuse * vTint, sunVisibility(vPositionWorld, vec3(0.0)), vSkyVisible);
+                              uDiffuse * vTint, sunVisibility(vPositionWorld, vec3(0.0)), skyVisible);
         outColor = finishFragment(vFade * c);
         return;
     }
