@@ -4,6 +4,7 @@
 #include "render/tree_volume_cache.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -427,11 +428,29 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
     glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMin"), 1, &p.grid.min.x);
     glProgramUniform3fv(oid, glGetUniformLocation(oid, "uGridMax"), 1, &p.grid.max.x);
     glProgramUniform1f(oid, glGetUniformLocation(oid, "uGridCell"), p.grid.cellWorld);
+    const int rays = kTreeOpacityRays;
+    glProgramUniform1i(oid, glGetUniformLocation(oid, "uRays"), rays);
     glUseProgram(oid);
     glBindTextureUnit(0, density.id());
     glBindTextureUnit(1, directions.id());
-    std::vector<float> scaled(static_cast<std::size_t>(dirCells) * kClumpingSteps);
-    p.opacityTable = dispatchRead(dirCells, 16, dirCells, &scaled);
+    // Per cell and row of rays, per factor Ω_j: (A(Ω_j), its twigs' part) (tree_opacity.comp),
+    // summed over the rows here.
+    const int rows = dirCells * rays;
+    std::vector<float> rowSums(static_cast<std::size_t>(rows) * kClumpingSteps * 2);
+    const std::vector<glm::vec4> rowResult = dispatchRead(rows, 16, rows, &rowSums);
+    std::vector<double> scaled(static_cast<std::size_t>(dirCells) * kClumpingSteps * 2, 0.0);
+    p.opacityTable.assign(static_cast<std::size_t>(dirCells), glm::vec4(0.0f));
+    for (int k = 0; k < dirCells; ++k) {
+        glm::dvec2 sum(0.0);
+        for (int y = 0; y < rays; ++y) {
+            const std::size_t row = static_cast<std::size_t>(k) * rays + y;
+            sum += glm::dvec2(rowResult[row]);
+            for (int i = 0; i < kClumpingSteps * 2; ++i)
+                scaled[static_cast<std::size_t>(k) * kClumpingSteps * 2 + i] += rowSums[row * kClumpingSteps * 2 + i];
+        }
+        p.opacityTable[static_cast<std::size_t>(k)] =
+            glm::vec4(static_cast<float>(sum.x), sum.x > 0 ? static_cast<float>(sum.y / sum.x) : 1.0f, 0.0f, 0.0f);
+    }
 
     // 6. The clumping index: Ω(V) with the marched coverage A(Ω G) equal to level 3's
     // layered composite at lim3's pixel (interpolated in log Ω between the factors the
@@ -441,7 +460,11 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
     const auto t5 = now();
     p.clumping.assign(static_cast<std::size_t>(dirCells), 1.0f);
     for (int k = 0; k < dirCells; ++k) {
-        const float* a = &scaled[static_cast<std::size_t>(k) * kClumpingSteps];
+        std::array<double, kClumpingSteps> a{}, twig{};
+        for (int j = 0; j < kClumpingSteps; ++j) {
+            a[static_cast<std::size_t>(j)] = scaled[(static_cast<std::size_t>(k) * kClumpingSteps + j) * 2];
+            twig[static_cast<std::size_t>(j)] = scaled[(static_cast<std::size_t>(k) * kClumpingSteps + j) * 2 + 1];
+        }
         const double target = p.layeredCoverage[static_cast<std::size_t>(k)];
         double logOmega = 0.5 * (kClumpingSteps - 1 - 4);
         if (target <= a[0]) logOmega = -2.0;
@@ -452,7 +475,13 @@ TreeVolumeTables computeTreeVolumeTables(const TreeVolumeTablePrograms& programs
         // A(Ω G): the target where Ω is inside the tried range, else the nearest end's.
         const double x = std::clamp(2.0 * logOmega + 4.0, 0.0, kClumpingSteps - 1.0);
         const int j = std::min(static_cast<int>(x), kClumpingSteps - 2);
-        p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(a[j] + (x - j) * (a[j + 1] - a[j]));
+        const double area = a[j] + (x - j) * (a[j + 1] - a[j]);
+        p.opacityTable[static_cast<std::size_t>(k)].x = static_cast<float>(area);
+        // The twigs' share of A(Ω G) (the integrated tree's light, tree_volume.frag), as the
+        // march with Ω G_twig takes it: at Ω = 1 the paper_5_2_204 pine's small trees took
+        // 8-9 % less light per covered area than marched (Ω on the twigs only moves the share).
+        const double twigArea = twig[j] + (x - j) * (twig[j + 1] - twig[j]);
+        if (area > 0) p.opacityTable[static_cast<std::size_t>(k)].y = static_cast<float>(std::clamp(twigArea / area, 0.0, 1.0));
         // The twigs' factor only (tree_opacity.comp): level 3's wood is drawn at its coverage.
         p.directionTable[static_cast<std::size_t>(k)].x *= p.clumping[static_cast<std::size_t>(k)];
     }

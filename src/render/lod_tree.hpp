@@ -53,6 +53,10 @@ std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree);
 // (level 4 +5.9 % against level 3 there, docs/lod.md).
 constexpr int kTreeDirAzimuth = 16;
 constexpr int kTreeDirCos = 9;
+// Rays per side of the opacity pass's square (glsl/lod/tree_opacity.comp) over the grid's
+// bounding disc: 40 aliased the horizontal whorls of paper_5_2_204's pine seen edge-on (its
+// integrated coverage 14 % under its march at the horizon, 9 % at 5°).
+constexpr int kTreeOpacityRays = 64;
 // Light table nodes (treeLightCoord): cos θ_V, cos θ_L, azimuth between them.
 constexpr int kTreeLightView = 10, kTreeLightLight = 10, kTreeLightAzimuth = 8;
 // How many twigs and wood segments (evenly spread over the prototype's lists) the light

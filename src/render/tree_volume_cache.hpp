@@ -28,11 +28,12 @@
 
 namespace conifer::render {
 
-constexpr int kTreeVolumeTablesVersion = 6; // 2: Ω calibrated at lim3's pixel (48 px), not 24 px;
+constexpr int kTreeVolumeTablesVersion = 7; // 2: Ω calibrated at lim3's pixel (48 px), not 24 px;
                                              // 3: on level 3 with its crown overlap scales;
                                              // 4: on level 3's strips as drawn (resolved twigs, wood);
                                              // 5: Ω on the twigs' extinction only
-                                             // 6: level 3's resolved twigs drawn to the last cone's tip
+                                             // 6: level 3's resolved twigs drawn to the last cone's tip;
+                                             // 7: the opacity table's twig share at the fitted Ω
 
 // What the tables depend on besides the prototype: the compute shaders' sources and the GL
 // renderer (treeVolumeTablesEnvironment reads them from the current context).

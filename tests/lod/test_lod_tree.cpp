@@ -850,3 +850,50 @@ TEST_F(LodTreeGl, Level3LayeredCoverageIsLevel3AsDrawn) {
         }
     }
 }
+
+// The integrated coverage stands for the march: the same pine at level 4 at 3 px across its
+// bounding sphere (below TREE_RESOLVED_PX0: the integrated square, A(V) and the twig share of
+// the opacity table, lod/tree_volume.frag) and at 64 px (above TREE_RESOLVED_PX1: marched,
+// 4 spp), coverage in world units and light per covered area, from nine elevations -40° ...
+// 70° (the horizon and the cells beside it included) at two azimuths. Bounds: coverage 5 %,
+// light per covered area 2 %. Measured on paper_5_2_204's pine before the opacity table took
+// its twig share at the fitted Ω and 64^2 rays: light per area -8 ... -9.6 % above 12°,
+// coverage -16.5 % at the horizon (40^2 rays aliased its whorls seen edge-on); after, within
+// 0.7 % and 4 % (docs/lod.md).
+TEST_F(LodTreeGl, IntegratedCoverageIsTheMarchedTreesFromEveryElevation) {
+    const TreeCase cases[] = {
+        kTreeCases[0],
+        {"paper_5_2 pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 8, "CONES": 8 },
+          "needles": { "per_cone": 16 } })"}, // assets/scenes/paper_5_2_204_trees.json's prototype
+    };
+    for (const TreeCase& c : cases) {
+        const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 20 })"));
+        const world::World w = world::buildWorld(s);
+        const double diameter = 2.0 * w.prototypes[0].model.sphereRadiusWorld;
+        // 300 m: from 70° above, the ground 500 m under the tree lies beyond the far plane (2 d).
+        const float d = 300.0f;
+        const auto r = levelRenderer(s, w, 4);
+        double worstCoverage = 0, worstLight = 0;
+        for (const float elevation : {-40.0f, -10.0f, 0.0f, 5.0f, 12.0f, 18.0f, 25.0f, 40.0f, 70.0f}) {
+            for (const float azimuth : {0.0f, 50.0f}) {
+                const float ce = std::cos(glm::radians(elevation));
+                const glm::vec3 dir(ce * std::sin(glm::radians(azimuth)), std::sin(glm::radians(elevation)),
+                                    ce * std::cos(glm::radians(azimuth)));
+                const float bigPixel = static_cast<float>(diameter / 64), smallPixel = static_cast<float>(diameter / 3);
+                const Measure marched = measure(*r, w, dir, d, bigPixel, 72, 4, 1);
+                const Measure integrated = measure(*r, w, dir, d, smallPixel, 8, 1, 1);
+                ASSERT_GT(marched.coverage, 0.0);
+                const double coverage = integrated.coverage * smallPixel * smallPixel / (marched.coverage * bigPixel * bigPixel) - 1;
+                const double light = integrated.meanRadiance() / marched.meanRadiance() - 1;
+                std::printf("[lod4] %s elevation %5.1f azimuth %4.1f: integrated (3 px) vs marched (64 px) coverage %+6.2f %%, "
+                            "light/area %+6.2f %%\n", c.name, elevation, azimuth, 100 * coverage, 100 * light);
+                worstCoverage = std::max(worstCoverage, std::abs(coverage));
+                worstLight = std::max(worstLight, std::abs(light));
+                EXPECT_LT(std::abs(coverage), 0.05) << c.name << " elevation " << elevation << " azimuth " << azimuth;
+                EXPECT_LT(std::abs(light), 0.02) << c.name << " elevation " << elevation << " azimuth " << azimuth;
+            }
+        }
+        std::printf("[lod4] %s: integrated vs marched worst coverage %.2f %%, light/area %.2f %%\n", c.name,
+                    100 * worstCoverage, 100 * worstLight);
+    }
+}
