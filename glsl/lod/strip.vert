@@ -47,6 +47,8 @@ uniform float uTwigRadius; // R = l sin(phi), tree space
 out vec4 vTwigLight;
 out float vTwigGain;
 out float vCrownScale; // unresolved: lod/crown_overlap.glsl at this end
+flat out float vTipWorld; // resolved: the last cone's needles past the axis, l cos(phi) - dh/2
+out float vChordDepthScale; // resolved: the chords' depth scale at this end (lod/twig_light.glsl)
 #endif
 
 out vec3 vPositionWorld;
@@ -63,6 +65,9 @@ flat out float vConeSpacingWorld;
 flat out float vFade;         // the record's cross-fade weight (lod/lod_items.glsl)
 #if SKY_OCCLUSION
 out float vSkyVisible; // the sky's visibility through the crown at this end
+#if ITEM_KIND == 2
+flat out vec2 vSkyEnds; // twig: S over the cones at the base (x) and the top (y)
+#endif
 #else
 float vSkyVisible;     // 1: no varying without occlusion
 #endif
@@ -148,6 +153,13 @@ void main() {
     vAcrossPixels = side * hw / pixelWorld;
     vWidthPixels = 2.0 * re / pixelWorld;
 #endif
+#if ITEM_KIND == 2
+    // A resolved twig: the last cone's needles reach l cos(phi) past its apex, (n - 1/2) dh
+    // along the axis (forest/twig.cpp), so the strip goes on past the cylinder's top
+    // (lod/twig_strip.frag spreads the twig's union over the cylinder and this tip).
+    vTipWorld = max(uNeedles.z * s * cos(uNeedles.w) - 0.5 * vConeSpacingWorld, 0.0);
+    if (top && vResolved > 0.5) ext = max(ext, vTipWorld * sv);
+#endif
     vec3 p = pe + side * hw * across + (top ? ext : -ext) * along;
 
 #if ITEM_KIND == 1
@@ -177,8 +189,16 @@ void main() {
     vHeightTree = top ? baseTree.y + lenTree * axisTree.y : baseTree.y;
 #endif
 #if ITEM_KIND == 2
-    // Over the needles of a cone at this end (lib/sky_occlusion.glsl), as levels 0-2 take it.
-    vSkyVisible = skyVisibilityNeedles(top ? baseTree + axisTree * lenTree : baseTree, axisTree, uNeedles.z, uNeedles.w);
+    // Over the needles of a cone at each end (lib/sky_occlusion.glsl), as levels 0-2 take it.
+    // Both ends at every vertex: a resolved strip's vertices lie past the covered span by
+    // unequal dilations (R / s_v below, the tip above), so lod/twig_strip.frag interpolates
+    // over the covered span itself; the unresolved strips keep the per-end varying.
+    float skyBase = skyVisibilityNeedles(baseTree, axisTree, uNeedles.z, uNeedles.w);
+    float skyTop = skyVisibilityNeedles(baseTree + axisTree * lenTree, axisTree, uNeedles.z, uNeedles.w);
+    vSkyVisible = top ? skyTop : skyBase;
+#if SKY_OCCLUSION
+    vSkyEnds = vec2(skyBase, skyTop);
+#endif
 #else
     vSkyVisible = skyVisibility(top ? baseTree + axisTree * lenTree : baseTree);
 #endif
@@ -186,10 +206,17 @@ void main() {
     vTwigLight = vec4(0.0);
     vTwigGain = 0.0;
     vCrownScale = 1.0;
+    vChordDepthScale = 1.0;
+#if !TWIG_SELF_SHADOWING
+    // Resolved: the twig's union over the strip, in its chords' optical depth (V at this end).
+    if (vResolved > 0.5)
+        vChordDepthScale =
+            lodTwigResolvedDepthScale(normalize(eye - pe), axis, len, vTipWorld, vConeSpacingWorld, s);
+#endif
     if (vResolved < 0.5) {
         // V at this end of the twig: the strip interpolates the light between its two ends.
         vec3 Ve = normalize(eye - pe);
-        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, s, vConeSpacingWorld, uDiffuse * vTint,
+        vTwigLight = lodTwigLight(Ve, axis, 0.0, false, 1.0, s, vConeSpacingWorld, uDiffuse * vTint,
                                   sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
         // The crown's twigs overlap in a correlated way below the pixel (edge-on whorls).

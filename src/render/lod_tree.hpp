@@ -46,10 +46,17 @@ static_assert(sizeof(TreeElementGpu) == 48, "TreeElementGpu must match glsl/lod/
 std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree);
 
 // Direction tables (glsl/lib/tree.glsl treeDirectionCoord): equal solid-angle cells.
-// 16 x 8 cells: 32 x 16 took 27 s of start-up for the Norway spruce's 21 826 elements
-// (coverage 4.7 s, level 3's layered composite 22 s).
+// 16 x 9 cells: 32 x 16 took 27 s of start-up for the Norway spruce's 21 826 elements
+// (coverage 4.7 s, level 3's layered composite 22 s). An odd count of cos cells puts one on
+// the horizon, where level 3's coverage dips (whorls edge-on: the complex pine 198 m^2 at
+// cos 0, 212 / 222 at cos -/+0.125); 8 cells, centred at +-0.125, interpolated over the dip
+// (level 4 +5.9 % against level 3 there, docs/lod.md).
 constexpr int kTreeDirAzimuth = 16;
-constexpr int kTreeDirCos = 8;
+constexpr int kTreeDirCos = 9;
+// Rays per side of the opacity pass's square (glsl/lod/tree_opacity.comp) over the grid's
+// bounding disc: 40 aliased the horizontal whorls of paper_5_2_204's pine seen edge-on (its
+// integrated coverage 14 % under its march at the horizon, 9 % at 5°).
+constexpr int kTreeOpacityRays = 64;
 // Light table nodes (treeLightCoord): cos θ_V, cos θ_L, azimuth between them.
 constexpr int kTreeLightView = 10, kTreeLightLight = 10, kTreeLightAzimuth = 8;
 // How many twigs and wood segments (evenly spread over the prototype's lists) the light
@@ -101,12 +108,15 @@ struct TreeCrownHull {
 TreeCrownHull treeCrownHull(const TreeVolumeGrid& grid);
 
 // Level 3's coverage of the whole tree (area, tree units^2) seen along each direction cell
-// of the direction tables, composited as level 3 draws it: every element a strip along its
-// projected axis, at least a pixel wide and dilated at the ends by half its width, carrying
-// its coverage C_i(V) spread evenly (coverage[k * elements + i], glsl/lod/tree_coverage.comp),
-// the strips blended as independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld,
-// orthographic, samplesPerPixel^2 samples per pixel. With crownTwigs, each twig strip's alpha
-// is scaled by the crown overlap table as glsl/lod/strip.vert scales it (level 3 as drawn).
+// of the direction tables, composited as level 3 draws it (glsl/lod/strip.vert, twig_strip.frag,
+// needle_strip.frag): an unresolved twig a strip a pixel wide with ends dilated by half a
+// pixel, its coverage C_i(V) (coverage[k * elements + i], glsl/lod/tree_coverage.comp) spread
+// evenly; a resolved twig (R at least half a pixel) a strip of its width 2R, not dilated,
+// with the medium's chord profile across; the wood a strip of its width plus a pixel without
+// caps, each sample covered by the fraction of the pixel's width the branch covers; blended as
+// independent layers (1 − Π(1 − c)), at pixel footprint pixelWorld, orthographic,
+// samplesPerPixel^2 samples per pixel. With crownTwigs, each unresolved twig strip's alpha is
+// scaled by the crown overlap table as glsl/lod/strip.vert scales it.
 std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const std::vector<TreeElementGpu>& elements,
                                           const std::vector<float>& coverage, double pixelWorld, int samplesPerPixel,
                                           const CrownOverlapLevel* crownTwigs = nullptr);

@@ -382,7 +382,7 @@ TEST_F(LodTreeGl, TablesMatchTheirDefinitions) {
         double worstCalibration = 0, minOmega = 1e9, maxOmega = 0;
         for (std::size_t k = 0; k < cells; ++k) {
             const glm::vec4 d = p.directionTable[k];
-            meanG += glm::dvec2(d.x, d.z) / double(p.clumping[k]) / double(cells);
+            meanG += glm::dvec2(d.x / double(p.clumping[k]), d.z) / double(cells); // Ω on the twigs only
             minOmega = std::min(minOmega, double(p.clumping[k]));
             maxOmega = std::max(maxOmega, double(p.clumping[k]));
             // The clumping index makes the marched coverage level 3's layered composite: A(V)
@@ -438,41 +438,30 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
                             100 * rel(signal(l4), signal(ref)), 100 * rel(l3.coverage, ref.coverage),
                             100 * rel(l3.meanRadiance(), ref.meanRadiance()), 100 * rel(signal(l3), signal(ref)));
             std::printf("\n");
-            // The complex pine at lim3's pixel: +7 / +14 % against level 3 from the side and the
-            // front, where level 3 as drawn (-5.7 % against level 0) and the composite of its
-            // strips that Ω is calibrated on (render::level3LayeredCoverage) part; level 3 is
-            // never drawn for it in auto (lim2 > 10 lim3: level 2 fades into 4), and against
-            // level 0 level 4 is +1…+8 % (+13…+18 % with Ω at 24 px): 15 % there, open (docs/lod.md).
-            // The species from above: level 4 -5.5 % (spruce, coverage and signal) and -5.8 %
-            // (Scots pine, signal) against level 3 since the wood is drawn without caps at its
-            // true coverage (level 3's wood -4 ... -10 %, docs/lod-accuracy.md) and Ω calibrated
-            // at 48 px: 7 % on the species, 5 % where level 0 checks it too.
-            // Since level 3's crown overlap table (issue #16) and Ω calibrated on level 3 with it
-            // (render/lod_tree.cpp step 6), measured at this 63-px footprint: level 4 against
-            // level 3 +5.2 / +7.2 / +5.5 % on the simple pine, where level 3 itself is -5 … -7 %
-            // against level 0 and level 4 only -1.3 / +0.1 / +0.0 %; the complex pine +16.3 %
-            // front (+11.2 % against level 0); the species within the 8 % below (docs/lod.md).
-            // 8 % (17 %) until level 3's footprint error at lim3 is taken out; against level 0
-            // the bound below stays.
-            const double vs3 = std::string(c.name) == "complex pine" ? 0.17 : 0.08;
-            EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), vs3) << c.name << " " << viewNames[v];
+            // Coverage and tree signal within 5 % of level 3 (issue #14) since Ω is calibrated on
+            // level 3's strips as drawn (render::level3LayeredCoverage: resolved twigs with their
+            // chord profile and no dilated ends, the wood's pixel fractions). Measured: -3.4 ...
+            // +3.7 % coverage on the pines (+16.2 % before, the complex pine from the front; +5.9 %
+            // there with 8 cos cells, none on the horizon, where level 3's coverage dips),
+            // -0.3 ... +3.0 % on the species (-3.2 ... -6.4 % before).
+            EXPECT_LT(std::abs(rel(l4.coverage, l3.coverage)), 0.05) << c.name << " " << viewNames[v];
             // Light per covered area: within 5 % on the pines; the Scots pine seen from above was
             // +4.9 %, then +6.1 % after main's species changes (the light table averages 24 of its
             // 15 000 twigs, turned about the trunk): 7 % there, open (docs/lod.md). Then +9.3 %
             // once levels 3 and 4 drew the wood without caps between segments (level 3's wood
             // coverage -4 ... -10 %, level 4 vs 3 coverage within 3 % again, the light per
-            // covered area not taken apart yet; docs/lod-accuracy.md): 10 % on the species.
+            // covered area not taken apart yet; docs/lod-accuracy.md): 10 % on the species
+            // Since Ω scales the twigs' extinction only (tree_opacity.comp; it scaled the wood's
+            // too): the spruce -5.6 ... -8.4 % -> -1.4 ... -0.6 %, the Scots pine -3.9 / -4.9 /
+            // -0.6 % -> +3.3 / +2.5 / +9.1 % (from above: open, not the light table's sample
+            // size: 96 twigs and 32 segments left it at +8.3 %).
             EXPECT_LT(std::abs(rel(l4.meanRadiance(), l3.meanRadiance())), c.levelZero ? 0.05 : 0.10)
                 << c.name << " " << viewNames[v];
-            EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), vs3) << c.name << " " << viewNames[v];
-            // Against the needles, level 4 is no worse than level 3 by more than 5 points (the
-            // complex pine's level 3 over-covers by 2-17 %, docs/lod-accuracy.md; what level 3
-            // gains, level 4 inherits).
-            // The complex pine from the front: level 4 +11.2 % against level 0, level 3 -4.4 %
-            // (7 points: the crown table Ω follows is fitted over azimuths; this view is one).
-            const double vs0 = std::string(c.name) == "complex pine" ? 0.07 : 0.05;
+            EXPECT_LT(std::abs(rel(signal(l4), signal(l3))), 0.05) << c.name << " " << viewNames[v];
+            // Against the needles, level 4 is no worse than level 3 by more than 5 points (what
+            // level 3 gains, level 4 inherits; the complex pine from the front was 7 points).
             EXPECT_LT(std::abs(rel(l4.coverage, ref.coverage)),
-                      std::abs(rel(l3.coverage, ref.coverage)) + (c.levelZero ? vs0 : vs3)); // species: ref is level 3
+                      std::abs(rel(l3.coverage, ref.coverage)) + 0.05); // species: ref is level 3
             if (c.levelZero) {
                 EXPECT_LT(std::abs(rel(l4.meanRadiance(), ref.meanRadiance())),
                           std::abs(rel(l3.meanRadiance(), ref.meanRadiance())) + 0.05);
@@ -823,4 +812,88 @@ TEST_F(LodTreeGl, LevelTwoFadesIntoLevelFourOnBothPaths) {
                 "CPU path: %.3f %% of pixels over 2/255, max %.4f\n", cs.lim2World, cs.treesPerLevel[2],
                 cs.treesPerLevel[3], cs.treesPerLevel[4], cs.treesFading, 100 * d.failFraction, d.maxAbs);
     EXPECT_TRUE(d.passed) << 100 * d.failFraction << " % of pixels over 2/255, max " << d.maxAbs;
+}
+
+// Level 4's Ω is calibrated on render::level3LayeredCoverage, level 3's strips composited on
+// the CPU: that model against level 3 as drawn (16 spp, 300 m away, the tree turned 0 so that
+// tree and world directions agree) at lim3's pixel, from four direction cells of the tables
+// (7 degrees below and above the horizontal, 39 and 61 degrees up). Before the model drew the resolved twigs'
+// chord profile undilated and the wood's pixel fractions as strip.vert / twig_strip.frag and
+// needle_strip.frag do, it over-covered the complex pine by 4-11 % and the simple pine by 3-7 %.
+TEST_F(LodTreeGl, Level3LayeredCoverageIsLevel3AsDrawn) {
+    for (int ci : {0, 1}) {
+        const TreeCase& c = kTreeCases[ci];
+        const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
+        const world::World w = world::buildWorld(s);
+        const forest::TreeModel& tree = w.prototypes[0].model;
+        const float pixel = static_cast<float>(render::level4PixelWorld(tree));
+        const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
+        const int size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / pixel));
+        render::NeedleTableCache cache(render::defaultTableCacheDir());
+        const render::LodPass pass(*shaders_, w, false, cache, {}, true);
+        const render::TreeVolumePrototype& p = pass.treeVolumes().prototype(0);
+        const auto r3 = levelRenderer(s, w, 3);
+        for (const glm::ivec2 cell : {glm::ivec2(5, render::kTreeDirCos / 2 - 1), glm::ivec2(12, render::kTreeDirCos / 2),
+                                      glm::ivec2(2, render::kTreeDirCos - 2), glm::ivec2(9, render::kTreeDirCos - 1)}) {
+            const int k = cell.y * render::kTreeDirAzimuth + cell.x;
+            const double cc = -1.0 + 2.0 * (cell.y + 0.5) / render::kTreeDirCos, sn = std::sqrt(1 - cc * cc);
+            const double az = 2.0 * 3.14159265358979 * (cell.x + 0.5) / render::kTreeDirAzimuth;
+            const glm::vec3 V(static_cast<float>(sn * std::cos(az)), static_cast<float>(cc), static_cast<float>(sn * std::sin(az)));
+            const Measure l3 = measure(*r3, w, V, 300.0f, pixel, size, 16, 1);
+            const double drawn = l3.coverage * pixel * pixel, model = p.layeredCoverage[static_cast<std::size_t>(k)];
+            std::printf("[lod4] %s cell (%d, %d), cos %.3f: level 3's layered model %.3f m^2, drawn %.3f m^2 (%+.1f %%)\n",
+                        c.name, cell.x, cell.y, cc, model, drawn, 100 * (model / drawn - 1));
+            // Measured -0.8 ... +0.1 % (the chord profile is the medium's of density ∝ 1/ρ, not
+            // the tabulated twig's); -3.4 ... -0.6 % while the drawn chords' width mean came from
+            // 4 Gauss-Legendre points, up to 8 % under their exact mean (lod/twig_light.glsl).
+            EXPECT_LT(std::abs(model / drawn - 1), 0.02) << c.name << " cell " << cell.x << ", " << cell.y;
+        }
+    }
+}
+
+// The integrated coverage stands for the march: the same pine at level 4 at 3 px across its
+// bounding sphere (below TREE_RESOLVED_PX0: the integrated square, A(V) and the twig share of
+// the opacity table, lod/tree_volume.frag) and at 64 px (above TREE_RESOLVED_PX1: marched,
+// 4 spp), coverage in world units and light per covered area, from nine elevations -40° ...
+// 70° (the horizon and the cells beside it included) at two azimuths. Bounds: coverage 5 %,
+// light per covered area 2 %. Measured on paper_5_2_204's pine before the opacity table took
+// its twig share at the fitted Ω and 64^2 rays: light per area -8 ... -9.6 % above 12°,
+// coverage -16.5 % at the horizon (40^2 rays aliased its whorls seen edge-on); after, within
+// 0.7 % and 4 % (docs/lod.md).
+TEST_F(LodTreeGl, IntegratedCoverageIsTheMarchedTreesFromEveryElevation) {
+    const TreeCase cases[] = {
+        kTreeCases[0],
+        {"paper_5_2 pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 8, "CONES": 8 },
+          "needles": { "per_cone": 16 } })"}, // assets/scenes/paper_5_2_204_trees.json's prototype
+    };
+    for (const TreeCase& c : cases) {
+        const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 20 })"));
+        const world::World w = world::buildWorld(s);
+        const double diameter = 2.0 * w.prototypes[0].model.sphereRadiusWorld;
+        // 300 m: from 70° above, the ground 500 m under the tree lies beyond the far plane (2 d).
+        const float d = 300.0f;
+        const auto r = levelRenderer(s, w, 4);
+        double worstCoverage = 0, worstLight = 0;
+        for (const float elevation : {-40.0f, -10.0f, 0.0f, 5.0f, 12.0f, 18.0f, 25.0f, 40.0f, 70.0f}) {
+            for (const float azimuth : {0.0f, 50.0f}) {
+                const float ce = std::cos(glm::radians(elevation));
+                const glm::vec3 dir(ce * std::sin(glm::radians(azimuth)), std::sin(glm::radians(elevation)),
+                                    ce * std::cos(glm::radians(azimuth)));
+                const float bigPixel = static_cast<float>(diameter / 64), smallPixel = static_cast<float>(diameter / 3);
+                const Measure marched = measure(*r, w, dir, d, bigPixel, 72, 4, 1);
+                const Measure integrated = measure(*r, w, dir, d, smallPixel, 8, 1, 1);
+                ASSERT_GT(marched.coverage, 0.0);
+                const double coverage = integrated.coverage * smallPixel * smallPixel / (marched.coverage * bigPixel * bigPixel) - 1;
+                const double light = integrated.meanRadiance() / marched.meanRadiance() - 1;
+                std::printf("[lod4] %s elevation %5.1f azimuth %4.1f: integrated (3 px) vs marched (64 px) coverage %+6.2f %%, "
+                            "light/area %+6.2f %%\n", c.name, elevation, azimuth, 100 * coverage, 100 * light);
+                worstCoverage = std::max(worstCoverage, std::abs(coverage));
+                worstLight = std::max(worstLight, std::abs(light));
+                EXPECT_LT(std::abs(coverage), 0.05) << c.name << " elevation " << elevation << " azimuth " << azimuth;
+                EXPECT_LT(std::abs(light), 0.02) << c.name << " elevation " << elevation << " azimuth " << azimuth;
+            }
+        }
+        std::printf("[lod4] %s: integrated vs marched worst coverage %.2f %%, light/area %.2f %%\n", c.name,
+                    100 * worstCoverage, 100 * worstLight);
+    }
 }
