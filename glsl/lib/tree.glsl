@@ -77,6 +77,18 @@ struct TreeMarch {
     float wood; // from wood
 };
 
+// One step's optical depths (twig, wood) Δτ absorbed into m, exact exponential; true once the
+// transmittance is below `stopTransmittance`.
+bool treeMarchAbsorb(inout TreeMarch m, vec2 dTau, float stopTransmittance) {
+    float dt = dTau.x + dTau.y;
+    if (dt <= 0.0) return false;
+    float absorbed = m.transmittance * (1.0 - exp(-dt));
+    m.twig += absorbed * dTau.x / dt;
+    m.wood += absorbed * dTau.y / dt;
+    m.transmittance *= exp(-dt);
+    return m.transmittance < stopTransmittance;
+}
+
 // The march over the stretch [span.x, span.y] of the ray, stopping once the transmittance is
 // below `stopTransmittance` (0: never): what is left behind it can change the pixel by at most
 // that fraction of its light. The start-up tables (tree_opacity.comp) march the whole box to
@@ -90,14 +102,46 @@ TreeMarch treeVolumeMarchSpan(sampler3D density, TreeVolume v, vec3 origin, vec3
     float ds = (t.y - t.x) / float(steps);
     for (int k = 0; k < steps; ++k) {
         vec2 rho = treeDensity(density, v, origin + (t.x + (float(k) + 0.5) * ds) * dir);
-        vec2 dTau = rho * gain * ds;
-        float dt = dTau.x + dTau.y;
-        if (dt <= 0.0) continue;
-        float absorbed = m.transmittance * (1.0 - exp(-dt));
-        m.twig += absorbed * dTau.x / dt;
-        m.wood += absorbed * dTau.y / dt;
-        m.transmittance *= exp(-dt);
-        if (m.transmittance < stopTransmittance) break;
+        if (treeMarchAbsorb(m, rho * gain * ds, stopTransmittance)) break;
+    }
+    return m;
+}
+
+// The march matched to the pixel footprint (docs/lod.md "The march matched to the pixel
+// footprint"): one eye ray per pixel stands for the pixel's whole footprint across the ray, so
+// where that footprint spans several cells, structure finer than it is not resolved by the
+// ray, only sampled. There the ray marches the density pre-filtered to half the footprint
+// instead, mip `level` of the atlas (render::treeDensityHalved `level` times: each coarse cell
+// keeps the mean transmittance of the columns of cells through it), with steps of 2^level cells: the level-0 march of a grid 2^level times coarser (cone tracing, one
+// level per ray). Level 0 is treeVolumeMarchSpan itself, bit for bit. The mips spread the
+// density up to 1.5 · 2^level cells beyond the grid's box (the atlas keeps that much empty
+// around each grid, render::kTreeDensityMipGap), so a coarse ray marches the box widened by
+// that much (treeFootprintBox), not the occupied blocks: every bit of the pre-filtered mass.
+#define TREE_DENSITY_MIPS 4
+// The level for a footprint of `footprintCells` cells: 2^(l+1) the largest power of two not
+// above it. Half the footprint: the whole one moved §5.2's lone trees' tree signal by −4.9 %,
+// half by −1.0 % (tests/lod/test_footprint_march, at 320x180).
+int treeFootprintLevel(float footprintCells) {
+    return clamp(int(floor(log2(max(footprintCells, 1.0)))) - 1, 0, TREE_DENSITY_MIPS - 1);
+}
+vec2 treeDensityLevel(sampler3D mips, TreeVolume v, vec3 p, int level) {
+    return textureLod(mips, (p - v.gridMin) / (v.gridMax - v.gridMin), float(level)).rg;
+}
+TreeVolume treeFootprintBox(TreeVolume v, int level) {
+    float widen = 1.5 * float(1 << level) * v.cell;
+    return TreeVolume(v.gridMin - widen, v.gridMax + widen, v.cell);
+}
+TreeMarch treeVolumeMarchFootprint(sampler3D density, sampler3D mips, int level, TreeVolume v, vec3 origin, vec3 dir,
+                                   vec2 gain, vec2 span, float stopTransmittance) {
+    if (level == 0) return treeVolumeMarchSpan(density, v, origin, dir, gain, span, stopTransmittance);
+    TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
+    vec2 t = span;
+    if (!(t.y > t.x)) return m;
+    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * float(1 << level) * v.cell))), 1, TREE_MAX_STEPS);
+    float ds = (t.y - t.x) / float(steps);
+    for (int k = 0; k < steps; ++k) {
+        vec2 rho = treeDensityLevel(mips, v, origin + (t.x + (float(k) + 0.5) * ds) * dir, level);
+        if (treeMarchAbsorb(m, rho * gain * ds, stopTransmittance)) break;
     }
     return m;
 }

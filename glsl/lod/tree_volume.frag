@@ -51,6 +51,9 @@ uniform int uLayerCull; // 1: read the layer and cull (render::CrownOcclusion::C
 // Tests and --count-marches: (fragments marched, fragments culled by the layer), one atomic
 // each, only where uCountMarches is 1.
 uniform int uCountMarches;
+// The march matched to the pixel footprint (lib/tree.glsl treeVolumeMarchFootprint; 0: every
+// ray a cell a step through the full density, render::LodPass::setFootprintMarch).
+uniform int uFootprintMarch;
 layout(std430, binding = 24) buffer TreeMarchCounts { uint treeMarchCounts[2]; };
 
 #if SHADOW_CASTER
@@ -131,17 +134,29 @@ void main() {
         vec3 origin = worldDirToTree(t, frame.eyeWorld.xyz - t.positionScale.xyz) / scale;
         vec3 dirTree = worldDirToTree(t, dir);
         TreeVolume box = treeVolumeBox(), atlas = treeVolumeAtlas();
-        // Only the stretch between the first and the last occupied block (lib/tree.glsl).
         vec2 span = treeBoxInterval(box.gridMin, box.gridMax, origin, dirTree);
-        span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
+        // The pixel's footprint across the ray where it enters the grid's box, in cells
+        // (viewport.z: the pixel angle of the viewport drawn, the tree layer's where reduced;
+        // tree units, as origin and span): the box's nearest point on the ray, so the smallest
+        // footprint along it. Below 2 cells: level 0, the full march.
+        int level = uFootprintMarch != 0 ? treeFootprintLevel(frame.viewport.z * span.x / box.cell) : 0;
+        if (level == 0) {
+            // Only the stretch between the first and the last occupied block (lib/tree.glsl).
+            span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
+        } else {
+            // The pre-filtered density's whole box (lib/tree.glsl treeFootprintBox).
+            TreeVolume wide = treeFootprintBox(box, level);
+            span = treeBoxInterval(wide.gridMin, wide.gridMax, origin, dirTree);
+        }
 #if SKY_OCCLUSION
-        TreeMarchSky ms =
-            treeVolumeMarchSkySpan(uDensity, atlas, origin, dirTree, vGain, span, stopTransmittance);
+        TreeMarchSky ms = treeVolumeMarchSkySpanLevel(uDensity, uDensityMips, level, atlas, origin, dirTree, vGain,
+                                                      span, stopTransmittance);
         TreeMarch m = ms.march;
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight + ms.sky.x * vTwigSky + ms.sky.y * vWoodSky,
                        1.0 - m.transmittance);
 #else
-        TreeMarch m = treeVolumeMarchSpan(uDensity, atlas, origin, dirTree, vGain, span, stopTransmittance);
+        TreeMarch m = treeVolumeMarchFootprint(uDensity, uDensityMips, level, atlas, origin, dirTree, vGain, span,
+                                               stopTransmittance);
         marched = vec4(m.twig * vTwigLight + m.wood * vWoodLight, 1.0 - m.transmittance);
 #endif
     }

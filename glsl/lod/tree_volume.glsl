@@ -18,6 +18,9 @@ layout(binding = 1) uniform sampler2DArray uDirections; // (G_twig, sky_twig, G_
 layout(binding = 2) uniform sampler2DArray uOpacity;    // (A(V) tree units^2, twig share of it)
 layout(binding = 3) uniform sampler3D uLight;           // (twig diffuse, twig specular, wood diffuse, wood specular)(V, L)
 layout(binding = 5) uniform sampler3D uOccupancy;       // non-zero where a block of the density grid holds density (unit 4: sky occlusion)
+// The same density atlas with its mips (render::kTreeDensityMips, kTreeDensityMipUnit): the
+// footprint march's pre-filtered density (lib/tree.glsl treeVolumeMarchFootprint).
+layout(binding = 16) uniform sampler3D uDensityMips;
 
 // The crown's hull (render/lod_tree.hpp treeCrownHull, the record's crownRings): rings about
 // the trunk's axis, (height, radius of the circumscribed TREE_CROWN_RING_POINTS-gon), lowest first. The

@@ -17,16 +17,19 @@ struct TreeMarchSky {
 
 // Over the stretch `span` of the ray, stopping below `stopTransmittance`, with the steps of
 // lib/tree.glsl's treeVolumeMarchSpan (the eye's march: the occupied blocks only, tree_volume.frag).
-TreeMarchSky treeVolumeMarchSkySpan(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain, vec2 span,
-                                    float stopTransmittance) {
+// `level` > 0: lib/tree.glsl's footprint march (treeVolumeMarchFootprint), the density of mip
+// `level` of `mips` with steps of 2^level cells; 0 the march above, bit for bit.
+TreeMarchSky treeVolumeMarchSkySpanLevel(sampler3D density, sampler3D mips, int level, TreeVolume v, vec3 origin,
+                                         vec3 dir, vec2 gain, vec2 span, float stopTransmittance) {
     TreeMarchSky m = TreeMarchSky(TreeMarch(1.0, 0.0, 0.0), vec2(0.0));
     vec2 t = span;
     if (!(t.y > t.x)) return m;
-    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
+    float stepCells = level == 0 ? TREE_STEP_CELLS : TREE_STEP_CELLS * float(1 << level);
+    int steps = clamp(int(ceil((t.y - t.x) / (stepCells * v.cell))), 1, TREE_MAX_STEPS);
     float ds = (t.y - t.x) / float(steps);
     for (int k = 0; k < steps; ++k) {
         vec3 p = origin + (t.x + (float(k) + 0.5) * ds) * dir;
-        vec2 rho = treeDensity(density, v, p);
+        vec2 rho = level == 0 ? treeDensity(density, v, p) : treeDensityLevel(mips, v, p, level);
         vec2 dTau = rho * gain * ds;
         float dt = dTau.x + dTau.y;
         if (dt <= 0.0) continue;
@@ -39,6 +42,11 @@ TreeMarchSky treeVolumeMarchSkySpan(sampler3D density, TreeVolume v, vec3 origin
         if (m.march.transmittance < stopTransmittance) break;
     }
     return m;
+}
+
+TreeMarchSky treeVolumeMarchSkySpan(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain, vec2 span,
+                                    float stopTransmittance) {
+    return treeVolumeMarchSkySpanLevel(density, density, 0, v, origin, dir, gain, span, stopTransmittance);
 }
 
 TreeMarchSky treeVolumeMarchSky(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {

@@ -230,6 +230,7 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     if (level_ != 0) ensureLodPass();
     (void)crownOcclusion;
     if (lodPass_) lodPass_->setCrownOcclusion(layerCrownOcclusion());
+    if (lodPass_) lodPass_->setFootprintMarch(lod.footprintMarch);
     if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
@@ -266,6 +267,7 @@ void FrameRenderer::ensureLodPass() {
     lodPass_->setClusterCulling(clusterCulling_);
     lodPass_->setCrownOcclusion(layerCrownOcclusion());
     lodPass_->setCountMarches(countMarches_);
+    lodPass_->setFootprintMarch(lod_.footprintMarch);
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
     stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;

@@ -271,6 +271,7 @@ LodPass::LodPass(const gl::ShaderLibrary& shaders, const world::World& world, bo
         geometryBytes_ += treeVolumes_->bytes();
         volumeLayerCull_ = glGetUniformLocation(treeVolumes_->program(), "uLayerCull");
         volumeCountMarches_ = glGetUniformLocation(treeVolumes_->program(), "uCountMarches");
+        volumeFootprintMarch_ = glGetUniformLocation(treeVolumes_->program(), "uFootprintMarch");
         if (!variant.shadowCaster) {
             layerComposite_ = shaders.program({"fullscreen.vert", "lod/tree_layer.frag"});
             layerDepth_ = shaders.program({"fullscreen.vert", "lod/tree_layer_depth.frag"});
@@ -424,10 +425,11 @@ TreeMarchCounts LodPass::readMarchCounts() {
     return {c[0], c[1]};
 }
 
-void LodPass::setVolumeUniforms(bool layerCull) {
+void LodPass::setVolumeUniforms(bool layerCull, bool reducedLayer) {
     const GLuint id = treeVolumes_->program();
     glProgramUniform1i(id, volumeLayerCull_, layerCull ? 1 : 0);
     glProgramUniform1i(id, volumeCountMarches_, countMarches_ ? 1 : 0);
+    glProgramUniform1i(id, volumeFootprintMarch_, footprintMarch_ && reducedLayer ? 1 : 0);
     if (countMarches_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeMarchCountBinding, marchCounts_.id());
 }
 
@@ -465,7 +467,8 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
     const float clear[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(layer.layerFramebuffer, GL_COLOR, 0, clear);
     glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE); // dst += (1 − dst.a) src, premultiplied
-    setVolumeUniforms(cull);
+    // The footprint march only in a layer of kFootprintMarchResolution or less (setFootprintMarch).
+    setVolumeUniforms(cull, reduced && layer.layerHeight <= kFootprintMarchResolution * layer.height + 0.5);
     // The slices: a crown reads what the slices before its own wrote (legal after the barrier;
     // what its own slice writes meanwhile it may or may not see, either way within the bound
     // of lod/tree_volume.frag, since the layer's alpha only grows).

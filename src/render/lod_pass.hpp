@@ -194,6 +194,13 @@ public:
     CrownOcclusion crownOcclusion() const { return crownOcclusion_; }
     // Tests and --count-marches: level 4's fragments counted (an atomic add each: slower).
     void setCountMarches(bool on);
+    // Level 4's march matched to the pixel footprint (lib/tree.glsl treeVolumeMarchFootprint),
+    // where the crowns are drawn into a tree layer of kFootprintMarchResolution of the frame or
+    // less; elsewhere, and at full resolution always, the full march (docs/lod.md "The march
+    // matched to the pixel footprint": at 1/2 it took §5.2's lone trees' signal −1.2 % further,
+    // past the layer's own 2 % bound there).
+    void setFootprintMarch(bool on) { footprintMarch_ = on; }
+    static constexpr double kFootprintMarchResolution = 0.25;
     // The counts since the last call (waits for the GPU), then zeroed.
     TreeMarchCounts readMarchCounts();
     std::int64_t geometryBytes() const { return geometryBytes_; }
@@ -247,7 +254,7 @@ private:
     // Whether level 2 draws this tree's cones resolved (its nearest cones >= kResolvedConePixels).
     bool coneResolved(const LodTreeDraw& d, float pixelAngle, glm::vec3 eye) const;
     // Level 4's lod/tree_volume.frag uniforms for a draw that culls against the layer or not.
-    void setVolumeUniforms(bool layerCull);
+    void setVolumeUniforms(bool layerCull, bool reducedLayer = false);
     // Level 4's trees front to back into `layer` in kTreeLayerSlices slices (render/gpu_lod.hpp),
     // then the layer over the frame: the CPU path's draws [firstSlot, firstSlot + count) (their
     // records front to back), or count < 0, the GPU path's commands in the bound indirect buffer.
@@ -281,10 +288,11 @@ private:
     gl::Program layerComposite_;        // lod/tree_layer.frag (not in the sun's view)
     gl::Program layerDepth_, layerUpsample_; // the reduced layer's depth and composite
     GLint layerDepthFramePerLayer_ = -1, layerUpsampleLayerPerFrame_ = -1;
-    GLint volumeLayerCull_ = -1, volumeCountMarches_ = -1;
+    GLint volumeLayerCull_ = -1, volumeCountMarches_ = -1, volumeFootprintMarch_ = -1;
     gl::Buffer marchCounts_;            // lod/tree_volume.frag TreeMarchCounts
     CrownOcclusion crownOcclusion_ = CrownOcclusion::Off;
     bool countMarches_ = false;
+    bool footprintMarch_ = true;
     std::vector<LodTreeDraw> layerOrder_; // the CPU path's draws, level 4 first front to back (reserved)
     bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)
     std::int64_t geometryBytes_ = 0;

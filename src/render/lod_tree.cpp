@@ -31,6 +31,38 @@ std::vector<TreeElementGpu> treeElements(const forest::TreeModel& tree) {
     return out;
 }
 
+std::vector<glm::vec2> treeDensityHalved(const std::vector<glm::vec2>& density, glm::ivec3 size, double cellWorld) {
+    const glm::ivec3 half = size / 2;
+    std::vector<glm::vec2> out(static_cast<std::size_t>(half.x) * half.y * half.z, glm::vec2(0.0f));
+    auto at = [&](int x, int y, int z) { return density[(static_cast<std::size_t>(z) * size.y + y) * size.x + x]; };
+    for (int z = 0; z < half.z; ++z)
+        for (int y = 0; y < half.y; ++y)
+            for (int x = 0; x < half.x; ++x) {
+                glm::dvec2 cell[8], sum(0.0);
+                for (int k = 0; k < 8; ++k) {
+                    cell[k] = glm::dvec2(at(2 * x + (k & 1), 2 * y + (k >> 1 & 1), 2 * z + (k >> 2)));
+                    sum += cell[k];
+                }
+                const double total = sum.x + sum.y;
+                if (!(total > 0)) continue;
+                // Along each axis a, its 4 columns of 2 cells: the mean of their transmittances
+                // exp(−(ρ_1 + ρ_2) cell) is that of the coarse cell, exp(−ρ̄_a 2 cell).
+                double rho = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const int step = 1 << a; // the index bit of axis a
+                    double transmittance = 0;
+                    for (int k = 0; k < 8; ++k) {
+                        if (k & step) continue;
+                        const glm::dvec2 column = cell[k] + cell[k | step];
+                        transmittance += 0.25 * std::exp(-(column.x + column.y) * cellWorld);
+                    }
+                    rho += -std::log(transmittance) / (2.0 * cellWorld) / 3.0;
+                }
+                out[(static_cast<std::size_t>(z) * half.y + y) * half.x + x] = glm::vec2(sum * (rho / total));
+            }
+    return out;
+}
+
 glm::dvec2 TreeVolumeGrid::integral() const {
     glm::dvec2 sum(0.0);
     for (const glm::vec2& d : density) sum += glm::dvec2(d);
@@ -516,6 +548,7 @@ void TreeVolumePass::bindTables() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeVolumeRecordBinding, records_.id());
     if (proxies_.id() != 0) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyBinding, proxies_.id());
     glBindTextureUnit(0, densityAtlas_.id());
+    glBindTextureUnit(kTreeDensityMipUnit, densityMips_.id());
     glBindTextureUnit(1, directionAtlas_.id());
     glBindTextureUnit(2, opacityAtlas_.id());
     glBindTextureUnit(3, lightAtlas_.id());
@@ -540,25 +573,30 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
     if (const char* e = std::getenv("CONIFER_LOD4_ATLAS_SHELF"); e && std::atoi(e) > 0) shelfWidth = std::min(maxSize, std::atoi(e));
     // Shelves: the grids side by side along x, `gap` cells apart; a new shelf further along z
     // where the next grid would pass the driver's largest 3D texture.
-    auto pack = [&](auto sizeOf, int gap, std::vector<glm::ivec3>& at) {
-        glm::ivec3 extent(0), cursor(0);
+    // Each grid starts at a multiple of `align` (and the extent is one), so that the density's
+    // mips (below) average the cells of one grid only.
+    auto roundUp = [](int v, int align) { return (v + align - 1) / align * align; };
+    auto pack = [&](auto sizeOf, int gap, int align, glm::ivec3 first, std::vector<glm::ivec3>& at) {
+        glm::ivec3 extent(0), cursor(first);
         int shelf = 0;
         for (std::size_t i = 0; i < n; ++i) {
             const glm::ivec3 size = sizeOf(i);
-            if (cursor.x > 0 && cursor.x + size.x > shelfWidth) {
-                cursor = glm::ivec3(0, 0, cursor.z + shelf + gap);
+            if (cursor.x > first.x && cursor.x + size.x > shelfWidth) {
+                cursor = glm::ivec3(first.x, first.y, roundUp(cursor.z + shelf + gap, align));
                 shelf = 0;
             }
             at.push_back(cursor);
             extent = glm::max(extent, cursor + size);
-            cursor.x += size.x + gap;
+            cursor.x = roundUp(cursor.x + size.x + gap, align);
             shelf = std::max(shelf, size.z);
         }
-        return extent;
+        extent += first; // as much empty beyond the last grids as before the first
+        return glm::ivec3(roundUp(extent.x, align), roundUp(extent.y, align), roundUp(extent.z, align));
     };
     std::vector<glm::ivec3> densityAt, occupancyAt;
-    const glm::ivec3 density = pack([&](std::size_t i) { return prototypes_[i].grid.size; }, 1, densityAt);
-    const glm::ivec3 occupancy = pack([&](std::size_t i) { return occupancies[i].size; }, 0, occupancyAt);
+    const glm::ivec3 density = pack([&](std::size_t i) { return prototypes_[i].grid.size; }, kTreeDensityMipGap,
+                                    1 << (kTreeDensityMips - 1), glm::ivec3(kTreeDensityMipGap), densityAt);
+    const glm::ivec3 occupancy = pack([&](std::size_t i) { return occupancies[i].size; }, 0, 1, glm::ivec3(0), occupancyAt);
     const int lightRows = static_cast<int>(n) * (kTreeLightAzimuth + 2);
     const int layers = static_cast<int>(n);
     const int largest = std::max({density.x, density.y, density.z, occupancy.x, occupancy.y, occupancy.z, lightRows});
@@ -569,11 +607,55 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
                                  std::to_string(maxSize) + ", GL_MAX_ARRAY_TEXTURE_LAYERS " +
                                  std::to_string(maxLayers) + " (fewer prototypes, or levels 1-3 only)");
 
+    // The density atlas with kTreeDensityMips levels: level 0 the grids (sampled by
+    // treeDensity through unit 0, whose GL_LINEAR minification reads level 0 only), levels
+    // 1, 2, ... their 2^l-cell box averages (the footprint march, lib/tree.glsl, through a
+    // view of the same storage with mip filtering on unit kTreeDensityMipUnit).
+    // Each grid's levels from its own cells (treeDensityHalved needs its cell size), padded to
+    // the alignment, at its offset / 2^level in the atlas' level.
+    const int align = 1 << (kTreeDensityMips - 1);
+    std::vector<std::vector<glm::vec2>> grids(n);
+    std::vector<glm::ivec3> gridSizes(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const TreeVolumeGrid& g = prototypes_[i].grid;
+        gridSizes[i] = glm::ivec3(roundUp(g.size.x, align), roundUp(g.size.y, align), roundUp(g.size.z, align));
+        grids[i].assign(static_cast<std::size_t>(gridSizes[i].x) * gridSizes[i].y * gridSizes[i].z, glm::vec2(0.0f));
+        for (int z = 0; z < g.size.z; ++z)
+            for (int y = 0; y < g.size.y; ++y)
+                for (int x = 0; x < g.size.x; ++x)
+                    grids[i][(static_cast<std::size_t>(z) * gridSizes[i].y + y) * gridSizes[i].x + x] =
+                        g.density[(static_cast<std::size_t>(z) * g.size.y + y) * g.size.x + x];
+    }
     densityAtlas_ = gl::Texture3D::create();
-    glTextureStorage3D(densityAtlas_.id(), 1, GL_RG32F, density.x, density.y, density.z);
-    const std::vector<glm::vec2> zeros(static_cast<std::size_t>(density.x) * density.y * density.z, glm::vec2(0.0f));
-    glTextureSubImage3D(densityAtlas_.id(), 0, 0, 0, 0, density.x, density.y, density.z, GL_RG, GL_FLOAT, zeros.data());
+    glTextureStorage3D(densityAtlas_.id(), kTreeDensityMips, GL_RG32F, density.x, density.y, density.z);
+    std::size_t atlasTexels = 0;
+    for (int level = 0; level < kTreeDensityMips; ++level) {
+        const glm::ivec3 levelSize = density >> level;
+        std::vector<glm::vec2> atlas(static_cast<std::size_t>(levelSize.x) * levelSize.y * levelSize.z, glm::vec2(0.0f));
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::ivec3 at = densityAt[i] >> level, size = gridSizes[i];
+            for (int z = 0; z < size.z; ++z)
+                for (int y = 0; y < size.y; ++y)
+                    for (int x = 0; x < size.x; ++x)
+                        atlas[(static_cast<std::size_t>(at.z + z) * levelSize.y + at.y + y) * levelSize.x + at.x + x] =
+                            grids[i][(static_cast<std::size_t>(z) * size.y + y) * size.x + x];
+            if (level + 1 < kTreeDensityMips) {
+                grids[i] = treeDensityHalved(grids[i], size, double(prototypes_[i].grid.cellWorld) * (1 << level));
+                gridSizes[i] = size / 2;
+            }
+        }
+        glTextureSubImage3D(densityAtlas_.id(), level, 0, 0, 0, levelSize.x, levelSize.y, levelSize.z, GL_RG, GL_FLOAT,
+                            atlas.data());
+        atlasTexels += atlas.size();
+    }
     linearTexture(densityAtlas_.id(), GL_CLAMP_TO_EDGE);
+    glTextureParameteri(densityAtlas_.id(), GL_TEXTURE_MAX_LEVEL, kTreeDensityMips - 1);
+    GLuint view = 0;
+    glGenTextures(1, &view); // glTextureView needs a name that has no target yet
+    glTextureView(view, GL_TEXTURE_3D, densityAtlas_.id(), GL_RG32F, 0, kTreeDensityMips, 0, 1);
+    densityMips_ = gl::Texture3D(view);
+    linearTexture(densityMips_.id(), GL_CLAMP_TO_EDGE);
+    glTextureParameteri(densityMips_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     occupancyAtlas_ = gl::Texture3D::create();
     glTextureStorage3D(occupancyAtlas_.id(), 1, GL_R8, occupancy.x, occupancy.y, occupancy.z);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -598,9 +680,7 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
         const TreeVolumePrototype& p = prototypes_[i];
         const TreeVolumeGrid& g = p.grid;
         const TreeOccupancy& o = occupancies[i];
-        glTextureSubImage3D(densityAtlas_.id(), 0, densityAt[i].x, 0, densityAt[i].z, g.size.x, g.size.y, g.size.z, GL_RG, GL_FLOAT,
-                            g.density.data());
-        glTextureSubImage3D(occupancyAtlas_.id(), 0, occupancyAt[i].x, 0, occupancyAt[i].z, o.size.x, o.size.y, o.size.z, GL_RED,
+        glTextureSubImage3D(occupancyAtlas_.id(), 0, occupancyAt[i].x, occupancyAt[i].y, occupancyAt[i].z, o.size.x, o.size.y, o.size.z, GL_RED,
                             GL_UNSIGNED_BYTE, o.occupied.data());
         const int layer = static_cast<int>(i);
         glTextureSubImage3D(directionAtlas_.id(), 0, 0, 0, layer, kTreeDirAzimuth, kTreeDirCos, 1, GL_RGBA, GL_FLOAT,
@@ -642,7 +722,7 @@ void TreeVolumePass::buildAtlases(const std::vector<TreeOccupancy>& occupancies,
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     std::int64_t recordBytes = 0;
     records_ = gl::staticBuffer(records, recordBytes);
-    atlasBytes_ = static_cast<std::int64_t>(zeros.size() * sizeof(glm::vec2) + empty.size() +
+    atlasBytes_ = static_cast<std::int64_t>(atlasTexels * sizeof(glm::vec2) + empty.size() +
                                             static_cast<std::size_t>(slice) * lightRows * sizeof(glm::vec4) +
                                             2u * kTreeDirAzimuth * kTreeDirCos * layers * sizeof(glm::vec4) +
                                             recordBytes);

@@ -86,6 +86,26 @@ struct TreeOccupancy {
 constexpr int kTreeOccupancyBlock = 4;
 TreeOccupancy treeOccupancy(const TreeVolumeGrid& grid, int blockCells = kTreeOccupancyBlock);
 
+// The footprint march's density mips (lib/tree.glsl treeFootprintLevel; docs/lod.md "The
+// march matched to the pixel footprint"): the density atlas holds kTreeDensityMips levels,
+// level l the grids pre-filtered over blocks of 2^l cells (treeDensityHalved, l times). Each grid starts on a multiple of 2^(kTreeDensityMips − 1) cells, so no coarse texel
+// averages two grids, with kTreeDensityMipGap empty cells around it: at level l the grid's
+// density reaches 1.5 · 2^l cells beyond its box, where the march goes (its box widened by
+// that), and a lookup there reads texels whose near side is at most 2 · 2^l cells beyond the
+// box: never the next grid's, nor the atlas' clamped edge (must match TREE_DENSITY_MIPS in
+// glsl/lib/tree.glsl). The view with mip filtering is on unit kTreeDensityMipUnit
+// (lod/tree_volume.glsl uDensityMips; units 8-15 are the shadows').
+constexpr int kTreeDensityMips = 4;
+constexpr int kTreeDensityMipGap = 2 << (kTreeDensityMips - 1);
+constexpr int kTreeDensityMipUnit = 16;
+// One mip step of an (RG) density volume of `size` texels of `cellWorld` (tree units), x
+// fastest, every axis even: each 2x2x2 block one cell whose transmittance along each axis is
+// the mean of its 4 columns' (the mean of their coverage, which is what a pixel over them
+// sees), averaged over the 3 axes, its channels in the block's proportions. Thin blocks keep
+// their mean; clumped ones get less than it (a mean density would cover more, by the concavity
+// of 1 − e^(−τ): +11.6 % tree signal on §5.2's lone trees).
+std::vector<glm::vec2> treeDensityHalved(const std::vector<glm::vec2>& density, glm::ivec3 size, double cellWorld);
+
 // A convex hull of the crown's density for level 4's proxy (glsl/lod/tree_volume.vert): rings
 // about the trunk's axis (tree space x = z = 0) at kTreeCrownRings heights from the lowest to
 // the highest point where a trilinear lookup reads density, each ring the circumscribed
@@ -232,6 +252,7 @@ private:
     std::size_t proxySlots_ = 0;
     std::vector<TreeVolumePrototype> prototypes_;
     gl::Texture3D densityAtlas_, lightAtlas_, occupancyAtlas_;
+    gl::Texture3D densityMips_; // a view of densityAtlas_'s levels, mip-filtered
     gl::Texture2DArray directionAtlas_, opacityAtlas_;
     gl::Buffer records_;
     std::int64_t atlasBytes_ = 0;

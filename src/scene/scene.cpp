@@ -246,6 +246,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
     if (s.lod.crownOcclusion != "cull" && s.lod.crownOcclusion != "layer" && s.lod.crownOcclusion != "off")
         lod.fail("crown_occlusion", "expected \"cull\", \"layer\" or \"off\", got \"" + s.lod.crownOcclusion + "\"");
     s.lod.crownResolution = lod.number("crown_resolution", s.lod.crownResolution, kMinCrownResolution, 1.0);
+    s.lod.footprintMarch = lod.boolean("footprint_march", s.lod.footprintMarch);
     lod.done();
 
     r.done();

@@ -134,6 +134,11 @@ struct LodSettings {
     // through a tree layer of that size ("layer" where crownOcclusion is "off"), upsampled
     // along the frame's depth edges. 1, full resolution, by default.
     double crownResolution = 1.0;
+    // Level 4's march matched to the pixel footprint (docs/lod.md "The march matched to the
+    // pixel footprint"), in a crowns' layer of 1/4 or less (crownResolution <= 0.25): where a layer texel
+    // spans 2^(l+1) grid cells at the crown, the density pre-filtered over 2^l cells (mip l)
+    // with steps of 2^l cells; false marches every ray a cell a step.
+    bool footprintMarch = true;
 };
 constexpr double kMinCrownResolution = 0.125;
 

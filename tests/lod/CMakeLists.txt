@@ -46,3 +46,6 @@ conifer_lod_test(test_lod_wood 900)
 # The CPU path's level choice per tree from its own prototype's limits (resolved once per
 # prototype a frame).
 conifer_lod_test(test_lod_choice 300)
+# Level 4's march matched to the pixel footprint: the density's mips keep the mass, the full
+# march bit for bit where a pixel is below two cells, its tree signal and colour elsewhere.
+conifer_lod_test(test_footprint_march 300)

@@ -30,6 +30,8 @@ TEST(SceneCpu, EmptyObjectGivesDefaults) {
     EXPECT_TRUE(scene::parseScene(R"({"lod": {"twig_self_shadowing": true}})", "s.json", ".").lod.twigSelfShadowing);
     EXPECT_EQ(s.lod.crownOcclusion, "off");
     EXPECT_EQ(scene::parseScene(R"({"lod": {"crown_occlusion": "cull"}})", "s.json", ".").lod.crownOcclusion, "cull");
+    EXPECT_TRUE(s.lod.footprintMarch);
+    EXPECT_FALSE(scene::parseScene(R"({"lod": {"footprint_march": false}})", "s.json", ".").lod.footprintMarch);
     EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
 }
 
@@ -55,6 +57,7 @@ TEST(SceneCpu, ErrorsNameFileKeyPathAndReason) {
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a", "grammar": "nope.lsys"}]})").rfind("s.json: prototypes[0].grammar: file 'nope.lsys' not found", 0), 0u);
     EXPECT_EQ(errorOf(R"({"prototypes": [{"name": "a"}, {"name": "a"}]})"), "s.json: prototypes[1].name: duplicate prototype name 'a'");
     EXPECT_EQ(errorOf(R"({"lod": {"twig_self_shadowing": 1}})").rfind("s.json: lod.twig_self_shadowing: expected", 0), 0u);
+    EXPECT_EQ(errorOf(R"({"lod": {"footprint_march": "yes"}})").rfind("s.json: lod.footprint_march: expected", 0), 0u);
     EXPECT_EQ(errorOf(R"({"lod": {"crown_occlusion": "some"}})"),
               "s.json: lod.crown_occlusion: expected \"cull\", \"layer\" or \"off\", got \"some\"");
     EXPECT_EQ(errorOf(R"({"forest": {"count": 3}})"), "s.json: forest.count: the forest has trees but the scene defines no prototypes");
