@@ -115,8 +115,8 @@ TreeMarch treeVolumeMarchSpan(sampler3D density, TreeVolume v, vec3 origin, vec3
 // keeps the mean transmittance of the columns of cells through it), with steps of 2^level cells: the level-0 march of a grid 2^level times coarser (cone tracing, one
 // level per ray). Level 0 is treeVolumeMarchSpan itself, bit for bit. The mips spread the
 // density up to 1.5 · 2^level cells beyond the grid's box (the atlas keeps that much empty
-// around each grid, render::kTreeDensityMipGap), so a coarse ray marches the box widened by
-// that much (treeFootprintBox), not the occupied blocks: every bit of the pre-filtered mass.
+// around each grid, render::kTreeDensityMipGap), so a coarse ray marches the occupied stretch
+// widened by that much, within the box widened alike (treeFootprintBox; lod/tree_volume.frag).
 #define TREE_DENSITY_MIPS 4
 // The level for a footprint of `footprintCells` cells: 2^(l+1) the largest power of two not
 // above it. Half the footprint: the whole one moved §5.2's lone trees' tree signal by −4.9 %,

@@ -140,13 +140,14 @@ void main() {
         // tree units, as origin and span): the box's nearest point on the ray, so the smallest
         // footprint along it. Below 2 cells: level 0, the full march.
         int level = uFootprintMarch != 0 ? treeFootprintLevel(frame.viewport.z * span.x / box.cell) : 0;
-        if (level == 0) {
-            // Only the stretch between the first and the last occupied block (lib/tree.glsl).
-            span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
-        } else {
-            // The pre-filtered density's whole box (lib/tree.glsl treeFootprintBox).
+        // Only the stretch between the first and the last occupied block (lib/tree.glsl); at a
+        // coarse level widened by the pre-filtered density's reach, within its wider box.
+        span = treeOccupiedSpanIn(uOccupancy, vOccupancy.xyz, vBlocks, box, vOccupancy.w, origin, dirTree, span);
+        if (level > 0) {
             TreeVolume wide = treeFootprintBox(box, level);
-            span = treeBoxInterval(wide.gridMin, wide.gridMax, origin, dirTree);
+            vec2 wideSpan = treeBoxInterval(wide.gridMin, wide.gridMax, origin, dirTree);
+            float reach = 1.5 * float(1 << level) * box.cell;
+            span = vec2(max(span.x - reach, wideSpan.x), min(span.y + reach, wideSpan.y));
         }
 #if SKY_OCCLUSION
         TreeMarchSky ms = treeVolumeMarchSkySpanLevel(uDensity, uDensityMips, level, atlas, origin, dirTree, vGain,

@@ -140,7 +140,7 @@ TEST_F(FootprintMarchGl, TreeSignalAndColourWithinTheirBoundWhereThePixelSpansCe
     };
     const std::vector<Case> cases = {{"paper_5_2_204_trees.json", 0.25, 0.02, 0.01, true},
                                      {"paper_5_2_204_trees.json", 0.125, 0.02, 0.01, false}, // all below 4 texels: integrated
-                                     {"forest_stand_100.json", 0.25, 0.02, 0.01, true},
+                                     {"forest_stand_100.json", 0.25, 0.02, 0.01, false},
                                      {"forest_stand_100.json", 0.125, 0.02, 0.01, true},
                                      {"single_simple_pine.json", 0.125, 0.02, 0.01, false}};
     for (const Case& c : cases) {
