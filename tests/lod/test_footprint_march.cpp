@@ -34,7 +34,8 @@ double luma(const image::LinearImage& im, std::size_t pixel) {
 // The light the trees take from their background, summed over the frame (< 0: they darken it).
 double treeSignal(const image::LinearImage& im, const image::LinearImage& treeless) {
     double sum = 0;
-    for (std::size_t i = 0; i < im.rgba.size() / 4; ++i) sum += luma(im, i) - luma(treeless, i);
+    for (std::size_t i = 0; i < im.rgba.size() / 4; ++i)
+        sum += luma(im, i) - luma(treeless, i);
     return sum;
 }
 
@@ -43,7 +44,8 @@ double treeSignal(const image::LinearImage& im, const image::LinearImage& treele
 glm::dvec3 treeSignalRgb(const image::LinearImage& im, const image::LinearImage& treeless) {
     glm::dvec3 sum(0.0);
     for (std::size_t i = 0; i < im.rgba.size() / 4; ++i)
-        for (int c = 0; c < 3; ++c) sum[c] += im.rgba[4 * i + c] - treeless.rgba[4 * i + c];
+        for (int c = 0; c < 3; ++c)
+            sum[c] += im.rgba[4 * i + c] - treeless.rgba[4 * i + c];
     return sum;
 }
 
@@ -53,8 +55,9 @@ scene::Scene withoutTrees(scene::Scene s) {
     return s;
 }
 
-image::LinearImage renderMarch(render::FrameRenderer& r, const scene::Scene& s, const render::CameraView& cam,
-                               render::RenderTarget& target, double resolution, bool footprint) {
+image::LinearImage renderMarch(render::FrameRenderer& r, const scene::Scene& s,
+                               const render::CameraView& cam, render::RenderTarget& target,
+                               double resolution, bool footprint) {
     scene::LodSettings lod = s.lod;
     lod.level = "4";
     lod.crownOcclusion = "off";
@@ -73,12 +76,15 @@ image::LinearImage renderMarch(render::FrameRenderer& r, const scene::Scene& s, 
 TEST(FootprintMarchCpu, DensityHalvedKeepsTheBlocksTransmittance) {
     const glm::ivec3 size(2, 2, 2);
     const double cell = 0.25;
-    auto halved = [&](const std::vector<glm::vec2>& d) { return render::treeDensityHalved(d, size, cell).at(0); };
+    auto halved = [&](const std::vector<glm::vec2>& d) {
+        return render::treeDensityHalved(d, size, cell).at(0);
+    };
     const glm::vec2 uniform = halved(std::vector<glm::vec2>(8, glm::vec2(3.0f, 1.0f)));
     EXPECT_NEAR(uniform.x, 3.0, 1e-5);
     EXPECT_NEAR(uniform.y, 1.0, 1e-5);
     std::vector<glm::vec2> thin(8, glm::vec2(0.0f));
-    for (int k = 0; k < 8; ++k) thin[static_cast<std::size_t>(k)] = glm::vec2(1e-4f * float(k), 2e-5f);
+    for (int k = 0; k < 8; ++k)
+        thin[static_cast<std::size_t>(k)] = glm::vec2(1e-4f * float(k), 2e-5f);
     const glm::vec2 t = halved(thin);
     EXPECT_NEAR(t.x, 1e-4 * 3.5, 1e-8);
     EXPECT_NEAR(t.y, 2e-5, 1e-9);
@@ -93,7 +99,8 @@ TEST(FootprintMarchCpu, DensityHalvedKeepsTheBlocksTransmittance) {
     const glm::ivec3 big(4, 2, 2);
     std::vector<glm::vec2> two(16, glm::vec2(0.0f));
     for (int k = 0; k < 16; ++k)
-        if ((k & 3) >= 2) two[static_cast<std::size_t>(k)] = glm::vec2(3.0f, 1.0f); // x = 2, 3: uniform
+        if ((k & 3) >= 2)
+            two[static_cast<std::size_t>(k)] = glm::vec2(3.0f, 1.0f); // x = 2, 3: uniform
     const std::vector<glm::vec2> h = render::treeDensityHalved(two, big, cell);
     ASSERT_EQ(h.size(), 2u);
     EXPECT_EQ(h[0], glm::vec2(0.0f));
@@ -109,8 +116,9 @@ TEST_F(FootprintMarchGl, UnchangedBelowFourCellsATexelAndAtFullResolution) {
         std::string file;
         double resolution;
     };
-    for (const Case& c : {Case{"single_simple_pine.json", 0.25}, Case{"paper_5_2_204_trees.json", 1.0},
-                          Case{"paper_5_2_204_trees.json", 0.5}}) {
+    for (const Case& c :
+         {Case{"single_simple_pine.json", 0.25}, Case{"paper_5_2_204_trees.json", 1.0},
+          Case{"paper_5_2_204_trees.json", 0.5}}) {
         const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + c.file);
         render::FrameRenderer r(*shaders_, s);
         r.setWaitForLodCounts(true);
@@ -122,7 +130,8 @@ TEST_F(FootprintMarchGl, UnchangedBelowFourCellsATexelAndAtFullResolution) {
             const image::LinearImage full = renderMarch(r, s, cam, target, c.resolution, false);
             const image::LinearImage footprint = renderMarch(r, s, cam, target, c.resolution, true);
             ASSERT_GT(r.stats().treeMarches, 300) << c.file << ": the crowns are marched";
-            EXPECT_EQ(maxAbsDifference(full, footprint), 0.0) << c.file << (path == Path::Cpu ? " CPU" : " GPU");
+            EXPECT_EQ(maxAbsDifference(full, footprint), 0.0)
+                << c.file << (path == Path::Cpu ? " CPU" : " GPU");
         }
     }
 }
@@ -138,11 +147,12 @@ TEST_F(FootprintMarchGl, TreeSignalAndColourWithinTheirBoundWhereThePixelSpansCe
         double resolution, signalBound, colourBound;
         bool moves; // some texel spans four cells or more: the mips are used
     };
-    const std::vector<Case> cases = {{"paper_5_2_204_trees.json", 0.25, 0.02, 0.01, true},
-                                     {"paper_5_2_204_trees.json", 0.125, 0.02, 0.01, false}, // all below 4 texels: integrated
-                                     {"forest_stand_100.json", 0.25, 0.02, 0.01, false},
-                                     {"forest_stand_100.json", 0.125, 0.02, 0.01, true},
-                                     {"single_simple_pine.json", 0.125, 0.02, 0.01, false}};
+    const std::vector<Case> cases = {
+        {"paper_5_2_204_trees.json", 0.25, 0.02, 0.01, true},
+        {"paper_5_2_204_trees.json", 0.125, 0.02, 0.01, false}, // all below 4 texels: integrated
+        {"forest_stand_100.json", 0.25, 0.02, 0.01, false},
+        {"forest_stand_100.json", 0.125, 0.02, 0.01, true},
+        {"single_simple_pine.json", 0.125, 0.02, 0.01, false}};
     for (const Case& c : cases) {
         const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + c.file);
         const scene::Scene bare = withoutTrees(s);
@@ -155,21 +165,28 @@ TEST_F(FootprintMarchGl, TreeSignalAndColourWithinTheirBoundWhereThePixelSpansCe
             r.setLodPath(path);
             const image::LinearImage full = renderMarch(r, s, cam, target, c.resolution, false);
             const image::LinearImage footprint = renderMarch(r, s, cam, target, c.resolution, true);
-            const double signalFull = treeSignal(full, treeless), signal = treeSignal(footprint, treeless);
+            const double signalFull = treeSignal(full, treeless),
+                         signal = treeSignal(footprint, treeless);
             ASSERT_LT(signalFull, 0.0) << c.file << ": the crowns darken the frame";
             const double rel = signal / signalFull - 1.0;
-            const glm::dvec3 rgbFull = treeSignalRgb(full, treeless), rgb = treeSignalRgb(footprint, treeless);
+            const glm::dvec3 rgbFull = treeSignalRgb(full, treeless),
+                             rgb = treeSignalRgb(footprint, treeless);
             // The colour: each channel's share of the signal, against the full march's.
             double colour = 0;
             for (int k = 0; k < 3; ++k)
-                colour = std::max(colour, std::abs((rgb[k] / (rgb.x + rgb.y + rgb.z)) /
-                                                   (rgbFull[k] / (rgbFull.x + rgbFull.y + rgbFull.z)) - 1.0));
+                colour = std::max(colour,
+                                  std::abs((rgb[k] / (rgb.x + rgb.y + rgb.z)) /
+                                               (rgbFull[k] / (rgbFull.x + rgbFull.y + rgbFull.z)) -
+                                           1.0));
             const double moved = maxAbsDifference(full, footprint);
-            std::printf("[footprint-march] %s at %.3g %s: tree signal %+.2f %% (bound %.0f %%), colour %.2f %% (bound "
+            std::printf("[footprint-march] %s at %.3g %s: tree signal %+.2f %% (bound %.0f %%), "
+                        "colour %.2f %% (bound "
                         "%.0f %%), max pixel difference %.3f\n",
-                        c.file.c_str(), c.resolution, path == Path::Cpu ? "CPU" : "GPU", 100.0 * rel,
-                        100.0 * c.signalBound, 100.0 * colour, 100.0 * c.colourBound, moved);
-            if (c.moves) EXPECT_GT(moved, 0.0) << c.file << " at " << c.resolution << ": the mips are used";
+                        c.file.c_str(), c.resolution, path == Path::Cpu ? "CPU" : "GPU",
+                        100.0 * rel, 100.0 * c.signalBound, 100.0 * colour, 100.0 * c.colourBound,
+                        moved);
+            if (c.moves)
+                EXPECT_GT(moved, 0.0) << c.file << " at " << c.resolution << ": the mips are used";
             EXPECT_LE(std::abs(rel), c.signalBound) << c.file << " at " << c.resolution;
             EXPECT_LE(colour, c.colourBound) << c.file << " at " << c.resolution;
         }
