@@ -48,3 +48,6 @@ conifer_lod_test(test_lod_wood 900)
 conifer_lod_test(test_lod_choice 300)
 # The GPU-driven frame's radix sort (render::DrawKeySort) against std::sort of the same keys.
 conifer_lod_test(test_draw_key_sort 300)
+# Level 4's march matched to the pixel footprint: the density's mips keep the mass, the full
+# march bit for bit where a pixel is below two cells, its tree signal and colour elsewhere.
+conifer_lod_test(test_footprint_march 300)
