@@ -1,6 +1,7 @@
 #pragma once
 // Frames of level 4's crowns drawn one way or another (lod.crown_occlusion, lod.crown_resolution),
-// shared by the tree-layer tests (test_gpu_lod.cpp, test_tree_layer_resolution.cpp).
+// shared by the tree-layer tests (test_gpu_lod.cpp, test_tree_layer_resolution.cpp,
+// test_footprint_march.cpp).
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -24,6 +25,13 @@ inline conifer::image::LinearImage renderCrowns(conifer::render::FrameRenderer& 
     r.setLod(lod);
     r.render(cam, target);
     return target.read();
+}
+
+// The scene without its trees: the background a tree signal is taken against (tree_signal.hpp).
+inline conifer::scene::Scene withoutTrees(conifer::scene::Scene s) {
+    s.forest.count = 0;
+    s.forest.trees.clear();
+    return s;
 }
 
 // The largest difference of any channel, alpha included.

@@ -9,6 +9,7 @@
 #include "scene/scene.hpp"
 
 #include "lod_crown_frames.hpp"
+#include "tree_signal.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -19,25 +20,13 @@
 #include <vector>
 
 using namespace conifer;
+using conifer::lodtest::treeSignal;
 
 namespace {
 
 class FootprintMarchGl : public conifer::testing::GlSuite {};
 
 using Path = render::FrameRenderer::LodPath;
-
-double luma(const image::LinearImage& im, std::size_t pixel) {
-    const float* p = &im.rgba[4 * pixel];
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
-// The light the trees take from their background, summed over the frame (< 0: they darken it).
-double treeSignal(const image::LinearImage& im, const image::LinearImage& treeless) {
-    double sum = 0;
-    for (std::size_t i = 0; i < im.rgba.size() / 4; ++i)
-        sum += luma(im, i) - luma(treeless, i);
-    return sum;
-}
 
 // The same per channel: the trees' light against their background's, channel by channel
 // (their colour, where the signal above is their brightness).
@@ -47,12 +36,6 @@ glm::dvec3 treeSignalRgb(const image::LinearImage& im, const image::LinearImage&
         for (int c = 0; c < 3; ++c)
             sum[c] += im.rgba[4 * i + c] - treeless.rgba[4 * i + c];
     return sum;
-}
-
-scene::Scene withoutTrees(scene::Scene s) {
-    s.forest.count = 0;
-    s.forest.trees.clear();
-    return s;
 }
 
 image::LinearImage renderMarch(render::FrameRenderer& r, const scene::Scene& s,
@@ -185,8 +168,9 @@ TEST_F(FootprintMarchGl, TreeSignalAndColourWithinTheirBoundWhereThePixelSpansCe
                         c.file.c_str(), c.resolution, path == Path::Cpu ? "CPU" : "GPU",
                         100.0 * rel, 100.0 * c.signalBound, 100.0 * colour, 100.0 * c.colourBound,
                         moved);
-            if (c.moves)
+            if (c.moves) {
                 EXPECT_GT(moved, 0.0) << c.file << " at " << c.resolution << ": the mips are used";
+            }
             EXPECT_LE(std::abs(rel), c.signalBound) << c.file << " at " << c.resolution;
             EXPECT_LE(colour, c.colourBound) << c.file << " at " << c.resolution;
         }

@@ -15,6 +15,7 @@
 #include "terrain/fractal_terrain.hpp"
 
 #include "lod_crown_frames.hpp"
+#include "tree_signal.hpp"
 #include "support/gl_suite.hpp"
 
 #include <gtest/gtest.h>
@@ -27,30 +28,13 @@
 #include <vector>
 
 using namespace conifer;
+using conifer::lodtest::treeSignal;
 
 namespace {
 
 class TreeLayerResolutionGl : public conifer::testing::GlSuite {};
 
 using Path = render::FrameRenderer::LodPath;
-
-double luma(const image::LinearImage& im, std::size_t pixel) {
-    const float* p = &im.rgba[4 * pixel];
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
-// The tree signal: sum over the frame of luma(image) - luma(image without trees).
-double treeSignal(const image::LinearImage& im, const image::LinearImage& treeless) {
-    double sum = 0;
-    for (std::size_t i = 0; i < im.rgba.size() / 4; ++i) sum += luma(im, i) - luma(treeless, i);
-    return sum;
-}
-
-scene::Scene withoutTrees(scene::Scene s) {
-    s.forest.count = 0;
-    s.forest.trees.clear();
-    return s;
-}
 
 // The frame's depth (reversed Z), rows top to bottom as RenderTarget::read.
 std::vector<float> readDepth(const render::RenderTarget& t) {
@@ -226,7 +210,7 @@ TEST_F(TreeLayerResolutionGl, NoCrownBleedsOverANearRidge) {
         std::size_t nearCount = 0, treeCount = 0;
         for (std::size_t i = 0; i < depth.size(); ++i) {
             near[i] = depth[i] > nearDepth;
-            tree[i] = std::abs(luma(full, i) - luma(treeless, i)) > 1e-4;
+            tree[i] = std::abs(lodtest::signalLuma(&full.rgba[4 * i]) - lodtest::signalLuma(&treeless.rgba[4 * i])) > 1e-4;
             nearCount += near[i];
             treeCount += tree[i];
             if (near[i]) {
