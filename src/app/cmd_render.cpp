@@ -321,7 +321,7 @@ void addRenderCommand(CLI::App& app, Action& action) {
                     "Level 4's crowns: off (back to front; default), layer (front to back through a tree layer), cull "
                     "(the layer, hidden crowns not marched)");
     cmd->add_option("--crown-resolution", o->crownResolution,
-                    "Level 4's crowns drawn at this fraction of the image's resolution per axis, 0.125..1, through a "
+                    "Level 4's crowns drawn at this fraction of the image's resolution per axis, 0.0625..1, through a "
                     "tree layer upsampled along depth edges (default: the scene's lod.crown_resolution, 1)");
     cmd->add_option("--time-frames", o->timeFrames,
                     "With --stats: time this many more frames of the view (1 spp), per mode of --time-crown-occlusion");

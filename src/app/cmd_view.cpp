@@ -902,7 +902,7 @@ void addViewCommand(CLI::App& app, Action& action) {
                     "screenshots are always at full quality)")
         ->capture_default_str();
     cmd->add_option("--crown-resolution", o->crownResolution,
-                    "Level 4's crowns at this fraction of the window's resolution per axis, 0.125..1 (default: the "
+                    "Level 4's crowns at this fraction of the window's resolution per axis, 0.0625..1 (default: the "
                     "scene's lod.crown_resolution, 1); with a budget, the most it uses");
     cmd->callback([&action, o] { action = [o] { return runView(*o); }; });
 }

@@ -140,7 +140,7 @@ struct LodSettings {
     // with steps of 2^l cells; false marches every ray a cell a step.
     bool footprintMarch = true;
 };
-constexpr double kMinCrownResolution = 0.125;
+constexpr double kMinCrownResolution = 0.0625; // 1/16
 
 struct Scene {
     std::string file;        // path given, or "<default>"

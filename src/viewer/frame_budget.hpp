@@ -56,9 +56,12 @@ public:
     static constexpr int kRetryFrames = 150;  // after which a refused step down is tried again
     static constexpr int kRungRetryFrames = 30; // the same for a refused rung of the crowns' resolution
     // The crowns' resolutions, full first (per axis: the layer's pixels fall as its square),
-    // down to scene::kMinCrownResolution (1/8: the default forest's frame at 960x540 is then
-    // mostly its per-tree work, docs/lod.md "The tree layer at reduced resolution").
-    static constexpr std::array<double, 7> kCrownResolutions = {1.0, 0.75, 0.5, 1.0 / 3.0, 0.25, 1.0 / 6.0, 0.125};
+    // down to scene::kMinCrownResolution, 1/16. At 1/12 most of the default forest's crowns are
+    // below the layer's marched size and draw their integrated coverage (960x540: 152 against
+    // 244 ms at 1/8, README "Interactive frames"); 1/16 saved 3 % more, which the budget's
+    // kMinGain refuses where the frame is not that close to its budget.
+    static constexpr std::array<double, 9> kCrownResolutions = {1.0,  0.75,  0.5,        1.0 / 3.0, 0.25,
+                                                                1.0 / 6.0, 0.125, 1.0 / 12.0, 0.0625};
 
 private:
     double budgetMs_ = 0, minScale_ = 0.05, scale_ = 1;

@@ -110,16 +110,17 @@ double run(FrameBudget& b, const TwoLevers& f, int frames, const std::function<v
 
 TEST(FrameBudget, LowersTheCrownsResolutionWhenEveryTreeIsAtLevel4) {
     // The default forest: every tree at level 4 at any scale, the frame mostly the crowns'
-    // layer (its cost as its pixels, the square of the resolution) over 30 ms of terrain.
-    const TwoLevers forest{[](double, double r) { return 30 + 500 * r * r; }, [](double) { return true; }};
+    // layer (its cost as its pixels, the square of the resolution) over 20 ms of terrain.
+    const TwoLevers forest{[](double, double r) { return 20 + 500 * r * r; }, [](double) { return true; }};
     FrameBudget b(100);
     const double settled = run(b, forest, 300);
     EXPECT_EQ(b.scale(), 1.0) << "the limits move no tree: left alone";
-    EXPECT_DOUBLE_EQ(b.crownResolution(), 1.0 / 3.0); // 86 ms; 1/2 is 155 ms
+    EXPECT_DOUBLE_EQ(b.crownResolution(), 1.0 / 3.0); // 76 ms; 1/2 is 145 ms
     EXPECT_LE(settled, 100.0);
     EXPECT_TRUE(b.settled());
-    // Out of reach even at the last rung: it stays there, the scale still 1.
-    FrameBudget tight(40);
+    // Out of reach even at the last rung (1/16: 22 ms, each rung down saving over kMinGain):
+    // it stays there, the scale still 1.
+    FrameBudget tight(20);
     run(tight, forest, 300);
     EXPECT_DOUBLE_EQ(tight.crownResolution(), FrameBudget::kCrownResolutions.back());
     EXPECT_EQ(tight.scale(), 1.0);
