@@ -80,34 +80,34 @@ struct TreeMarch {
     float wood; // from wood
 };
 
-// One step's optical depths (twig, wood) Δτ absorbed into m, exact exponential; true once the
-// transmittance is below `stopTransmittance`.
-bool treeMarchAbsorb(inout TreeMarch m, vec2 dTau, float stopTransmittance) {
+// One step's optical depths (twig, wood) Δτ absorbed into m, exact exponential; returns the
+// (twig, wood) shares of the pixel it absorbed (lod/tree_volume_sky.glsl weighs them by S).
+vec2 treeMarchAbsorb(inout TreeMarch m, vec2 dTau) {
     float dt = dTau.x + dTau.y;
-    if (dt <= 0.0) return false;
+    if (dt <= 0.0) return vec2(0.0);
     float absorbed = m.transmittance * (1.0 - exp(-dt));
-    m.twig += absorbed * dTau.x / dt;
-    m.wood += absorbed * dTau.y / dt;
+    vec2 share = absorbed * dTau / dt;
+    m.twig += share.x;
+    m.wood += share.y;
     m.transmittance *= exp(-dt);
-    return m.transmittance < stopTransmittance;
+    return share;
+}
+
+// The steps over the stretch `span` for steps of at most `stepLength`: at least one, at most
+// TREE_MAX_STEPS, evenly spaced (every march of the volume, here, in lod/ and the tables).
+int treeMarchSteps(vec2 span, float stepLength) {
+    return clamp(int(ceil((span.y - span.x) / stepLength)), 1, TREE_MAX_STEPS);
 }
 
 // The march over the stretch [span.x, span.y] of the ray, stopping once the transmittance is
 // below `stopTransmittance` (0: never): what is left behind it can change the pixel by at most
 // that fraction of its light. The start-up tables (tree_opacity.comp) march the whole box to
 // the end, since they scale the optical depth afterwards.
+TreeMarch treeVolumeMarchFootprint(sampler3D density, sampler3D mips, int level, TreeVolume v, vec3 origin, vec3 dir,
+                                   vec2 gain, vec2 span, float stopTransmittance);
 TreeMarch treeVolumeMarchSpan(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain, vec2 span,
                               float stopTransmittance) {
-    TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
-    vec2 t = span;
-    if (!(t.y > t.x)) return m;
-    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
-    float ds = (t.y - t.x) / float(steps);
-    for (int k = 0; k < steps; ++k) {
-        vec2 rho = treeDensity(density, v, origin + (t.x + (float(k) + 0.5) * ds) * dir);
-        if (treeMarchAbsorb(m, rho * gain * ds, stopTransmittance)) break;
-    }
-    return m;
+    return treeVolumeMarchFootprint(density, density, 0, v, origin, dir, gain, span, stopTransmittance);
 }
 
 // The march matched to the pixel footprint (docs/lod.md "The march matched to the pixel
@@ -130,21 +130,31 @@ int treeFootprintLevel(float footprintCells) {
 vec2 treeDensityLevel(sampler3D mips, TreeVolume v, vec3 p, int level) {
     return textureLod(mips, (p - v.gridMin) / (v.gridMax - v.gridMin), float(level)).rg;
 }
+// The density of mip `level` at p: level 0 the full density (treeDensity, bit for bit).
+vec2 treeDensityAt(sampler3D density, sampler3D mips, TreeVolume v, vec3 p, int level) {
+    if (level == 0) return treeDensity(density, v, p);
+    return treeDensityLevel(mips, v, p, level);
+}
+// How far mip `level`'s density reaches beyond the grid's box (tree units), and the box
+// widened by it.
+float treeFootprintReach(TreeVolume v, int level) { return 1.5 * float(1 << level) * v.cell; }
 TreeVolume treeFootprintBox(TreeVolume v, int level) {
-    float widen = 1.5 * float(1 << level) * v.cell;
+    float widen = treeFootprintReach(v, level);
     return TreeVolume(v.gridMin - widen, v.gridMax + widen, v.cell);
 }
+// The march's step at mip `level`: 2^level cells of TREE_STEP_CELLS (tree units).
+float treeMarchStepLength(TreeVolume v, int level) { return TREE_STEP_CELLS * float(1 << level) * v.cell; }
 TreeMarch treeVolumeMarchFootprint(sampler3D density, sampler3D mips, int level, TreeVolume v, vec3 origin, vec3 dir,
                                    vec2 gain, vec2 span, float stopTransmittance) {
-    if (level == 0) return treeVolumeMarchSpan(density, v, origin, dir, gain, span, stopTransmittance);
     TreeMarch m = TreeMarch(1.0, 0.0, 0.0);
     vec2 t = span;
     if (!(t.y > t.x)) return m;
-    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * float(1 << level) * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = treeMarchSteps(t, treeMarchStepLength(v, level));
     float ds = (t.y - t.x) / float(steps);
     for (int k = 0; k < steps; ++k) {
-        vec2 rho = treeDensityLevel(mips, v, origin + (t.x + (float(k) + 0.5) * ds) * dir, level);
-        if (treeMarchAbsorb(m, rho * gain * ds, stopTransmittance)) break;
+        vec2 rho = treeDensityAt(density, mips, v, origin + (t.x + (float(k) + 0.5) * ds) * dir, level);
+        treeMarchAbsorb(m, rho * gain * ds);
+        if (m.transmittance < stopTransmittance) break;
     }
     return m;
 }
@@ -211,7 +221,7 @@ TreeMarch treeVolumeMarch(sampler3D density, TreeVolume v, vec3 origin, vec3 dir
 float treeVolumeDepth(sampler3D density, TreeVolume v, vec3 origin, vec3 dir, vec2 gain) {
     vec2 t = treeBoxInterval(v.gridMin, v.gridMax, origin, dir);
     if (!(t.y > t.x)) return 0.0;
-    int steps = clamp(int(ceil((t.y - t.x) / (TREE_STEP_CELLS * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = treeMarchSteps(t, TREE_STEP_CELLS * v.cell);
     float ds = (t.y - t.x) / float(steps);
     float tau = 0.0;
     for (int k = 0; k < steps; ++k)

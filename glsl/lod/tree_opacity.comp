@@ -54,7 +54,7 @@ void main() {
         // scaled, the wood's left alone (level 3 draws the wood at its true coverage).
         vec2 span = treeBoxInterval(vol.gridMin, vol.gridMax, o, -V);
         if (!(span.y > span.x)) continue;
-        int steps = clamp(int(ceil((span.y - span.x) / (TREE_STEP_CELLS * vol.cell))), 1, TREE_MAX_STEPS);
+        int steps = treeMarchSteps(span, TREE_STEP_CELLS * vol.cell);
         float ds = (span.y - span.x) / float(steps);
         float T[TREE_CLUMPING_STEPS], tw[TREE_CLUMPING_STEPS];
         for (int j = 0; j < TREE_CLUMPING_STEPS; ++j) T[j] = 1.0, tw[j] = 0.0;

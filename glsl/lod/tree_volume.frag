@@ -78,7 +78,7 @@ vec3 treeVolumeCasterMoments(TreeInstanceGpu t) {
     TreeVolume v = treeVolumeBox(), atlas = treeVolumeAtlas();
     vec2 span = treeBoxInterval(v.gridMin, v.gridMax, a, dir);
     if (!(span.y > span.x)) return vec3(0.0);
-    int steps = clamp(int(ceil((span.y - span.x) / (0.5 * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = treeMarchSteps(span, 0.5 * v.cell);
     float ds = (span.y - span.x) / float(steps);
     float range = env.sunShadowParams[0].z; // the map's depth range (m): z = (0.5 - window depth) range
     vec3 m = vec3(0.0);
@@ -146,7 +146,7 @@ void main() {
         if (level > 0) {
             TreeVolume wide = treeFootprintBox(box, level);
             vec2 wideSpan = treeBoxInterval(wide.gridMin, wide.gridMax, origin, dirTree);
-            float reach = 1.5 * float(1 << level) * box.cell;
+            float reach = treeFootprintReach(box, level);
             span = vec2(max(span.x - reach, wideSpan.x), min(span.y + reach, wideSpan.y));
         }
 #if SKY_OCCLUSION

@@ -24,21 +24,12 @@ TreeMarchSky treeVolumeMarchSkySpanLevel(sampler3D density, sampler3D mips, int 
     TreeMarchSky m = TreeMarchSky(TreeMarch(1.0, 0.0, 0.0), vec2(0.0));
     vec2 t = span;
     if (!(t.y > t.x)) return m;
-    float stepCells = level == 0 ? TREE_STEP_CELLS : TREE_STEP_CELLS * float(1 << level);
-    int steps = clamp(int(ceil((t.y - t.x) / (stepCells * v.cell))), 1, TREE_MAX_STEPS);
+    int steps = treeMarchSteps(t, treeMarchStepLength(v, level));
     float ds = (t.y - t.x) / float(steps);
     for (int k = 0; k < steps; ++k) {
         vec3 p = origin + (t.x + (float(k) + 0.5) * ds) * dir;
-        vec2 rho = level == 0 ? treeDensity(density, v, p) : treeDensityLevel(mips, v, p, level);
-        vec2 dTau = rho * gain * ds;
-        float dt = dTau.x + dTau.y;
-        if (dt <= 0.0) continue;
-        float absorbed = m.march.transmittance * (1.0 - exp(-dt));
-        vec2 share = absorbed * dTau / dt;
-        m.march.twig += share.x;
-        m.march.wood += share.y;
-        m.sky += share * skyVisibility(p);
-        m.march.transmittance *= exp(-dt);
+        vec2 share = treeMarchAbsorb(m.march, treeDensityAt(density, mips, v, p, level) * gain * ds);
+        if (any(greaterThan(share, vec2(0.0)))) m.sky += share * skyVisibility(p);
         if (m.march.transmittance < stopTransmittance) break;
     }
     return m;
