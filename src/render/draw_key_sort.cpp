@@ -25,11 +25,10 @@ DrawKeySort::DrawKeySort(const gl::ShaderLibrary& shaders, std::uint32_t slotCou
     shift_ = glGetUniformLocation(id, "uShift");
     slotPass_ = glGetUniformLocation(id, "uSlotPass");
     lastDigit_ = glGetUniformLocation(id, "uLastDigit");
-    glProgramUniform1i(id, glGetUniformLocation(id, "uDigits"),
-                       (31 + groupBits_ + kRadixBits - 1) / kRadixBits);
-    glProgramUniform1ui(id, glGetUniformLocation(id, "uSlotCount"), slotCount_);
     // The sorted bits: the key's 64 above the draw id's 33 - groupBits (lod/gpu_lod.glsl).
     digits_ = (31 + groupBits_ + kRadixBits - 1) / kRadixBits;
+    glProgramUniform1i(id, glGetUniformLocation(id, "uDigits"), digits_);
+    glProgramUniform1ui(id, glGetUniformLocation(id, "uSlotCount"), slotCount_);
     const std::uint32_t tiles = (slotCount_ + kTileKeys - 1) / kTileKeys;
     auto buffer = [&](GLsizeiptr bytes) {
         bytes_ += bytes;

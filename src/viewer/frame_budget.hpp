@@ -56,10 +56,9 @@ public:
     static constexpr int kRetryFrames = 150;  // after which a refused step down is tried again
     static constexpr int kRungRetryFrames = 30; // the same for a refused rung of the crowns' resolution
     // The crowns' resolutions, full first (per axis: the layer's pixels fall as its square),
-    // down to scene::kMinCrownResolution, 1/16. At 1/12 most of the default forest's crowns are
-    // below the layer's marched size and draw their integrated coverage (960x540: 152 against
-    // 244 ms at 1/8, README "Interactive frames"); 1/16 saved 3 % more, which the budget's
-    // kMinGain refuses where the frame is not that close to its budget.
+    // down to scene::kMinCrownResolution, 1/16. Below 1/8 most of the default forest's crowns
+    // are below the layer's marched size and draw their integrated coverage (headless 960x540,
+    // quiet machine: 99.9 / 83.3 / 63.0 ms at 1/8, 1/12, 1/16, README "Interactive frames").
     static constexpr std::array<double, 9> kCrownResolutions = {1.0,  0.75,  0.5,        1.0 / 3.0, 0.25,
                                                                 1.0 / 6.0, 0.125, 1.0 / 12.0, 0.0625};
 
