@@ -25,6 +25,13 @@ nlohmann::json finiteOrNull(double v) { return std::isfinite(v) ? nlohmann::json
 
 bool usable(double ms, double error) { return std::isfinite(ms) && ms > 0 && std::isfinite(error) && error >= 0; }
 
+// Both drew the same number of trees at each level (means over the scenario's views).
+bool sameTreesPerLevel(const Record& a, const Record& b) {
+    bool same = a.treesLevel4Mean == b.treesLevel4Mean;
+    for (int l = 0; l < 4; ++l) same = same && a.treesPerLevelMean[l] == b.treesPerLevelMean[l];
+    return same;
+}
+
 } // namespace
 
 bool ParetoVerdict::onFront() const {
@@ -70,8 +77,7 @@ std::vector<ParetoVerdict> paretoVerdicts(const std::vector<Record>& records, do
             c.errorRatio = v.error > 0 ? c.error / v.error : (c.error > 0 ? INFINITY : 1.0);
             c.faster = c.speedup > 1.0 + timeTolerance;
             c.atLeastAsAccurate = c.error <= v.error;
-            bool sameTrees = r->treesLevel4Mean == p.treesLevel4Mean;
-            for (int l = 0; l < 4; ++l) sameTrees = sameTrees && r->treesPerLevelMean[l] == p.treesPerLevelMean[l];
+            const bool sameTrees = sameTreesPerLevel(*r, p);
             // To 0.1 %: the CPU and GPU level paths, or a limit moved without moving a tree,
             // draw the same trees in another order or fade (measured 2e-4 and 5e-5 apart).
             c.sameDraw = sameTrees && std::abs(c.error - v.error) <= kSameDrawErrorTolerance * std::max(v.error, 1e-12);
@@ -95,7 +101,10 @@ std::vector<ParetoVerdict> paretoVerdicts(const std::vector<Record>& records, do
                 c.errorRatio = NAN;
                 c.speedup = p.frameMsMedian / r->frameMsMedian;
                 c.faster = c.speedup > 1.0 + timeTolerance;
-                if (c.faster) faster += (faster.empty() ? "" : ", ") + c.policy + " " + ratio(c.speedup) + " faster";
+                // The same trees at the same levels (the default forest: auto draws every tree
+                // at level 4) is the same image whatever its error: faster is noise there.
+                c.sameDraw = sameTreesPerLevel(*r, p);
+                if (c.faster && !c.sameDraw) faster += (faster.empty() ? "" : ", ") + c.policy + " " + ratio(c.speedup) + " faster";
                 v.fixedLevels.push_back(c);
             }
             const std::string why = p.level0SkipReason.empty() ? "no error against a reference"
@@ -127,7 +136,9 @@ std::string describe(const ParetoVerdict& v) {
     for (std::size_t i = 0; i < v.fixedLevels.size(); ++i) {
         const ParetoComparison& c = v.fixedLevels[i];
         s += (i ? "; " : "") + c.policy + " ";
-        if (v.timeOnly) s += ratio(1.0 / c.speedup) + " the time";
+        if (v.timeOnly && c.sameDraw) s += "draws the same trees at the same levels (" + ratio(1.0 / c.speedup) +
+                                           " the time: noise)";
+        else if (v.timeOnly) s += ratio(1.0 / c.speedup) + " the time";
         else if (c.sameDraw) s += "draws the same trees at the same levels, same error (" + ratio(1.0 / c.speedup) +
                                   " the time: noise)";
         else if (c.faster) s += ratio(c.speedup) + " faster but " + errorRatio(c.errorRatio) + " the error";

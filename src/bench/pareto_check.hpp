@@ -45,7 +45,8 @@ struct ParetoVerdict {
     std::vector<ParetoComparison> fixedLevels; // every fixed level with both figures
     // Without errors (no reference: level 0 skipped, the scale group) the verdict is by time
     // alone: a fixed level can dominate only by being faster, so with none faster the policy is
-    // on the front whatever the errors; with one faster there is no verdict.
+    // on the front whatever the errors; with one faster there is no verdict, unless it drew
+    // the same trees at the same levels (the same image: its speed-up is noise, sameDraw).
     bool timeOnly = false;
     // Non-empty: no verdict (no fixed level measured, or a faster one whose error is unknown),
     // and why.

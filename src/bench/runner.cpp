@@ -290,9 +290,15 @@ BenchResults runBench(const RunOptions& o) {
                         // The model error: the policy at the reference's samples (the same
                         // sub-pixel offsets), through half floats as the cached reference, so
                         // that the aliasing every 1-spp frame shares cancels.
-                        image::LinearImage supersampled =
-                            supersampler.render(renderer, f.camera, width, height, referenceSpp);
-                        roundToHalf(supersampled);
+                        // The reference's own level at its samples is the reference, value for
+                        // value (measured: model RMSE 0): not rendered twice.
+                        image::LinearImage supersampled;
+                        if (p->level == sc.referenceLevel) {
+                            supersampled = f.reference;
+                        } else {
+                            supersampled = supersampler.render(renderer, f.camera, width, height, referenceSpp);
+                            roundToHalf(supersampled);
+                        }
                         model += treeErrorSums(supersampled, f.referenceBare, f.reference, f.referenceBare, f.mask);
                         const image::LinearImage bareBlocks = blockAverage(f.referenceBare, kModelErrorBlock);
                         modelBlock += treeErrorSums(blockAverage(supersampled, kModelErrorBlock), bareBlocks,

@@ -120,7 +120,10 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     forest.lim2World = 100; // as the scene file: a policy's own limits replace the scene's
     forest.lim3World = 130;
     s.scenarios.push_back(forest);
-    const std::vector<std::string> fewPolicies = {"level0", "auto"};
+    // Issue #17: auto on the time-against-error front of every fixed level, in every scenario
+    // that can afford them; level 1 (a strip per needle, ~30x level 2's fragments on these
+    // views) only where the trees are few or small enough for its frames to take seconds.
+    const std::vector<std::string> fixedAndAuto = {"level0", "level1", "level2", "level3", "level4", "auto"};
     Scenario fly = sceneScenario(assets, "fly-through 204 trees", "flythrough", "paper_5_2_204_trees.json", {});
     fly.views = flythroughViews(assets / "paths" / "paper_5_2_204_trees_flythrough.json", flythroughSamples,
                                 flythroughFromFile, flickerFrames);
@@ -132,7 +135,9 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
     for (int trees : {1000, 10000}) {
         Scenario large = sceneScenario(assets, std::to_string(trees) + " trees", "large",
                                        "bench_" + std::to_string(trees) + "_trees.json", {});
-        large.policies = fewPolicies;
+        // 10 000 trees: level 1 would draw 1.7e7 needle strips a frame; levels 2 and 3 run.
+        large.policies = trees == 1000 ? fixedAndAuto
+                                       : std::vector<std::string>{"level0", "level2", "level3", "level4", "auto"};
         s.scenarios.push_back(large);
     }
     // Scale (level 4, issue #14): one terrain and one view, 10^3, 10^4, 10^5 trees, mostly in the
@@ -149,37 +154,41 @@ Suite fullSuite(const std::filesystem::path& assets, int flythroughSamples, bool
         Scenario r = sceneScenario(assets, factor < 0 ? "204 trees half size" : "204 trees double size",
                                    "resolution", "paper_5_2_204_trees.json", {});
         r.sizeFactor = factor < 0 ? 0.5 : 2.0; // of the bench size as run (--size applies)
-        r.policies = fewPolicies;
+        r.policies = fixedAndAuto;
         s.scenarios.push_back(r);
     }
-    // The species (docs/species.md): each mature tree alone and a 100-tree piece of the stand,
-    // level 0 against auto, their references at 4 spp (64 would take ~25-55 min a mature tree
-    // here); the 100-tree stand's level 0 (8.6e7 needles) runs only under a raised
-    // --max-level0-seconds. The 10 000-tree stand at auto only, at the default scene's limits
-    // (lim2 100 m, lim3 130 m: level 4 from above), its level 0 skipped with its estimate.
+    // The species (docs/species.md): each mature tree alone, every fixed level against auto at
+    // the bench's reference samples (a mature tree's level 0 is 6-8 s a frame at 320x180); a
+    // 100-tree piece of the stand, its reference at 4 spp, whose level 0 (8.6e7 needles, ~3 min a
+    // frame) runs only under a raised --max-level0-seconds, and without level 1 (as many strips
+    // as level 0 has needles). The 10 000-tree stand at the default scene's limits (lim2 100 m,
+    // lim3 130 m: level 4 from above), its level 0 skipped with its estimate: against level 4,
+    // as the default forest (levels 2 and 3 there take hours a frame).
     for (const auto& [name, file] : {std::pair{"species scots pine", "scots_pine.json"},
-                                     std::pair{"species norway spruce", "norway_spruce.json"},
-                                     std::pair{"species 100-tree stand", "forest_stand_100.json"}}) {
+                                     std::pair{"species norway spruce", "norway_spruce.json"}}) {
         Scenario sp = sceneScenario(assets, name, "species", file, {});
-        sp.policies = fewPolicies;
-        sp.referenceSpp = 4;
+        sp.policies = fixedAndAuto;
         s.scenarios.push_back(sp);
     }
+    Scenario stand100 = sceneScenario(assets, "species 100-tree stand", "species", "forest_stand_100.json", {});
+    stand100.policies = {"level0", "level2", "level3", "level4", "auto"};
+    stand100.referenceSpp = 4;
+    s.scenarios.push_back(stand100);
     Scenario stand = sceneScenario(assets, "species 10000-tree stand", "species", "forest_stand.json", {});
-    stand.policies = fewPolicies;
+    stand.policies = {"level0", "level4", "auto"};
     stand.referenceSpp = 4;
     stand.lim2World = 100; // as assets/scenes/default.json
     stand.lim3World = 130;
     s.scenarios.push_back(stand);
     Scenario away = sceneScenario(assets, "204 trees looking away", "look_away", "paper_5_2_204_trees.json", {});
     away.views = {{"scene camera turned round", BenchView::Kind::LookAway, {}, {}}};
-    away.policies = fewPolicies;
+    away.policies = fixedAndAuto;
     s.scenarios.push_back(away);
     // The 204-tree stand with sun shadows and aerial perspective (README, Shadows): beside
     // "5.2 204 trees" in one run, what they cost.
     Scenario shadows = sceneScenario(assets, "204 trees shadows and atmosphere", "shadows",
                                      "paper_5_2_204_trees_shadows.json", {});
-    shadows.policies = fewPolicies;
+    shadows.policies = fixedAndAuto;
     s.scenarios.push_back(shadows);
     return s;
 }

@@ -164,18 +164,28 @@ TEST(BenchCpu, SuitesNameExistingScenesAndThePapersTimes) {
     EXPECT_EQ(forest->lim3World, forestScene.lod.lim3World);
 }
 
-TEST(BenchCpu, SpeciesGroupHasEachTreeTheStandsAndALowReferenceSpp) {
+TEST(BenchCpu, SpeciesGroupHasEachTreeTheStandsAndTheFixedLevelsItCanAfford) {
     Suite f = fullSuite(kAssets, 2, nullptr, 1);
     filterScenarios(f, "species");
     ASSERT_EQ(f.scenarios.size(), 4u);
     const scene::Scene def = scene::loadScene(kAssets / "scenes" / "default.json");
-    for (const Scenario& s : f.scenarios) {
-        EXPECT_EQ(s.policies, (std::vector<std::string>{"level0", "auto"})) << s.name;
-        // Low enough that a mature tree's reference is minutes, not the suite's 64 spp.
-        EXPECT_EQ(s.referenceSpp, 4) << s.name;
-        // Its level-0 work: 4 reference samples, the level0 policy's warm-up and timed
-        // frames, and its one-sample image, for the one view.
-        EXPECT_EQ(level0SamplesPerPixel(f, s), 4 + f.warmupFrames + f.timedFrames + 1) << s.name;
+    // Issue #17: auto against every fixed level it can be checked against. The lone trees at
+    // the bench's reference samples (0: the suite's), the stands at 4 (a 100-tree level 0 is
+    // minutes a frame) without level 1 (as many strips as level 0 has needles), the 10 000-tree
+    // stand against level 4 only (levels 2 and 3 take hours a frame there).
+    const std::vector<std::vector<std::string>> policies = {
+        {"level0", "level1", "level2", "level3", "level4", "auto"},
+        {"level0", "level1", "level2", "level3", "level4", "auto"},
+        {"level0", "level2", "level3", "level4", "auto"},
+        {"level0", "level4", "auto"}};
+    for (std::size_t i = 0; i < f.scenarios.size(); ++i) {
+        const Scenario& s = f.scenarios[i];
+        EXPECT_EQ(s.policies, policies[i]) << s.name;
+        const int spp = i < 2 ? f.referenceSpp : 4;
+        EXPECT_EQ(s.referenceSpp, i < 2 ? 0 : 4) << s.name;
+        // Its level-0 work: the reference samples, the level0 policy's warm-up and timed
+        // frames, and its one-sample image, for the one view (its model image is the reference).
+        EXPECT_EQ(level0SamplesPerPixel(f, s), spp + f.warmupFrames + f.timedFrames + 1) << s.name;
     }
     const Scenario& stand = f.scenarios.back();
     EXPECT_EQ(stand.sceneFile.filename(), "forest_stand.json");
@@ -507,6 +517,20 @@ TEST(BenchCpu, ParetoCheckFindsTheFixedLevelThatDominatesAuto) {
     same[1].treesPerLevelMean[2] = 9;
     same[1].treesPerLevelMean[3] = 1;
     EXPECT_FALSE(paretoVerdicts(same)[0].onFront());
+    // Without errors (no reference) the same draw is still the same image: level 4 faster by
+    // noise than an auto that drew every tree at level 4 (the default forest) leaves auto on the
+    // front by time; one tree at level 2 in auto, and there is no verdict again.
+    std::vector<Record> forest = {paretoRecord("T", "level4", 50, NAN, NAN), paretoRecord("T", "auto", 100, NAN, NAN)};
+    forest[1].treesPerLevelMean[2] = 0;
+    forest[1].treesLevel4Mean = 10;
+    ASSERT_TRUE(paretoVerdicts(forest)[0].timeOnly);
+    EXPECT_TRUE(paretoVerdicts(forest)[0].onFront()) << describe(paretoVerdicts(forest)[0]);
+    EXPECT_TRUE(paretoVerdicts(forest)[0].fixedLevels.at(0).sameDraw);
+    EXPECT_NE(describe(paretoVerdicts(forest)[0]).find("draws the same trees"), std::string::npos);
+    forest[1].treesPerLevelMean[2] = 1;
+    forest[1].treesLevel4Mean = 9;
+    EXPECT_FALSE(paretoVerdicts(forest)[0].onFront());
+    EXPECT_NE(paretoVerdicts(forest)[0].noVerdictReason.find("level4 2.00x faster"), std::string::npos);
     // In results.json and the Markdown table.
     BenchResults res;
     res.records = rs;
