@@ -61,7 +61,12 @@ void main() {
     LodDrawRecord record = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
                                          crossing && uClusterCulling != 0 ? -2 : -1);
     if (program == uint(LOD_PROGRAM_VOLUME)) {
-        uint n = counters[g];
+        // The splatted trees (lod/tree_splat.glsl) are the group's first S draws (keyed at an
+        // infinite distance): their records are written for the proxy fit, which splats them
+        // (flagged: lod/tree_proxy.comp), and the commands cover the other n - S only.
+        if ((info.w & LOD_FLAG_SPLAT) != 0u) record.clusterMaskOffset = -3;
+        uint total = counters[g], splats = counters[LOD_STATS + LOD_STAT_SPLATS];
+        uint n = total - splats;
         if (uVolumeSlices <= 0) {
             lodDraws[p] = record;
             if (local == 0u) {
@@ -69,11 +74,11 @@ void main() {
                 volumeCommands[1] = 1u;
                 volumeCommands[2] = 0u;
                 volumeCommands[3] = 0u;
-                volumeCommands[4] = p;
+                volumeCommands[4] = p + splats;
             }
             return;
         }
-        lodDraws[start + n - 1u - local] = record; // front to back
+        lodDraws[start + total - 1u - local] = record; // front to back: the splatted ones last
         if (local == 0u) {
             uint first = 0u, size = uint(uVolumeFirstSlice);
             for (int k = 0; k < uVolumeSlices; ++k) {

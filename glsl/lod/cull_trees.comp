@@ -11,6 +11,7 @@
 #include "lib/frame.glsl"
 #include "tree/tree_instances.glsl"
 #include "lod/gpu_lod.glsl"
+#include "lod/tree_splat.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -26,6 +27,10 @@ uniform int uWholeTrees;    // level 4 has its tables (else drawn at level 3, as
 uniform float uProxyReachPixels;
 uniform float uResolvedConePixels;
 uniform vec3 uBucketDirections[26];
+// Level 4's trees of one pixel splatted (lod/tree_splat.glsl; render::TreeVolumePass): their
+// draws flagged and keyed first in their group (at an infinite distance), where
+// lod/build_draws.comp leaves them out of the volume draw.
+uniform int uSplat;
 
 // render::chooseLevel.
 struct LodChoice { int nearLevel; int farLevel; float weightFar; };
@@ -130,6 +135,9 @@ void main() {
     bool resolved = coneWorld / (pixelAngle * nearest) >= uResolvedConePixels;
 
     uint flags = bucket | (inside ? 0u : LOD_FLAG_CROSSING);
+    // Splatted: the same test as the proxy fit's, on the same inputs (lod/tree_proxy.comp).
+    bool splat = uSplat != 0 && treeSplatted(treeSphereRadiusPx(t, p.sphere, pixelAngle));
+    float splatDistance = uintBitsToFloat(0x7f800000u); // +inf: first in its group, back to front
     if (c.weightFar > 0.0 && c.farLevel != c.nearLevel) {
         atomicAdd(counters[stats + LOD_STAT_FADING], 1u);
         // The far level with the wood; level 4's volume has its own wood, so a nearer level
@@ -137,12 +145,15 @@ void main() {
         bool nearWood = c.farLevel == 4;
         uint pFar = programOf(c.farLevel, resolved), pNear = programOf(c.nearLevel, resolved);
         uint gFar = lodGroup(pFar, proto), gNear = lodGroup(pNear, proto);
-        drawInfo[2u * i] = uvec4(i, floatBitsToUint(c.weightFar), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
+        bool splatFar = splat && pFar == uint(LOD_PROGRAM_VOLUME);
+        drawInfo[2u * i] = uvec4(i, floatBitsToUint(c.weightFar), floatBitsToUint(1.0),
+                                 flags | LOD_FLAG_WOOD | (splatFar ? LOD_FLAG_SPLAT : 0u));
+        if (splatFar) atomicAdd(counters[stats + LOD_STAT_SPLATS], 1u);
         float wNear = 1.0 - c.weightFar;
         drawInfo[2u * i + 1u] = uvec4(i, floatBitsToUint(wNear), floatBitsToUint(nearWood ? wNear : 1.0),
                                       flags | (nearWood ? LOD_FLAG_WOOD : 0u));
         atomicAdd(counters[stats + LOD_STAT_DRAWS], 2u);
-        drawKeys[2u * i] = lodDrawKey(gFar, distance, 2u * i);
+        drawKeys[2u * i] = lodDrawKey(gFar, splatFar ? splatDistance : distance, 2u * i);
         drawKeys[2u * i + 1u] = lodDrawKey(gNear, distance, 2u * i + 1u);
         atomicAdd(counters[gFar], 1u);
         atomicAdd(counters[gNear], 1u);
@@ -152,9 +163,12 @@ void main() {
         if (nearWood) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);
     } else {
         uint program = programOf(c.nearLevel, resolved), g = lodGroup(program, proto);
-        drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0), flags | LOD_FLAG_WOOD);
+        bool splatOne = splat && program == uint(LOD_PROGRAM_VOLUME);
+        drawInfo[2u * i] = uvec4(i, floatBitsToUint(1.0), floatBitsToUint(1.0),
+                                 flags | LOD_FLAG_WOOD | (splatOne ? LOD_FLAG_SPLAT : 0u));
+        if (splatOne) atomicAdd(counters[stats + LOD_STAT_SPLATS], 1u);
         atomicAdd(counters[stats + LOD_STAT_DRAWS], 1u);
-        drawKeys[2u * i] = lodDrawKey(g, distance, 2u * i);
+        drawKeys[2u * i] = lodDrawKey(g, splatOne ? splatDistance : distance, 2u * i);
         atomicAdd(counters[g], 1u);
         atomicAdd(counters[LOD_PROGRAM_COUNTS + program * uint(uPrototypeCount) + proto], 1u);
         if (c.nearLevel != 4 || uWholeTrees == 0) atomicAdd(counters[LOD_WOOD_COUNTS + proto], 1u);

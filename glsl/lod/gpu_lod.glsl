@@ -62,6 +62,7 @@ layout(std430, binding = 20) buffer SortDispatch { uint sortDispatch[]; };
 layout(std430, binding = 14) buffer DrawInfo { uvec4 drawInfo[]; };
 #define LOD_FLAG_WOOD 32u
 #define LOD_FLAG_CROSSING 64u
+#define LOD_FLAG_SPLAT 128u // level 4, splatted (lod/tree_splat.glsl): not in the volume draw
 
 // The frame's counters: [0, LOD_GROUPS) draws per group (the multi-draws' counts,
 // GL_PARAMETER_BUFFER), then LOD_STATS_COUNT statistics, then per prototype the draws with
@@ -72,7 +73,8 @@ layout(std430, binding = 15) buffer Counters { uint counters[]; };
 #define LOD_STAT_CULLED 6
 #define LOD_STAT_CROSSING 7
 #define LOD_STAT_DRAWS 8    // keys appended
-#define LOD_STATS_COUNT 9
+#define LOD_STAT_SPLATS 9   // level-4 draws splatted: the first of its group (lod/tree_splat.glsl)
+#define LOD_STATS_COUNT 10
 
 uniform int uInstanceCount;
 uniform int uPrototypeCount;

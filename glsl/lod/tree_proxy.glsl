@@ -189,7 +189,8 @@ TreeProxyGpu treeVolumeProxy(LodDrawRecord d) {
     }
     vec2 viewport = frame.viewport.xy;
     float pixelWorld = frame.viewport.z * dist;
-    float radiusPx = radius / pixelWorld / sqrt(max(1.0 - (radius * radius) / (dist * dist), 1e-6));
+    // The cull's function (lod/tree_splat.glsl): the trees it splats are those of one pixel here.
+    float radiusPx = treeSphereRadiusPx(t, r.sphere, frame.viewport.z);
     float resolved = smoothstep(TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, 2.0 * radiusPx);
     vec2 lowPx, highPx;
     vec4 clipNear = clipFront;
@@ -225,7 +226,7 @@ TreeProxyGpu treeVolumeProxy(LodDrawRecord d) {
     if (resolved <= 0.0 || !boxInFront) {
         // The tiny square, or a box reaching behind the eye (a forced level 4 close up): the
         // square over the sphere, as the box has no rectangle then.
-        float n = resolved > 0.0 ? ceil(2.0 * radiusPx) + 2.0 : max(1.0, floor(2.0 * TREE_TINY_FILL * radiusPx + 0.5));
+        float n = resolved > 0.0 ? ceil(2.0 * radiusPx) + 2.0 : treeTinySquarePx(radiusPx);
         vec2 centrePx = (clipCentre.xy / clipCentre.w * 0.5 + 0.5) * viewport;
         lowPx = floor(centrePx - 0.5 * n + 0.5);
         highPx = lowPx + n;

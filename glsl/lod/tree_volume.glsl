@@ -6,6 +6,7 @@
 #include "lib/frame.glsl"
 #include "lib/tree.glsl"
 #include "tree/tree_instances.glsl"
+#include "lod/tree_splat.glsl"
 
 // Every prototype's tables in one texture each (render::TreeVolumePass), so that one draw covers
 // the level-4 trees of every prototype in one back-to-front stream (render/gpu_lod.hpp):
@@ -66,15 +67,7 @@ vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
     return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }
 
-// Below TREE_RESOLVED_PX0 pixels across (its bounding sphere) the tree is drawn with its
-// integrated coverage (uOpacity) spread over a square of whole pixels, TREE_TINY_FILL of
-// the sphere's diameter (the crown fills about that much of it); above TREE_RESOLVED_PX1 ray
-// marched per pixel; blended in between. The march alone, one ray per pixel, lets a tree of
-// a few pixels sparkle as it moves (1 spp, sub-pixel shifts: -20…+29 % coverage at 6 px,
-// -26…+16 % at 16 px; tests/lod/test_lod_tree), the integrated square does not (±0.03 %).
-#define TREE_RESOLVED_PX0 4.0
-#define TREE_RESOLVED_PX1 8.0
-#define TREE_TINY_FILL 0.6
+// TREE_RESOLVED_PX0, TREE_RESOLVED_PX1, TREE_TINY_FILL: lod/tree_splat.glsl (the cull reads them too).
 
 // The fragments' march stops once the eye ray's transmittance is below this: what lies behind
 // can change the pixel by at most 0.1 % of its light (1/4 of an 8-bit step at full white).

@@ -12,8 +12,7 @@
 flat out int vPrototype; // the tree's prototype: its record and its sky grid (lib/sky_occlusion.glsl)
 // (Read through the record, not vPrototype: an output read before main writes it.)
 #define uSkyPrototype int(treeVolumePrototypes[lodDraws[lodDrawIndex() + gl_VertexID / 4].instance])
-#include "lib/phong.glsl"
-#include "lib/shadow.glsl"
+#include "lod/tree_volume_light.glsl"
 #include "lod/lod_items.glsl"
 #include "lib/sky_occlusion.glsl"
 #include "lod/tree_proxy.glsl"
@@ -65,32 +64,16 @@ void main() {
     vec3 centre = treeToWorld(t, r.sphere.xyz);
     vec3 toEye = frame.eyeWorld.xyz - centre;
     vec3 V = toEye / max(length(toEye), 1e-30);
-
-    // Light per covered area (twigs, wood): the tables are in tree space.
     vec3 Vt = worldDirToTree(t, V);
-    vec4 dirs = texture(uDirections, vec3(treeDirectionCoord(Vt), float(r.blocks.w)));
-    vec3 tint = t.tintRotation.rgb;
-    vec3 kdN = r.needleDiffuse.xyz * tint, kdB = r.barkDiffuse.xyz * tint;
-    vTwigLight = kdN * frame.skyAmbient.rgb * dirs.y;
-    vWoodLight = kdB * frame.skyAmbient.rgb * dirs.w;
+    // Light per covered area, twigs and wood (lod/tree_volume_light.glsl, the splat's too).
+    TreeVolumeLight light = treeVolumeLight(t, r, centre, Vt);
+    vTwigLight = light.twig;
+    vWoodLight = light.wood;
 #if SKY_OCCLUSION
-    // Sky occlusion (lib/sky_occlusion.glsl): the sky's light apart, occluded per step of the
-    // fragments' march (lod/tree_volume_sky.glsl).
-    vTwigSky = vTwigLight;
-    vWoodSky = vWoodLight;
-    vTwigLight = vWoodLight = vec3(0.0);
+    vTwigSky = light.twigSky;
+    vWoodSky = light.woodSky;
 #endif
-    // Sun shadows (SHADOWS, lib/shadow.glsl): the light reaching the crown's centre, as
-    // levels 2 and 3 take it at each cone and twig.
-    vec4 sunVisible = sunVisibility(centre, vec3(0.0));
-    for (int i = 0; i < frame.counts.x; ++i) {
-        vec3 Lt = worldDirToTree(t, frame.sunDirToLight[i].xyz);
-        vec4 l = texture(uLight, treeLightAtlasCoord(r, Vt, Lt));
-        vec3 E = frame.sunRadiance[i].rgb * sunVisible[i];
-        vTwigLight += E * (kdN * (PHONG_INV_PI * l.x) + r.needleSpecular.xyz * l.y);
-        vWoodLight += E * (kdB * (PHONG_INV_PI * l.z) + r.barkSpecular.xyz * l.w);
-    }
-    vGain = dirs.xz;
+    vGain = light.gain;
     vOpacity = vec2(min(proxy.depth.z, 1.0),
                     texture(uOpacity, vec3(treeDirectionCoord(Vt), float(r.blocks.w))).g);
 }

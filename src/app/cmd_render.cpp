@@ -46,6 +46,7 @@ struct RenderOptions {
     std::string crownOcclusion;
     double crownResolution = -1; // -1: the scene's lod.crown_resolution
     bool countMarches = false;
+    bool noSplat = false;
     int timeFrames = 0;
     std::string timeCrownOcclusion;
 };
@@ -98,6 +99,7 @@ int runRender(const RenderOptions& o) {
             throw InputError("--crown-occlusion", "expected cull, layer or off, got '" + o.crownOcclusion + "'");
         scene.lod.crownOcclusion = o.crownOcclusion;
     }
+    if (o.noSplat) scene.lod.splatSubPixel = false;
     if (o.crownResolution != -1) {
         render::FrameRenderer::checkCrownResolution(o.crownResolution, "--crown-resolution");
         scene.lod.crownResolution = o.crownResolution;
@@ -228,6 +230,7 @@ int runRender(const RenderOptions& o) {
                      {"trees_level", {s.treesPerLevel[0], s.treesPerLevel[1], s.treesPerLevel[2], s.treesPerLevel[3],
                                       s.treesPerLevel[4]}},
                      {"tree_volumes", s.treeVolumes},
+                     {"tree_splats", s.treeSplats},
                      {"crown_occlusion", scene.lod.crownOcclusion},
                      {"crown_resolution", s.crownResolution},
                      {"tree_marches", s.treeMarches < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.treeMarches)},
@@ -323,6 +326,8 @@ void addRenderCommand(CLI::App& app, Action& action) {
     cmd->add_option("--crown-resolution", o->crownResolution,
                     "Level 4's crowns drawn at this fraction of the image's resolution per axis, 0.0625..1, through a "
                     "tree layer upsampled along depth edges (default: the scene's lod.crown_resolution, 1)");
+    cmd->add_flag("--no-splat", o->noSplat,
+                  "Level 4's trees of one pixel drawn as one-pixel proxies instead of splatted (lod.splat_sub_pixel false)");
     cmd->add_option("--time-frames", o->timeFrames,
                     "With --stats: time this many more frames of the view (1 spp), per mode of --time-crown-occlusion");
     cmd->add_option("--time-crown-occlusion", o->timeCrownOcclusion,

@@ -231,6 +231,7 @@ void FrameRenderer::setLod(const scene::LodSettings& lod) {
     (void)crownOcclusion;
     if (lodPass_) lodPass_->setCrownOcclusion(layerCrownOcclusion());
     if (lodPass_) lodPass_->setFootprintMarch(lod.footprintMarch);
+    if (lodPass_) lodPass_->setSplatSubPixel(lod.splatSubPixel);
     if (shadowPass_) shadowPass_->prepare(lod_);
 }
 
@@ -268,6 +269,7 @@ void FrameRenderer::ensureLodPass() {
     lodPass_->setCrownOcclusion(layerCrownOcclusion());
     lodPass_->setCountMarches(countMarches_);
     lodPass_->setFootprintMarch(lod_.footprintMarch);
+    lodPass_->setSplatSubPixel(lod_.splatSubPixel);
     if (lodPass_->hasGpuLod()) lodPass_->gpuLod().setWaitForCounts(waitForLodCounts_);
     stats_.lodInstanceBytes = static_cast<std::size_t>(lodPass_->instanceBytes() / std::max<std::int64_t>(1, static_cast<std::int64_t>(world_.instances.size())));
     stats_.lodFrameBytes = stats_.lodPrototypeBytes = 0;
@@ -325,6 +327,7 @@ void FrameRenderer::copyProxyCounts(const LodPassFrameStats& f) {
     stats_.twigStrips = static_cast<std::size_t>(f.twigStrips);
     stats_.woodStrips = static_cast<std::size_t>(f.woodStrips);
     stats_.treeVolumes = static_cast<std::size_t>(f.treeVolumes);
+    stats_.treeSplats = static_cast<std::size_t>(f.treeSplats);
     stats_.proxiesDrawn = stats_.needleStrips + stats_.conePoints + stats_.twigStrips + stats_.woodStrips + stats_.treeVolumes;
 }
 

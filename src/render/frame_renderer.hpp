@@ -58,6 +58,7 @@ struct FrameStats {
     std::size_t shadowMapsRendered = 0;
     double lim3World = 0;                // level 4, as lim1 and lim2
     std::size_t treeVolumes = 0;         // level-4 proxies drawn (one per tree and level-4 draw)
+    std::size_t treeSplats = 0;          // of which splatted, not rasterised (GPU path; 0 on the CPU path)
     // Level 4's fragments that marched the crown and those the tree layer culled
     // (render/lod_pass.hpp), this frame's; -1 unless setCountMarches(true).
     long long treeMarches = -1, treeMarchesCulled = -1;

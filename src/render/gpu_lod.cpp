@@ -23,7 +23,8 @@ constexpr unsigned kElementCommandBinding = 16;
 constexpr unsigned kArrayCommandBinding = 17;
 constexpr unsigned kVolumeCommandBinding = 18;
 constexpr int kLocalSize = 64;
-constexpr int kStatsCount = 9; // LOD_STATS_COUNT
+constexpr int kStatsCount = 10; // LOD_STATS_COUNT
+constexpr int kStatSplats = 9;   // LOD_STAT_SPLATS
 constexpr int kStatDraws = 8;   // LOD_STAT_DRAWS
 constexpr unsigned kSortDispatchBinding = 20;
 constexpr GLsizeiptr kElementCommandBytes = 5 * sizeof(std::uint32_t);
@@ -59,6 +60,7 @@ GpuLod::GpuLod(const gl::ShaderLibrary& shaders, const world::World& world, cons
     cullReach_ = loc(cull_, "uProxyReachPixels");
     cullResolved_ = loc(cull_, "uResolvedConePixels");
     cullBuckets_ = loc(cull_, "uBucketDirections");
+    cullSplat_ = loc(cull_, "uSplat");
     buildCulling_ = loc(build_, "uClusterCulling");
     buildVolumeSlices_ = loc(build_, "uVolumeSlices");
     glProgramUniform1i(build_.id(), loc(build_, "uVolumeFirstSlice"), kTreeLayerFirstSlice);
@@ -198,6 +200,7 @@ void GpuLod::run(const GpuLodFrame& f) {
     glProgramUniform4fv(cull, cullFrustum_, 6, &f.frustum.planes[0].x);
     glProgramUniform1i(cull, cullForced_, f.forcedLevel);
     glProgramUniform1d(cull, cullFadeBand_, f.lod->fadeBand);
+    glProgramUniform1i(cull, cullSplat_, f.splatSubPixel && wholeTrees_ ? 1 : 0);
     lap("set-up (with the terrain and sky drawn before)");
     glUseProgram(cull);
     glDispatchCompute(groupsFor(static_cast<std::uint32_t>(world_.instances.size())), 1, 1);
@@ -274,6 +277,7 @@ void GpuLod::readCounters(int ring) {
     counts_.fading = counterData_[groups + 5];
     counts_.culled = counterData_[groups + 6];
     counts_.crossing = counterData_[groups + 7];
+    counts_.splats = counterData_[groups + kStatSplats];
     const auto wood = counterData_.begin() + static_cast<std::ptrdiff_t>(groups + kStatsCount);
     std::copy_n(wood, protos, counts_.woodDraws.begin());
     std::copy_n(wood + static_cast<std::ptrdiff_t>(protos), counts_.groupDraws.size(), counts_.groupDraws.begin());

@@ -95,6 +95,9 @@ struct GpuLodFrame {
     // kTreeLayerSlices commands (the slices); false: one command, back to front.
     bool volumesFrontToBack = false;
     TreeLayerTarget layer; // the frame's tree layer where volumesFrontToBack (LodPass::drawGpu)
+    // Level 4's trees of one pixel splatted (glsl/lod/tree_splat.glsl), left out of the volume
+    // draw; LodPass::drawGpu sets it (render::TreeVolumePass::beginSplats).
+    bool splatSubPixel = false;
 };
 
 // What the compute steps counted in one frame.
@@ -103,6 +106,7 @@ struct GpuLodCounts {
     std::uint64_t frame = 0;       // the frame they belong to (frames counted from 1)
     std::array<std::uint32_t, 5> treesPerLevel{};
     std::uint32_t fading = 0, culled = 0, crossing = 0;
+    std::uint32_t splats = 0; // level-4 draws splatted (counted in groupDraws' volumes too)
     std::vector<std::uint32_t> groupDraws; // [program * prototypes + prototype] (stats)
     std::vector<std::uint32_t> woodDraws;  // per prototype
 };
@@ -169,7 +173,7 @@ private:
     gl::Program cull_, build_;
     std::unique_ptr<DrawKeySort> sort_;
     GLint cullFrustum_ = -1, cullForced_ = -1, cullFadeBand_ = -1, cullWholeTrees_ = -1, cullReach_ = -1,
-          cullResolved_ = -1, cullBuckets_ = -1;
+          cullResolved_ = -1, cullBuckets_ = -1, cullSplat_ = -1;
     GLint buildCulling_ = -1, buildVolumeSlices_ = -1;
     gl::Buffer spheres_, prototypes_, keys_, drawInfo_, counters_, records_;
     gl::Buffer elementCommands_, arrayCommands_, volumeCommands_;

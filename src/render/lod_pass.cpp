@@ -425,6 +425,30 @@ TreeMarchCounts LodPass::readMarchCounts() {
     return {c[0], c[1]};
 }
 
+bool LodPass::beginSplats(bool reducedLayer) {
+    if (!treeVolumes_) return false;
+    // The frame's depth so far: the bound framebuffer's depth attachment, where it is a texture.
+    GLuint depth = 0;
+    GLint fbo = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
+    if (fbo != 0) {
+        GLint type = GL_NONE, name = 0;
+        glGetNamedFramebufferAttachmentParameteriv(static_cast<GLuint>(fbo), GL_DEPTH_ATTACHMENT,
+                                                   GL_FRAMEBUFFER_ATTACHMENT_OBJECT_TYPE, &type);
+        if (type == GL_TEXTURE)
+            glGetNamedFramebufferAttachmentParameteriv(static_cast<GLuint>(fbo), GL_DEPTH_ATTACHMENT,
+                                                       GL_FRAMEBUFFER_ATTACHMENT_OBJECT_NAME, &name);
+        depth = static_cast<GLuint>(name);
+    }
+    GLint viewport[4] = {0, 0, 0, 0};
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    if (splatSubPixel_ && !reducedLayer && !variant_.shadowCaster && depth != 0)
+        treeVolumes_->beginSplats(viewport[2], viewport[3], depth);
+    else
+        treeVolumes_->endSplats();
+    return treeVolumes_->splatting();
+}
+
 void LodPass::setVolumeUniforms(bool layerCull, bool reducedLayer) {
     const GLuint id = treeVolumes_->program();
     glProgramUniform1i(id, volumeLayerCull_, layerCull ? 1 : 0);
@@ -491,6 +515,11 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
     // The layer over the frame (premultiplied over), every pixel once; a reduced one upsampled
     // along the frame's depth edges (lod/tree_layer_upsample.frag).
     glBindFramebuffer(GL_FRAMEBUFFER, layer.frameFramebuffer);
+    // The CPU path's splatted trees under the layer (the GPU path laid them after its fit).
+    if (count >= 0) {
+        treeVolumes_->compositeSplats();
+        glBindVertexArray(emptyVao_.id());
+    }
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glDisable(GL_DEPTH_TEST);
     glBindTextureUnit(kTreeLayerUnit, layer.layerTexture);
@@ -625,13 +654,23 @@ void LodPass::draw(const std::vector<LodTreeDraw>& drawsIn, glm::vec3 eye, const
             // layer: all of them, the first slots, front to back.
             std::size_t j = i + 1;
             while (j < draws.size() && draws[j].level == 4) ++j;
+            // The trees of one pixel splatted by their proxy fit (each fit of the run's slices),
+            // laid over the frame under the others (beginSplats).
+            const bool splat = beginSplats(throughLayer && layer->reduced());
             if (throughLayer) {
                 drawTreeLayer(*layer, slot, static_cast<int>(j - i));
             } else {
                 setVolumeUniforms(false);
-                treeVolumes_->draw(slot, static_cast<int>(j - i));
+                treeVolumes_->fitProxies(slot, static_cast<int>(j - i));
+                if (splat) {
+                    treeVolumes_->compositeSplats();
+                    glBindVertexArray(emptyVao_.id());
+                    ++frame_.drawCalls;
+                }
+                treeVolumes_->drawFitted(slot, static_cast<int>(j - i));
                 ++frame_.drawCalls;
             }
+            treeVolumes_->endSplats();
             frame_.treeVolumes += static_cast<std::int64_t>(j - i);
             i = j - 1;
             glBindVertexArray(emptyVao_.id());
@@ -692,6 +731,10 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     GpuLodFrame in = f;
     in.instances = instances_.id();
     in.prototypes = instancePrototypes_.id();
+    // Level 4's trees of one pixel splatted: the cull leaves them out of the volume draw and
+    // the proxy fit splats them (not in a reduced layer, whose proxies are fitted in its pixels).
+    const bool throughLayerIn = f.volumesFrontToBack && f.layer.layerFramebuffer != 0;
+    in.splatSubPixel = beginSplats(throughLayerIn && f.layer.reduced());
     gpu_->run(in);
     // CONIFER_GPU_LOD_TIMING=1: the draws' CPU time (llvmpipe: their vertex stages run in the calls).
     static const bool timing = [] {
@@ -750,6 +793,13 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
                                          gpu_->volumeSlots());
         if (reducedLayer) glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, f.layer.frameUniforms);
         lap("level 4 proxies (compute)");
+        if (in.splatSubPixel) {
+            // The splatted trees over the frame, under level 4's draws (glsl/lod/tree_splat.frag).
+            treeVolumes_->compositeSplats();
+            ++frame_.drawCalls;
+            lap("level 4 splat composite");
+        }
+        treeVolumes_->endSplats();
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
         if (throughLayer) {
             drawTreeLayer(f.layer, 0, -1);
@@ -823,6 +873,7 @@ void LodPass::collectGpuStats() {
         frame_.needleStrips += draws(LodProgramKind::Needles) * pg.needles.count;
         frame_.treeVolumes += draws(LodProgramKind::Volume);
     }
+    frame_.treeSplats = c.splats;
 }
 
 } // namespace conifer::render

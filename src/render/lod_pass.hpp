@@ -143,7 +143,8 @@ struct LodPassFrameStats {
     std::int64_t clustersTested = 0; // clusters of trees crossing the frustum, per draw
     std::int64_t clustersCulled = 0;
     std::int64_t proxiesCulled = 0;  // items of culled clusters (not counted as drawn above)
-    std::int64_t treeVolumes = 0;    // level-4 proxies (one per tree drawn at level 4)
+    std::int64_t treeVolumes = 0;    // level-4 proxies (one per tree drawn at level 4, splatted ones included)
+    std::int64_t treeSplats = 0;     // of which splatted, not drawn (GPU path; the CPU path does not count them: 0)
 };
 
 class LodPass {
@@ -200,6 +201,11 @@ public:
     // matched to the pixel footprint": at 1/2 it took §5.2's lone trees' signal −1.2 % further,
     // past the layer's own 2 % bound there).
     void setFootprintMarch(bool on) { footprintMarch_ = on; }
+    // Level 4's trees of one pixel splatted instead of drawn (glsl/lod/tree_splat.glsl; docs/lod.md
+    // "The splat of the sub-pixel trees"): on both paths, where the proxies are fitted in the
+    // frame's pixels (not in a reduced tree layer) and the bound framebuffer's depth is a texture.
+    void setSplatSubPixel(bool on) { splatSubPixel_ = on; }
+    bool splatSubPixel() const { return splatSubPixel_; }
     static constexpr double kFootprintMarchResolution = 0.25;
     // The counts since the last call (waits for the GPU), then zeroed.
     TreeMarchCounts readMarchCounts();
@@ -263,6 +269,8 @@ private:
     // frame uniforms of its viewport, and is upsampled over the frame along its depth edges
     // (lod/tree_layer_upsample.frag); the frame's uniforms and viewport are bound again after.
     void drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count);
+    // Starts level 4's splat for this frame where it applies (setSplatSubPixel): true if it did.
+    bool beginSplats(bool reducedLayer);
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
 
@@ -293,6 +301,7 @@ private:
     CrownOcclusion crownOcclusion_ = CrownOcclusion::Off;
     bool countMarches_ = false;
     bool footprintMarch_ = true;
+    bool splatSubPixel_ = true;
     std::vector<LodTreeDraw> layerOrder_; // the CPU path's draws, level 4 first front to back (reserved)
     bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)
     std::int64_t geometryBytes_ = 0;

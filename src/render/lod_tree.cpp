@@ -535,7 +535,15 @@ TreeVolumePass::TreeVolumePass(const gl::ShaderLibrary& shaders, const std::vect
     lodDraw_ = glGetUniformLocation(program_.id(), "uLodDraw");
     proxyProgram_ = shaders.program({"lod/tree_proxy.comp"}, variant.defines());
     proxyFirst_ = glGetUniformLocation(proxyProgram_.id(), "uFirstSlot");
+    proxySplat_ = glGetUniformLocation(proxyProgram_.id(), "uSplat");
+    proxySplatSize_ = glGetUniformLocation(proxyProgram_.id(), "uSplatSize");
+    glProgramUniform1i(proxyProgram_.id(), proxySplat_, 0);
     proxyCount_ = gl::dynamicBuffer(16);
+    if (!variant.shadowCaster) {
+        splatProgram_ = shaders.program({"lod/tree_splat.vert", "lod/tree_splat.frag"});
+        splatSize_ = glGetUniformLocation(splatProgram_.id(), "uSplatSize");
+        splatBox_ = gl::dynamicBuffer(4 * sizeof(std::uint32_t));
+    }
     const int dirCells = kTreeDirAzimuth * kTreeDirCos;
     const int lightCells = kTreeLightView * kTreeLightLight * kTreeLightAzimuth;
 
@@ -617,18 +625,29 @@ void TreeVolumePass::reserveProxies(std::size_t slots) {
 }
 
 void TreeVolumePass::draw(int firstSlot, int count) {
+    fitProxies(firstSlot, count);
+    drawFitted(firstSlot, count);
+}
+
+void TreeVolumePass::fitProxies(int firstSlot, int count) {
     if (count <= 0) return;
-    // The proxies of these trees, once each (lod/tree_proxy.comp), then their four vertices.
+    // The proxies of these trees, once each (lod/tree_proxy.comp), before their four vertices.
     reserveProxies(static_cast<std::size_t>(firstSlot) + static_cast<std::size_t>(count));
     const std::uint32_t n = static_cast<std::uint32_t>(count);
     glNamedBufferSubData(proxyCount_.id(), 0, sizeof n, &n);
     bindTables();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyCountBinding, proxyCount_.id());
     glProgramUniform1i(proxyProgram_.id(), proxyFirst_, firstSlot);
+    if (splatting_) glBindTextureUnit(kTreeSplatDepthUnit, splatDepth_);
     glUseProgram(proxyProgram_.id());
     glDispatchCompute((n + 63) / 64, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(program_.id());
+    if (splatting_) glBindTextureUnit(kTreeSplatDepthUnit, 0); // the draws write that depth's framebuffer
+}
+
+void TreeVolumePass::drawFitted(int firstSlot, int count) {
+    if (count <= 0) return;
+    bindTables();
     if (lodDraw_ >= 0) glProgramUniform1i(program_.id(), lodDraw_, firstSlot);
     glDrawElementsInstancedBaseInstance(GL_TRIANGLES, 6 * count, GL_UNSIGNED_INT, nullptr, 1, static_cast<GLuint>(firstSlot));
 }
@@ -639,11 +658,61 @@ void TreeVolumePass::fitProxiesIndirect(GLuint countBuffer, GLuint dispatchBuffe
     bindTables();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyCountBinding, countBuffer);
     glProgramUniform1i(proxyProgram_.id(), proxyFirst_, 0);
+    if (splatting_) glBindTextureUnit(kTreeSplatDepthUnit, splatDepth_);
     glUseProgram(proxyProgram_.id());
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, dispatchBuffer);
     glDispatchComputeIndirect(dispatchOffset);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    if (splatting_) glBindTextureUnit(kTreeSplatDepthUnit, 0); // the draws write that depth's framebuffer
+}
+
+void TreeVolumePass::beginSplats(int width, int height, GLuint depthTexture) {
+    if (!splatProgram_ || width <= 0 || height <= 0 || depthTexture == 0) {
+        endSplats();
+        return;
+    }
+    const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    if (pixels > splatPixels_) {
+        // Grown only; made zero (each frame's composite zeroes what it read).
+        splatPixels_ = pixels;
+        splats_ = gl::dynamicBuffer(static_cast<GLsizeiptr>(splatPixels_ * kTreeSplatWords * sizeof(std::uint32_t)));
+        const std::uint32_t zero = 0;
+        glClearNamedBufferData(splats_.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    }
+    // Another size needs no clear: each composite zeroes every word the fits wrote.
+    splatWidth_ = width;
+    splatHeight_ = height;
+    splatDepth_ = depthTexture;
+    // The box of pixels written: empty (min above max).
+    const std::uint32_t box[4] = {0xffffffffu, 0xffffffffu, 0u, 0u};
+    glNamedBufferSubData(splatBox_.id(), 0, sizeof box, box);
+    glProgramUniform1i(proxyProgram_.id(), proxySplat_, 1);
+    glProgramUniform2i(proxyProgram_.id(), proxySplatSize_, width, height);
+    glProgramUniform2i(splatProgram_.id(), splatSize_, width, height);
+    splatting_ = true;
+}
+
+void TreeVolumePass::endSplats() {
+    glProgramUniform1i(proxyProgram_.id(), proxySplat_, 0);
+    splatting_ = false;
+}
+
+void TreeVolumePass::compositeSplats() {
+    if (!splatting_) return;
+    // The fits' atomics before the composite's reads.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    const GLboolean depthTest = glIsEnabled(GL_DEPTH_TEST);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBinding, splats_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBoxBinding, splatBox_.id());
+    glUseProgram(splatProgram_.id());
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    // Its zeroing before the next frame's fits.
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    if (depthTest) glEnable(GL_DEPTH_TEST);
 }
 
 void TreeVolumePass::drawIndirect(GLintptr commandOffset) {
@@ -655,6 +724,10 @@ void TreeVolumePass::bindTables() {
     glUseProgram(program_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeVolumeRecordBinding, records_.id());
     if (proxies_.id() != 0) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeProxyBinding, proxies_.id());
+    if (splatting_) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBinding, splats_.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBoxBinding, splatBox_.id());
+    }
     glBindTextureUnit(0, densityAtlas_.id());
     glBindTextureUnit(kTreeDensityMipUnit, densityMips_.id());
     glBindTextureUnit(1, directionAtlas_.id());

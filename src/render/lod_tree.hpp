@@ -218,6 +218,12 @@ constexpr unsigned kTreeVolumeRecordBinding = 23;
 constexpr unsigned kTreeProxyBinding = 25;
 constexpr unsigned kTreeProxyCountBinding = 26;
 constexpr GLsizeiptr kTreeProxyBytes = 48; // TreeProxyGpu
+// glsl/lod/tree_splat.glsl: the sub-pixel trees' accumulation buffer (TREE_SPLAT_WORDS words a
+// pixel), its box of pixels written, and the frame's depth the splats are tested against.
+constexpr unsigned kTreeSplatBinding = 27;
+constexpr unsigned kTreeSplatBoxBinding = 28;
+constexpr unsigned kTreeSplatDepthUnit = 17;
+constexpr int kTreeSplatWords = 5;
 
 class TreeVolumePass {
 public:
@@ -234,6 +240,21 @@ public:
     // Their proxies are fitted here first (lod/tree_proxy.comp), so the frame uniforms and the
     // records must be bound.
     void draw(int firstSlot, int count);
+    // draw() in two steps, so that the splatted trees can be laid over the frame between them.
+    void fitProxies(int firstSlot, int count);
+    void drawFitted(int firstSlot, int count);
+    // Level 4's trees of one pixel (glsl/lod/tree_splat.glsl; docs/lod.md "The splat of the
+    // sub-pixel trees"): from here to endSplats(), the proxy fits of both paths add them to a
+    // buffer of width x height pixels (the viewport the proxies are fitted in) where their depth
+    // is above `depthTexture`'s (the frame's so far, reversed Z), instead of drawing them.
+    // The buffer grows only (a steady frame allocates nothing).
+    void beginSplats(int width, int height, GLuint depthTexture);
+    void endSplats();
+    bool splatting() const { return splatting_; }
+    // The splatted trees over the bound framebuffer (lod/tree_splat.*: the box of pixels
+    // written), premultiplied over; it zeroes the buffer for the next frame. Leaves blending on
+    // (ONE, ONE_MINUS_SRC_ALPHA) and the depth test as it found it.
+    void compositeSplats();
     // The GPU-driven frames (render/gpu_lod.hpp): the one command at byte `commandOffset` of
     // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front),
     // after fitProxiesIndirect.
@@ -259,6 +280,14 @@ private:
     gl::Program proxyProgram_; // lod/tree_proxy.comp
     GLint proxyFirst_ = -1;
     gl::Buffer proxies_, proxyCount_; // per draw record slot; the CPU path's count
+    GLint proxySplat_ = -1, proxySplatSize_ = -1;
+    gl::Program splatProgram_;         // lod/tree_splat.vert, .frag (not in the sun's view)
+    GLint splatSize_ = -1;
+    gl::Buffer splats_, splatBox_;     // kTreeSplatWords per pixel; the box written
+    std::size_t splatPixels_ = 0;      // the buffer's capacity
+    int splatWidth_ = 0, splatHeight_ = 0;
+    GLuint splatDepth_ = 0;
+    bool splatting_ = false;
     std::size_t proxySlots_ = 0;
     std::vector<TreeVolumePrototype> prototypes_;
     gl::Texture3D densityAtlas_, lightAtlas_, occupancyAtlas_;

@@ -247,6 +247,7 @@ Scene parseScene(const std::string& text, const std::string& fileName, const fs:
         lod.fail("crown_occlusion", "expected \"cull\", \"layer\" or \"off\", got \"" + s.lod.crownOcclusion + "\"");
     s.lod.crownResolution = lod.number("crown_resolution", s.lod.crownResolution, kMinCrownResolution, 1.0);
     s.lod.footprintMarch = lod.boolean("footprint_march", s.lod.footprintMarch);
+    s.lod.splatSubPixel = lod.boolean("splat_sub_pixel", s.lod.splatSubPixel);
     lod.done();
 
     r.done();

@@ -139,6 +139,9 @@ struct LodSettings {
     // spans 2^(l+1) grid cells at the crown, the density pre-filtered over 2^l cells (mip l)
     // with steps of 2^l cells; false marches every ray a cell a step.
     bool footprintMarch = true;
+    // Level 4's trees of one pixel splatted into their pixel (order-independent sums) instead
+    // of rasterised (docs/lod.md "The splat of the sub-pixel trees"); false: their one-pixel proxies drawn.
+    bool splatSubPixel = true;
 };
 constexpr double kMinCrownResolution = 0.0625; // 1/16
 

@@ -51,3 +51,6 @@ conifer_lod_test(test_draw_key_sort 300)
 # Level 4's march matched to the pixel footprint: the density's mips keep the mass, the full
 # march bit for bit where a pixel is below two cells, its tree signal and colour elsewhere.
 conifer_lod_test(test_footprint_march 300)
+# Level 4's sub-pixel trees splatted: the coverage of their sorted one-pixel squares, the light
+# per covered area within a bound, both paths alike, no proxy rasterised, none behind the terrain.
+conifer_lod_test(test_tree_splat 300)

@@ -384,7 +384,8 @@ TEST_F(LodGpuGl, DrawCallsIndependentOfThePrototypeCount) {
     EXPECT_EQ(counts[1].autoDraws, counts[0].autoDraws) << "level 4: one volume draw for every prototype";
     for (const Count& c : counts) {
         ASSERT_TRUE(c.volumes);
-        EXPECT_EQ(c.autoDraws, c.level3 + 1) << "level 4: one volume draw for every prototype";
+        // The volume draw, and the splatted sub-pixel trees' composite (lod.splat_sub_pixel).
+        EXPECT_EQ(c.autoDraws, c.level3 + 2) << "level 4: one volume draw and one splat composite for every prototype";
     }
 }
 
