@@ -61,8 +61,8 @@ void main() {
     LodDrawRecord record = LodDrawRecord(info.x, uintBitsToFloat(info.y), uintBitsToFloat(info.z),
                                          crossing && uClusterCulling != 0 ? -2 : -1);
     if (program == uint(LOD_PROGRAM_VOLUME)) {
-        // The splatted trees (lod/tree_splat.glsl) are the group's first S draws (keyed at an
-        // infinite distance): their records are written for the proxy fit, which splats them
+        // The splatted trees (lod/tree_splat.glsl) are the group's first S draws (keyed as if
+        // 2^64 times farther): their records are written for the proxy fit, which splats them
         // (flagged: lod/tree_proxy.comp), and the commands cover the other n - S only.
         if ((info.w & LOD_FLAG_SPLAT) != 0u) record.clusterMaskOffset = -3;
         uint total = counters[g], splats = counters[LOD_STATS + LOD_STAT_SPLATS];

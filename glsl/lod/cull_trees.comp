@@ -28,7 +28,7 @@ uniform float uProxyReachPixels;
 uniform float uResolvedConePixels;
 uniform vec3 uBucketDirections[26];
 // Level 4's trees of one pixel splatted (lod/tree_splat.glsl; render::TreeVolumePass): their
-// draws flagged and keyed first in their group (at an infinite distance), where
+// draws flagged and keyed first in their group (as if 2^64 times farther), where
 // lod/build_draws.comp leaves them out of the volume draw.
 uniform int uSplat;
 
@@ -137,7 +137,9 @@ void main() {
     uint flags = bucket | (inside ? 0u : LOD_FLAG_CROSSING);
     // Splatted: the same test as the proxy fit's, on the same inputs (lod/tree_proxy.comp).
     bool splat = uSplat != 0 && treeSplatted(treeSphereRadiusPx(t, p.sphere, pixelAngle));
-    float splatDistance = uintBitsToFloat(0x7f800000u); // +inf: first in its group, back to front
+    // Keyed as if 2^64 times farther: first in its group, back to front, and still distinct
+    // (an exact scaling; one key for them all crowds the radix sort's bins).
+    float splatDistance = distance * 18446744073709551616.0;
     if (c.weightFar > 0.0 && c.farLevel != c.nearLevel) {
         atomicAdd(counters[stats + LOD_STAT_FADING], 1u);
         // The far level with the wood; level 4's volume has its own wood, so a nearer level

@@ -33,6 +33,9 @@ layout(binding = 17) uniform sampler2D uSplatDepth;
 // cull_trees.comp's flag on a record whose tree it left out of the volume draw.
 #define TREE_SPLAT_RECORD (-3)
 
+// The box of this work group's pixels splatted (min x, min y, max x, max y).
+shared uint groupBox[4];
+
 // Tree `d` (proxy p, its one-pixel square) into the accumulation buffer: what
 // lod/tree_volume.frag would have blended over its pixel, (α c, α) with α = w A / pixel (w the
 // fade weight), aerial perspective applied (lib/fragment_out.glsl at the square's depth and the
@@ -74,25 +77,39 @@ void splatTree(LodDrawRecord d, TreeProxyGpu p) {
     atomicAdd(treeSplats[base + 2u], treeSplatFixed(c.r));
     atomicAdd(treeSplats[base + 3u], treeSplatFixed(c.g));
     atomicAdd(treeSplats[base + 4u], treeSplatFixed(c.b));
-    atomicMin(treeSplatBox[0], uint(pixel.x));
-    atomicMin(treeSplatBox[1], uint(pixel.y));
-    atomicMax(treeSplatBox[2], uint(pixel.x));
-    atomicMax(treeSplatBox[3], uint(pixel.y));
+    // The box: this work group's first (lod/tree_splat.glsl), one global atomic each per group.
+    atomicMin(groupBox[0], uint(pixel.x));
+    atomicMin(groupBox[1], uint(pixel.y));
+    atomicMax(groupBox[2], uint(pixel.x));
+    atomicMax(groupBox[3], uint(pixel.y));
 }
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= treeProxyCount) return;
-    uint slot = uint(uFirstSlot) + i;
-    LodDrawRecord d = lodDraws[slot];
-    TreeProxyGpu p = treeVolumeProxy(d);
-    if (uSplat != 0 && p.depth.w >= 0.0) {
-        TreeInstanceGpu t = trees[d.instance];
-        vec4 sphere = treeVolumeRecords[treeVolumePrototypes[d.instance]].sphere;
-        if (d.clusterMaskOffset == TREE_SPLAT_RECORD || treeSplatted(treeSphereRadiusPx(t, sphere, frame.viewport.z))) {
-            splatTree(d, p);
-            p.depth.w = -1.0; // not drawn (lod/tree_volume.vert)
-        }
+    if (gl_LocalInvocationIndex == 0u) {
+        groupBox[0] = groupBox[1] = 0xffffffffu;
+        groupBox[2] = groupBox[3] = 0u;
     }
-    treeProxies[slot] = p;
+    barrier();
+    uint i = gl_GlobalInvocationID.x;
+    if (i < treeProxyCount) {
+        uint slot = uint(uFirstSlot) + i;
+        LodDrawRecord d = lodDraws[slot];
+        TreeProxyGpu p = treeVolumeProxy(d);
+        if (uSplat != 0 && p.depth.w >= 0.0) {
+            TreeInstanceGpu t = trees[d.instance];
+            vec4 sphere = treeVolumeRecords[treeVolumePrototypes[d.instance]].sphere;
+            if (d.clusterMaskOffset == TREE_SPLAT_RECORD || treeSplatted(treeSphereRadiusPx(t, sphere, frame.viewport.z))) {
+                splatTree(d, p);
+                p.depth.w = -1.0; // not drawn (lod/tree_volume.vert)
+            }
+        }
+        treeProxies[slot] = p;
+    }
+    barrier();
+    if (uSplat != 0 && gl_LocalInvocationIndex == 0u && groupBox[0] <= groupBox[2]) {
+        atomicMin(treeSplatBox[0], groupBox[0]);
+        atomicMin(treeSplatBox[1], groupBox[1]);
+        atomicMax(treeSplatBox[2], groupBox[2]);
+        atomicMax(treeSplatBox[3], groupBox[3]);
+    }
 }

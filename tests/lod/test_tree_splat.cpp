@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -237,5 +238,70 @@ TEST_F(TreeSplatGl, SplattedTreesBehindTheTerrainDoNotShow) {
         if (path == Path::Gpu) {
             EXPECT_EQ(hidden.stats.treeSplats, under.world.instances.size());
         }
+    }
+}
+
+// The shipped scenes, splat against the sorted one-pixel proxies (the same renderer, GPU path):
+// the tree signal (the light the trees take from their own background, summed over the frame:
+// coverage and light per covered area together) and the tree pixels' largest change. By default
+// the 10^3-tree scale scene at 160x90; CONIFER_SPLAT_SCENES="file@WxH,..." (under
+// assets/scenes) measures others (docs/lod.md's figures), lines "[splat-scene]".
+TEST_F(TreeSplatGl, ShippedScenesKeepTheirTreeSignal) {
+    std::string list = "bench_scale_1000_trees.json@160x90";
+    const char* given = std::getenv("CONIFER_SPLAT_SCENES");
+    if (given && *given) list = given;
+    std::size_t start = 0;
+    while (start < list.size()) {
+        const std::size_t comma = std::min(list.find(',', start), list.size());
+        const std::string item = list.substr(start, comma - start);
+        start = comma + 1;
+        const std::size_t at = item.find('@'), x = item.find('x', at);
+        ASSERT_NE(at, std::string::npos) << item;
+        const std::string file = item.substr(0, at);
+        const int w = std::stoi(item.substr(at + 1, x - at - 1)), h = std::stoi(item.substr(x + 1));
+        const scene::Scene s = scene::loadScene(std::string(CONIFER_TEST_SCENES "/") + file);
+        render::FrameRenderer r(*shaders_, s);
+        r.setWaitForLodCounts(true);
+        render::RenderTarget target(w, h);
+        const render::CameraView cam = render::sceneCamera(s);
+        auto frame = [&](bool trees, bool splat) {
+            r.setDrawTrees(trees);
+            scene::LodSettings lod = s.lod;
+            lod.splatSubPixel = splat;
+            r.setLod(lod);
+            r.render(cam, target);
+            return target.read();
+        };
+        const image::LinearImage bg = frame(false, true), sorted = frame(true, false), splat = frame(true, true);
+        const render::FrameStats st = r.stats();
+        double signalSorted = 0, signalSplat = 0, maxDiff = 0, sq = 0;
+        std::size_t pixels = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x0 = 0; x0 < w; ++x0) {
+                const float *b = bg.pixel(x0, y), *a0 = sorted.pixel(x0, y), *a1 = splat.pixel(x0, y);
+                signalSorted += luma(a0) - luma(b);
+                signalSplat += luma(a1) - luma(b);
+                bool tree = false;
+                for (int c = 0; c < 3; ++c) tree = tree || std::abs(a0[c] - b[c]) > 1e-3f;
+                if (!tree) continue;
+                ++pixels;
+                for (int c = 0; c < 3; ++c) {
+                    const double d = a1[c] - a0[c];
+                    maxDiff = std::max(maxDiff, std::abs(d));
+                    sq += d * d;
+                }
+            }
+        const double signal = signalSplat / signalSorted - 1;
+        std::printf("[splat-scene] %s %dx%d: %zu level-4 trees, %zu splatted; %zu tree pixels; tree signal %+.4f %% "
+                    "of the sorted proxies'; tree pixels RMSE %.2e, max %.2e\n",
+                    file.c_str(), w, h, st.treesPerLevel[4], st.treeSplats, pixels, 100 * signal,
+                    pixels ? std::sqrt(sq / (3.0 * pixels)) : 0.0, maxDiff);
+        if (!given) {
+            EXPECT_GT(st.treeSplats, 0u) << file; // (the default forest and the 10^4 view at 1280x720 have none)
+        }
+        ASSERT_GT(pixels, 0u) << file;
+        // Coverage is the same; the light per covered area a coverage-weighted mean of trees of
+        // one species: the frame's tree signal within 0.5 %.
+        EXPECT_LT(std::abs(signal), 5e-3) << file;
     }
 }
