@@ -222,6 +222,83 @@ TEST_F(TreeSplatGl, SplattedTreesCoverWhatTheirSortedSquaresCover) {
     }
 }
 
+// A splatted tree in front of a larger level-4 tree (the sub-pixel trees are composited under
+// every level-4 draw: the ordering argument fails there). One pine marched at ~10 px in radius
+// and 35 pines of 0.8 px (scale 0.04) at half its distance over it, each in a pixel of its own:
+// per pixel the coverage is the same, and the light differs from the sorted composite's
+// (small over big) by exactly α_s α_b (c_s − c_b) = C_s α_b − α_s C_b (big over small), from
+// the two kinds rendered alone; its size is printed (docs/lod.md "The splat of the sub-pixel
+// trees").
+TEST_F(TreeSplatGl, SplattedTreeInFrontOfALargerOneGoesBehindItByItsCoverageTimesTheirDifference) {
+    const scene::Scene sc = scene::parseScene(lodPineScene(R"({ "position": [0, 0] })"),
+                                              "splat.json", CONIFER_TEST_SCENES "/../grammars");
+    const world::World grown = world::buildWorld(sc);
+    const forest::TreeInstance one = grown.instances.at(0);
+    const forest::TreeModel& m = grown.prototypes[0].model;
+    const float radius = static_cast<float>(m.sphereRadiusWorld);
+    const float pixelAngle = radius / (10.0f * kDistance); // the big tree 10 px in radius
+    const glm::vec3 centre(0, kLift + static_cast<float>(m.sphereCentre.y), 0);
+    std::vector<forest::TreeInstance> big{one}, small;
+    big[0].position = glm::vec3(0, kLift, 0);
+    const float near = 0.5f * kDistance, scale = 0.04f;
+    for (int i = 0; i < 35; ++i) {
+        // A grid 2 px across and 3 px up apart over the big tree's crown, at half its distance.
+        const float px = 2.0f * static_cast<float>(i % 5 - 2),
+                    py = 3.0f * static_cast<float>(i / 5 - 3);
+        forest::TreeInstance t = one;
+        t.scale = scale;
+        t.tint = glm::vec3(1.3f, 1.1f, 0.8f); // lighter than the big one: a difference to see
+        const glm::vec3 at =
+            centre + glm::vec3(px, py, 0) * (pixelAngle * near) + glm::vec3(0, 0, kDistance - near);
+        t.position = at - glm::vec3(0, scale * static_cast<float>(m.sphereCentre.y), 0);
+        small.push_back(t);
+    }
+    const float fov = 2.0f * glm::degrees(std::atan(0.5f * pixelAngle * kHeight));
+    const render::CameraView cam{centre + glm::vec3(0, 0, kDistance), centre, fov, 0.1f * kDistance,
+                                 2.0f * kDistance};
+    auto render = [&](const std::vector<forest::TreeInstance>& trees, bool splat) {
+        Stand st{sc, grown, cam};
+        st.world.instances = trees;
+        return renderStand(*shaders_, st, splat, Path::Gpu);
+    };
+    std::vector<forest::TreeInstance> both = big;
+    both.insert(both.end(), small.begin(), small.end());
+    const Frame sorted = render(both, false), splat = render(both, true);
+    const Frame bigAlone = render(big, true), smallAlone = render(small, true);
+    EXPECT_EQ(splat.stats.treeSplats, small.size());
+    double maxCover = 0, maxModel = 0, maxError = 0, maxRelative = 0;
+    int pixels = 0;
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < kWidth; ++x) {
+            auto alpha = [&](const Frame& f) {
+                return 1.0 - (luma(f.white.pixel(x, y)) - luma(f.black.pixel(x, y)));
+            };
+            const double as = alpha(smallAlone), ab = alpha(bigAlone);
+            const double Cs = luma(smallAlone.black.pixel(x, y)),
+                         Cb = luma(bigAlone.black.pixel(x, y));
+            maxCover = std::max(maxCover, std::abs(alpha(splat) - alpha(sorted)));
+            const double measured = luma(sorted.black.pixel(x, y)) - luma(splat.black.pixel(x, y));
+            const double model = Cs * ab - as * Cb; // α_s α_b (c_s − c_b)
+            maxModel = std::max(maxModel, std::abs(model));
+            maxError = std::max(maxError, std::abs(measured - model));
+            if (as > 1e-3 && ab > 1e-3) {
+                ++pixels;
+                maxRelative =
+                    std::max(maxRelative, std::abs(model) / luma(sorted.black.pixel(x, y)));
+            }
+        }
+    std::printf("[splat] %zu trees of 0.8 px in front of one of 10 px (%d pixels shared): coverage "
+                "per pixel within "
+                "%.2e; the light off by at most %.2e (%.2f %% of the pixel's), the model a_s a_b "
+                "(c_s - c_b) "
+                "within %.2e of it\n",
+                small.size(), pixels, maxCover, maxModel, 100 * maxRelative, maxError);
+    ASSERT_GE(pixels, 10); // measured 13: the crown is narrower than its sphere
+    EXPECT_LT(maxCover, 1e-4);
+    EXPECT_GT(maxModel, 1e-4); // the order's error is there to measure
+    EXPECT_LT(maxError, 1e-4);
+}
+
 // A stand under the ground (its crowns 60 m below it), seen from above at 30°: the terrain
 // hides every tree, splatted or drawn, so the image is the one without trees, exactly; the same
 // stand on the ground shows (the test can fail).
@@ -249,7 +326,8 @@ TEST_F(TreeSplatGl, SplattedTreesBehindTheTerrainDoNotShow) {
 TEST_F(TreeSplatGl, ShippedScenesKeepTheirTreeSignal) {
     std::string list = "bench_scale_1000_trees.json@160x90";
     const char* given = std::getenv("CONIFER_SPLAT_SCENES");
-    if (given && *given) list = given;
+    if (given && *given)
+        list = given;
     std::size_t start = 0;
     while (start < list.size()) {
         const std::size_t comma = std::min(list.find(',', start), list.size());
@@ -272,18 +350,22 @@ TEST_F(TreeSplatGl, ShippedScenesKeepTheirTreeSignal) {
             r.render(cam, target);
             return target.read();
         };
-        const image::LinearImage bg = frame(false, true), sorted = frame(true, false), splat = frame(true, true);
+        const image::LinearImage bg = frame(false, true), sorted = frame(true, false),
+                                 splat = frame(true, true);
         const render::FrameStats st = r.stats();
         double signalSorted = 0, signalSplat = 0, maxDiff = 0, sq = 0;
         std::size_t pixels = 0;
         for (int y = 0; y < h; ++y)
             for (int x0 = 0; x0 < w; ++x0) {
-                const float *b = bg.pixel(x0, y), *a0 = sorted.pixel(x0, y), *a1 = splat.pixel(x0, y);
+                const float *b = bg.pixel(x0, y), *a0 = sorted.pixel(x0, y),
+                            *a1 = splat.pixel(x0, y);
                 signalSorted += luma(a0) - luma(b);
                 signalSplat += luma(a1) - luma(b);
                 bool tree = false;
-                for (int c = 0; c < 3; ++c) tree = tree || std::abs(a0[c] - b[c]) > 1e-3f;
-                if (!tree) continue;
+                for (int c = 0; c < 3; ++c)
+                    tree = tree || std::abs(a0[c] - b[c]) > 1e-3f;
+                if (!tree)
+                    continue;
                 ++pixels;
                 for (int c = 0; c < 3; ++c) {
                     const double d = a1[c] - a0[c];
@@ -292,12 +374,14 @@ TEST_F(TreeSplatGl, ShippedScenesKeepTheirTreeSignal) {
                 }
             }
         const double signal = signalSplat / signalSorted - 1;
-        std::printf("[splat-scene] %s %dx%d: %zu level-4 trees, %zu splatted; %zu tree pixels; tree signal %+.4f %% "
+        std::printf("[splat-scene] %s %dx%d: %zu level-4 trees, %zu splatted; %zu tree pixels; "
+                    "tree signal %+.4f %% "
                     "of the sorted proxies'; tree pixels RMSE %.2e, max %.2e\n",
                     file.c_str(), w, h, st.treesPerLevel[4], st.treeSplats, pixels, 100 * signal,
                     pixels ? std::sqrt(sq / (3.0 * pixels)) : 0.0, maxDiff);
         if (!given) {
-            EXPECT_GT(st.treeSplats, 0u) << file; // (the default forest and the 10^4 view at 1280x720 have none)
+            EXPECT_GT(st.treeSplats, 0u)
+                << file; // (the default forest and the 10^4 view at 1280x720 have none)
         }
         ASSERT_GT(pixels, 0u) << file;
         // Coverage is the same; the light per covered area a coverage-weighted mean of trees of
