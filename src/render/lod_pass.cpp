@@ -425,8 +425,15 @@ TreeMarchCounts LodPass::readMarchCounts() {
     return {c[0], c[1]};
 }
 
-bool LodPass::beginSplats(bool reducedLayer) {
+bool LodPass::beginSplats(const TreeLayerTarget* reduced) {
     if (!treeVolumes_) return false;
+    if (reduced) {
+        if (splatSubPixel_ && !variant_.shadowCaster && reduced->layerDepthTexture != 0)
+            treeVolumes_->beginSplats(reduced->layerWidth, reduced->layerHeight, reduced->layerDepthTexture);
+        else
+            treeVolumes_->endSplats();
+        return treeVolumes_->splatting();
+    }
     // The frame's depth so far: the bound framebuffer's depth attachment, where it is a texture.
     GLuint depth = 0;
     GLint fbo = 0;
@@ -442,7 +449,7 @@ bool LodPass::beginSplats(bool reducedLayer) {
     }
     GLint viewport[4] = {0, 0, 0, 0};
     glGetIntegerv(GL_VIEWPORT, viewport);
-    if (splatSubPixel_ && !reducedLayer && !variant_.shadowCaster && depth != 0)
+    if (splatSubPixel_ && !variant_.shadowCaster && depth != 0)
         treeVolumes_->beginSplats(viewport[2], viewport[3], depth);
     else
         treeVolumes_->endSplats();
@@ -457,6 +464,29 @@ void LodPass::setVolumeUniforms(bool layerCull, bool reducedLayer) {
     if (countMarches_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeMarchCountBinding, marchCounts_.id());
 }
 
+void LodPass::drawLayerDepth(const TreeLayerTarget& layer) {
+    // Written with the colour masked.
+    glBindFramebuffer(GL_FRAMEBUFFER, layer.layerFramebuffer);
+    glViewport(0, 0, layer.layerWidth, layer.layerHeight);
+    GLint depthFunc = GL_GREATER;
+    glGetIntegerv(GL_DEPTH_FUNC, &depthFunc);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_ALWAYS);
+    glUseProgram(layerDepth_.id());
+    glProgramUniform2f(layerDepth_.id(), layerDepthFramePerLayer_,
+                       static_cast<float>(layer.width) / static_cast<float>(layer.layerWidth),
+                       static_cast<float>(layer.height) / static_cast<float>(layer.layerHeight));
+    glBindTextureUnit(7, layer.frameDepthTexture);
+    glBindVertexArray(emptyVao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    ++frame_.drawCalls;
+    glBindTextureUnit(7, 0);
+    glDepthFunc(static_cast<GLenum>(depthFunc));
+    glDepthMask(GL_FALSE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+}
+
 // The tree layer (docs/lod.md): "under" front to back equals "over" back to front, C = Σ_i
 // T_<i c_i + T_all B with T_<i the transmittance of the crowns before crown i; so the layer
 // (Σ_i T_<i c_i, 1 − T_all) laid over the frame B gives the image of the back-to-front draw.
@@ -465,27 +495,11 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
     const bool reduced = layer.reduced();
     glBindFramebuffer(GL_FRAMEBUFFER, layer.layerFramebuffer);
     if (reduced) {
-        // The layer's own depth: the farthest frame depth under each texel
-        // (lod/tree_layer_depth.frag), written with the colour masked; then the crowns at the
-        // layer's size, with the frame uniforms of that viewport (its pixel angle).
+        // The layer's own depth (drawLayerDepth, unless drawGpu made it for the splats' fit);
+        // then the crowns at the layer's size, with the frame uniforms of that viewport (its
+        // pixel angle).
+        if (!layerDepthReady_) drawLayerDepth(layer);
         glViewport(0, 0, layer.layerWidth, layer.layerHeight);
-        GLint depthFunc = GL_GREATER;
-        glGetIntegerv(GL_DEPTH_FUNC, &depthFunc);
-        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-        glDepthMask(GL_TRUE);
-        glDepthFunc(GL_ALWAYS);
-        glUseProgram(layerDepth_.id());
-        glProgramUniform2f(layerDepth_.id(), layerDepthFramePerLayer_,
-                           static_cast<float>(layer.width) / static_cast<float>(layer.layerWidth),
-                           static_cast<float>(layer.height) / static_cast<float>(layer.layerHeight));
-        glBindTextureUnit(7, layer.frameDepthTexture);
-        glBindVertexArray(emptyVao_.id());
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-        ++frame_.drawCalls;
-        glBindTextureUnit(7, 0);
-        glDepthFunc(static_cast<GLenum>(depthFunc));
-        glDepthMask(GL_FALSE);
-        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, layer.layerUniforms);
     }
     const float clear[4] = {0, 0, 0, 0};
@@ -514,11 +528,19 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
     if (cull) glBindTextureUnit(kTreeLayerUnit, 0);
     // The layer over the frame (premultiplied over), every pixel once; a reduced one upsampled
     // along the frame's depth edges (lod/tree_layer_upsample.frag).
+    // The splatted trees (both paths' in a reduced layer, fitted in its texels): under its crowns.
+    if (reduced && treeVolumes_->splatting()) {
+        treeVolumes_->compositeSplats(true);
+        glBindVertexArray(emptyVao_.id());
+        ++frame_.drawCalls;
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, layer.frameFramebuffer);
-    // The CPU path's splatted trees under the layer (the GPU path laid them after its fit).
-    if (count >= 0) {
+    // The CPU path's splatted trees at full resolution under the layer (the GPU path laid them
+    // after its fit).
+    if (!reduced && count >= 0 && treeVolumes_->splatting()) {
         treeVolumes_->compositeSplats();
         glBindVertexArray(emptyVao_.id());
+        ++frame_.drawCalls;
     }
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glDisable(GL_DEPTH_TEST);
@@ -656,7 +678,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& drawsIn, glm::vec3 eye, const
             while (j < draws.size() && draws[j].level == 4) ++j;
             // The trees of one pixel splatted by their proxy fit (each fit of the run's slices),
             // laid over the frame under the others (beginSplats).
-            const bool splat = beginSplats(throughLayer && layer->reduced());
+            const bool splat = beginSplats(throughLayer && layer->reduced() ? layer : nullptr);
             if (throughLayer) {
                 drawTreeLayer(*layer, slot, static_cast<int>(j - i));
             } else {
@@ -732,9 +754,11 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
     in.instances = instances_.id();
     in.prototypes = instancePrototypes_.id();
     // Level 4's trees of one pixel splatted: the cull leaves them out of the volume draw and
-    // the proxy fit splats them (not in a reduced layer, whose proxies are fitted in its pixels).
-    const bool throughLayerIn = f.volumesFrontToBack && f.layer.layerFramebuffer != 0;
-    in.splatSubPixel = beginSplats(throughLayerIn && f.layer.reduced());
+    // the proxy fit splats them; in a reduced layer, whose proxies are fitted in its texels (its
+    // pixel angle, not the cull's), the fit alone decides and marks them not drawn.
+    const bool reducedIn = f.volumesFrontToBack && f.layer.layerFramebuffer != 0 && f.layer.reduced();
+    const bool splat = beginSplats(reducedIn ? &f.layer : nullptr);
+    in.splatSubPixel = splat && !reducedIn;
     gpu_->run(in);
     // CONIFER_GPU_LOD_TIMING=1: the draws' CPU time (llvmpipe: their vertex stages run in the calls).
     static const bool timing = [] {
@@ -788,18 +812,25 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
         // the pixels they are drawn in: a reduced tree layer's (its frame uniforms).
         const bool throughLayer = f.volumesFrontToBack && f.layer.layerFramebuffer != 0;
         const bool reducedLayer = throughLayer && f.layer.reduced();
+        if (reducedLayer && splat) {
+            // The splats' depth test reads the layer's own depth: made before the fit.
+            drawLayerDepth(f.layer);
+            layerDepthReady_ = true;
+            glBindFramebuffer(GL_FRAMEBUFFER, f.layer.frameFramebuffer);
+            glViewport(0, 0, f.layer.width, f.layer.height);
+        }
         if (reducedLayer) glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, f.layer.layerUniforms);
         treeVolumes_->fitProxiesIndirect(gpu_->counters(), gpu_->dispatchArguments(), gpu_->proxyDispatchOffset(),
                                          gpu_->volumeSlots());
         if (reducedLayer) glBindBufferBase(GL_UNIFORM_BUFFER, kFrameUniformBinding, f.layer.frameUniforms);
         lap("level 4 proxies (compute)");
-        if (in.splatSubPixel) {
-            // The splatted trees over the frame, under level 4's draws (glsl/lod/tree_splat.frag).
+        if (splat && !reducedLayer) {
+            // The splatted trees over the frame, under level 4's draws (glsl/lod/tree_splat.frag;
+            // in a reduced layer, drawTreeLayer lays them under its crowns).
             treeVolumes_->compositeSplats();
             ++frame_.drawCalls;
             lap("level 4 splat composite");
         }
-        treeVolumes_->endSplats();
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());
         if (throughLayer) {
             drawTreeLayer(f.layer, 0, -1);
@@ -814,6 +845,8 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
             treeVolumes_->drawIndirect(0);
             ++frame_.drawCalls;
         }
+        treeVolumes_->endSplats();
+        layerDepthReady_ = false;
         lap("level 4");
         glBindVertexArray(emptyVao_.id());
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->elementCommands());

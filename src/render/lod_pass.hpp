@@ -202,8 +202,8 @@ public:
     // past the layer's own 2 % bound there).
     void setFootprintMarch(bool on) { footprintMarch_ = on; }
     // Level 4's trees of one pixel splatted instead of drawn (glsl/lod/tree_splat.glsl; docs/lod.md
-    // "The splat of the sub-pixel trees"): on both paths, where the proxies are fitted in the
-    // frame's pixels (not in a reduced tree layer) and the bound framebuffer's depth is a texture.
+    // "The splat of the sub-pixel trees"): on both paths, in the frame's pixels where its depth
+    // (the bound framebuffer's) is a texture, or in a reduced tree layer's texels; not in the sun's view.
     void setSplatSubPixel(bool on) { splatSubPixel_ = on; }
     bool splatSubPixel() const { return splatSubPixel_; }
     static constexpr double kFootprintMarchResolution = 0.25;
@@ -270,7 +270,12 @@ private:
     // (lod/tree_layer_upsample.frag); the frame's uniforms and viewport are bound again after.
     void drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int count);
     // Starts level 4's splat for this frame where it applies (setSplatSubPixel): true if it did.
-    bool beginSplats(bool reducedLayer);
+    // In the frame's pixels and against its depth (the bound framebuffer's), or in a reduced
+    // layer's texels (`reduced`, its proxies fitted there) against the layer's own depth.
+    bool beginSplats(const TreeLayerTarget* reduced);
+    // A reduced layer's own depth: the farthest frame depth under each texel
+    // (lod/tree_layer_depth.frag), with the layer's framebuffer and viewport left bound.
+    void drawLayerDepth(const TreeLayerTarget& layer);
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
 
@@ -302,6 +307,7 @@ private:
     bool countMarches_ = false;
     bool footprintMarch_ = true;
     bool splatSubPixel_ = true;
+    bool layerDepthReady_ = false; // drawGpu drew the reduced layer's depth before the fit
     std::vector<LodTreeDraw> layerOrder_; // the CPU path's draws, level 4 first front to back (reserved)
     bool needleStrips_ = true; // level 1's needle strips were built (the constructor's flag)
     std::int64_t geometryBytes_ = 0;

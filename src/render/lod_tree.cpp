@@ -698,14 +698,15 @@ void TreeVolumePass::endSplats() {
     splatting_ = false;
 }
 
-void TreeVolumePass::compositeSplats() {
+void TreeVolumePass::compositeSplats(bool under) {
     if (!splatting_) return;
     // The fits' atomics before the composite's reads.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     const GLboolean depthTest = glIsEnabled(GL_DEPTH_TEST);
     glDisable(GL_DEPTH_TEST);
     glEnable(GL_BLEND);
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    if (under) glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+    else glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBinding, splats_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeSplatBoxBinding, splatBox_.id());
     glUseProgram(splatProgram_.id());

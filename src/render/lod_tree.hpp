@@ -252,9 +252,10 @@ public:
     void endSplats();
     bool splatting() const { return splatting_; }
     // The splatted trees over the bound framebuffer (lod/tree_splat.*: the box of pixels
-    // written), premultiplied over; it zeroes the buffer for the next frame. Leaves blending on
-    // (ONE, ONE_MINUS_SRC_ALPHA) and the depth test as it found it.
-    void compositeSplats();
+    // written), premultiplied over, or `under` what it holds (a tree layer composited front to
+    // back); it zeroes the buffer for the next frame. Leaves blending on with that function
+    // and the depth test as it found it.
+    void compositeSplats(bool under = false);
     // The GPU-driven frames (render/gpu_lod.hpp): the one command at byte `commandOffset` of
     // the bound GL_DRAW_INDIRECT_BUFFER (the level-4 trees of every prototype, back to front),
     // after fitProxiesIndirect.

@@ -97,8 +97,10 @@ struct Frame {
 };
 
 // The stand at level 4 (splatted or not, on `path`), over a black and a white sky.
+// `crowns`: level 4's crowns through a tree layer of that fraction of the resolution
+// (FrameRenderer::setCrownResolution).
 Frame renderStand(const gl::ShaderLibrary& shaders, const Stand& st, bool splat, Path path,
-                  bool trees = true) {
+                  bool trees = true, double crowns = 1.0) {
     scene::Scene s = st.scene;
     render::FrameRenderer r(shaders, s, st.world);
     r.setWaitForLodCounts(true);
@@ -108,6 +110,7 @@ Frame renderStand(const gl::ShaderLibrary& shaders, const Stand& st, bool splat,
     lod.level = "4";
     lod.splatSubPixel = splat;
     r.setLod(lod);
+    r.setCrownResolution(crowns);
     render::RenderTarget target(kWidth, kHeight);
     Frame f;
     s.lights.skyZenith = s.lights.skyHorizon = glm::vec3(0);
@@ -219,6 +222,32 @@ TEST_F(TreeSplatGl, SplattedTreesCoverWhatTheirSortedSquaresCover) {
             EXPECT_LE(extraSplat, static_cast<long long>(kWidth) * kHeight);
             EXPECT_GE(extraSorted, static_cast<long long>(trees));
         }
+    }
+}
+
+// In a reduced crowns' layer (lod.crown_resolution 1/2: the proxies fitted in its texels, the
+// splats tested against its own depth and composited under its crowns): the same coverage as
+// the sorted one-texel squares, both paths alike, fewer fragments.
+TEST_F(TreeSplatGl, InAReducedCrownLayerTheSplatCoversWhatTheSquaresCover) {
+    const Stand st = stand(true, 0, false);
+    const Frame sorted = renderStand(*shaders_, st, false, Path::Gpu, true, 0.5);
+    const Frame splat = renderStand(*shaders_, st, true, Path::Gpu, true, 0.5);
+    const Frame splatCpu = renderStand(*shaders_, st, true, Path::Cpu, true, 0.5);
+    ASSERT_EQ(splat.stats.crownResolution, 0.5);
+    const SplatErrors e = compare(sorted, splat);
+    std::printf("[splat] crowns 1/2: %d tree pixels: coverage %.4f / %.4f px (sorted / splat), max "
+                "per pixel %.2e; light "
+                "per covered area %+.4f %%, max per pixel %.3f %%; fragments %lld / %lld\n",
+                e.treePixels, e.coverSorted, e.coverSplat, e.maxCover, 100 * e.light,
+                100 * e.maxLight, sorted.stats.fragmentsShaded, splat.stats.fragmentsShaded);
+    ASSERT_GT(e.treePixels, 200);
+    EXPECT_LT(e.maxCover, 1e-4);
+    EXPECT_LT(std::abs(e.coverSplat / e.coverSorted - 1), 1e-5);
+    EXPECT_LT(e.maxLight, 1e-3);
+    EXPECT_EQ(maxAbsDifference(splat.black, splatCpu.black), 0.0);
+    EXPECT_EQ(maxAbsDifference(splat.white, splatCpu.white), 0.0);
+    if (splat.stats.fragmentsShaded >= 0) {
+        EXPECT_LT(splat.stats.fragmentsShaded, sorted.stats.fragmentsShaded);
     }
 }
 
