@@ -32,6 +32,9 @@ TEST(SceneCpu, EmptyObjectGivesDefaults) {
     EXPECT_EQ(scene::parseScene(R"({"lod": {"crown_occlusion": "cull"}})", "s.json", ".").lod.crownOcclusion, "cull");
     EXPECT_TRUE(s.lod.footprintMarch);
     EXPECT_FALSE(scene::parseScene(R"({"lod": {"footprint_march": false}})", "s.json", ".").lod.footprintMarch);
+    EXPECT_TRUE(s.lod.splatSubPixel);
+    EXPECT_FALSE(scene::parseScene(R"({"lod": {"splat_sub_pixel": false}})", "s.json", ".").lod.splatSubPixel);
+    EXPECT_THROW(scene::parseScene(R"({"lod": {"splat_sub_pixel": 3}})", "s.json", "."), InputError);
     EXPECT_EQ(s.contentHash, scene::fnv1aHex("{}"));
 }
 
