@@ -171,7 +171,7 @@ void main() {
     float alphaEach = 1.0 - pow(1.0 - target, 1.0 / k);
     // The twigs of the crown overlap each other more than independent layers (edge-on
     // whorls, render/crown_overlap.hpp): every sprite's alpha scaled by the crown table.
-    float crown = crownOverlapScale(V.y, pixelWorld / max(s * uNeedles.z * sin(phi), 1e-30));
+    float crown = crownOverlapScaleWorld(V, tree.tintRotation.a, pixelWorld / max(s * uNeedles.z * sin(phi), 1e-30));
     float g = opacity > 0.0 ? crown * alphaEach / opacity : 0.0;
     vColor = lodDraw().fade * g * vec4(radiance, opacity);
 #if ATMOSPHERE && !SHADOW_CASTER

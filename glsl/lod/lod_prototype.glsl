@@ -18,9 +18,9 @@
 #define LOD_CONE_UNION_ENTRIES 33
 #define LOD_TWIG_OVERLAP_ENTRIES 357
 #define LOD_STRIP_OVERLAP_ENTRIES 15
-#define LOD_CROWN_OVERLAP_ENTRIES 117 // render::kCrownOverlapViews x kCrownOverlapFootprints
+#define LOD_CROWN_OVERLAP_ENTRIES 936 // render::kCrownOverlapEntries (13 views x 8 azimuths x 9 footprints)
 
-// render::LodPrototypeShadingGpu (std430, 2688 bytes).
+// render::LodPrototypeShadingGpu (std430, 9248 bytes).
 struct LodPrototypeShading {
     vec4 needleDiffuse;    // xyz kd, w shininess
     vec4 needleSpecular;   // xyz ks

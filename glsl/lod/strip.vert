@@ -220,7 +220,7 @@ void main() {
                                   sunVisibility(pe, vec3(0.0)), vSkyVisible);
         vTwigGain = lodTwigUnionGain(Ve, axis, len, vConeSpacingWorld, s, vTwigLight.a);
         // The crown's twigs overlap in a correlated way below the pixel (edge-on whorls).
-        vCrownScale = crownOverlapScale(Ve.y, pixelWorld / max(s * uTwigRadius, 1e-30));
+        vCrownScale = crownOverlapScaleWorld(Ve, tree.tintRotation.a, pixelWorld / max(s * uTwigRadius, 1e-30));
     }
 #endif
     gl_Position = frame.viewProjection * vec4(p, 1.0);

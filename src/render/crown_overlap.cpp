@@ -3,6 +3,7 @@
 #include "forest/twig.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <thread>
@@ -323,11 +324,11 @@ void layeredSums(const std::vector<ImageItem>& items, double pixel, double s, in
     out.layeredSlope += dcovered * step * step;
 }
 
-glm::dvec3 viewDirection(double elevation, double azimuth) {
+} // namespace
+
+glm::dvec3 crownOverlapDirection(double elevation, double azimuth) {
     return {std::cos(elevation) * std::cos(azimuth), std::sin(elevation), std::cos(elevation) * std::sin(azimuth)};
 }
-
-} // namespace
 
 double coneUnionAt(const std::array<float, kConeUnionEntries>& t, double cosPhiV) {
     const double x = std::clamp(0.5 * (cosPhiV + 1.0), 0.0, 1.0) * (kConeUnionEntries - 1);
@@ -367,9 +368,12 @@ CrownOverlapTable crownOverlapTable(const CrownOverlapInputs& in, const CrownOve
             const int i = task / 2, level = 2 + task % 2;
             std::vector<glm::dvec3> dirs;
             std::vector<std::vector<TwigView>> views;
+            std::array<double, kCrownOverlapFootprints> averaged; // the azimuth-averaged scale
+            averaged.fill(1.0);
             double unionArea = 0;
             for (int a = 0; a < sampling.azimuths; ++a) {
-                dirs.push_back(viewDirection(crownOverlapElevation(i), kPi * (10.0 + 137.50776 * a) / 180.0));
+                dirs.push_back(crownOverlapDirection(crownOverlapElevation(i),
+                                                     kPi * (10.0 + 137.50776 * a) / 180.0));
                 views.push_back(twigViews(in, dirs.back()));
                 unionArea += resolvedUnion(in, dirs.back(), sampling.unionCellOverR);
             }
@@ -416,15 +420,69 @@ CrownOverlapTable crownOverlapTable(const CrownOverlapInputs& in, const CrownOve
                     before = last;
                     last = s;
                     ++done;
-                    (level == 2 ? table.cones : table.twigs)[static_cast<std::size_t>(i * kCrownOverlapFootprints + j)] =
-                        static_cast<float>(s);
+                    averaged[static_cast<std::size_t>(j)] = s;
                 }
             }
+            // The azimuth factor: at kCrownOverlapAzimuthSamples evenly spaced azimuths (offset
+            // from the cells and from the averaged fit's), one Newton step from the averaged scale
+            // per footprint, then harmonics 1 and 2 of log(scale / averaged) (the discrete Fourier
+            // sums of the evenly spaced samples) read at the cells' azimuths. Its mean (harmonic 0)
+            // stays the averaged fit's, which samples more azimuths; a whorl's 16 branches (a
+            // 16-fold ripple) alias into harmonic 0 only.
+            constexpr int A = kCrownOverlapAzimuthCells, K = kCrownOverlapAzimuthSamples;
+            std::array<std::array<double, A>, kCrownOverlapFootprints> factor{};
+            // Level 3 only: level 2 is within its goal on every tree without it (its sprites'
+            // rasterisation is the table's dearest part: the factor there would double the
+            // start-up); its cells hold the averaged scale.
+            const bool ends =
+                std::abs(crownOverlapElevation(i)) > 0.5 * kPi - 1e-6; // +-90: no azimuth
+            for (int k = 0; k < K && !ends && level == 3 && sampling.azimuthFactor; ++k) {
+                const double az = 2.0 * kPi * (k + 0.5) / K + kPi * 10.0 / 180.0;
+                const glm::dvec3 d = crownOverlapDirection(crownOverlapElevation(i), az);
+                const std::vector<TwigView> v = twigViews(in, d);
+                const double unionK = resolvedUnion(in, d, sampling.unionCellOverR);
+                const glm::dvec2 shift = sampling.shiftGrid
+                                             ? glm::fract(double(sampling.azimuths + k + 1) *
+                                                          glm::dvec2(0.7548776662, 0.5698402910))
+                                             : glm::dvec2(0.0);
+                for (int j = 0; j < kCrownOverlapFootprints; ++j) {
+                    const double pixel = R * kCrownOverlapFootprint0 * std::exp2(j);
+                    if (level == 3 && pixel < 2.0 * R)
+                        continue;
+                    const double sBar = averaged[static_cast<std::size_t>(j)];
+                    const int spp = pixel < 2.0 * R ? std::max(1, sampling.samplesPerPixel / 2)
+                                                    : sampling.samplesPerPixel;
+                    CrownOverlapSums sum;
+                    layeredSums(layeredItems(in, level, d, pixel, v), pixel, sBar, spp, sum, shift);
+                    const double sK =
+                        sum.layeredSlope > 0
+                            ? std::clamp(sBar - (sum.layeredArea - unionK) / sum.layeredSlope,
+                                         0.5 * sBar, 2.0 * sBar)
+                            : sBar;
+                    const double g = std::log(sK / sBar);
+                    for (int a = 0; a < A; ++a) { // harmonics 1, 2 of the samples, read at cell a
+                        const double t = 2.0 * kPi * a / A - az; // cell azimuth - sample's
+                        factor[static_cast<std::size_t>(j)][static_cast<std::size_t>(a)] +=
+                            g * (2.0 / K) * (std::cos(t) + std::cos(2.0 * t));
+                    }
+                }
+            }
+            CrownOverlapLevel& out = level == 2 ? table.cones : table.twigs;
+            for (int a = 0; a < A; ++a)
+                for (int j = 0; j < kCrownOverlapFootprints; ++j)
+                    out[static_cast<std::size_t>((i * A + a) * kCrownOverlapFootprints + j)] =
+                        static_cast<float>(
+                            averaged[static_cast<std::size_t>(j)] *
+                            std::exp(
+                                factor[static_cast<std::size_t>(j)][static_cast<std::size_t>(a)]));
             for (int j = 0; level == 3 && j < kCrownOverlapFootprints; ++j) {
                 if (R * kCrownOverlapFootprint0 * std::exp2(j) >= 2.0 * R) {
-                    for (int k = 0; k < j; ++k)
-                        table.twigs[static_cast<std::size_t>(i * kCrownOverlapFootprints + k)] =
-                            table.twigs[static_cast<std::size_t>(i * kCrownOverlapFootprints + j)];
+                    for (int a = 0; a < A; ++a)
+                        for (int k = 0; k < j; ++k)
+                            out[static_cast<std::size_t>((i * A + a) * kCrownOverlapFootprints +
+                                                         k)] =
+                                out[static_cast<std::size_t>((i * A + a) * kCrownOverlapFootprints +
+                                                             j)];
                     break;
                 }
             }
@@ -435,25 +493,42 @@ CrownOverlapTable crownOverlapTable(const CrownOverlapInputs& in, const CrownOve
     for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
     work();
     for (std::thread& t : pool) t.join();
+    // Below the horizontal: the elevation above, at the azimuth turned by 180 degrees.
+    constexpr int A = kCrownOverlapAzimuthCells;
     for (int i = 0; i < below; ++i)
-        for (int j = 0; j < kCrownOverlapFootprints; ++j) {
-            const std::size_t to = static_cast<std::size_t>(i * kCrownOverlapFootprints + j),
-                              from = static_cast<std::size_t>((kCrownOverlapViews - 1 - i) * kCrownOverlapFootprints + j);
-            table.cones[to] = table.cones[from];
-            table.twigs[to] = table.twigs[from];
-        }
+        for (int a = 0; a < A; ++a)
+            for (int j = 0; j < kCrownOverlapFootprints; ++j) {
+                const std::size_t to = static_cast<std::size_t>(
+                                      (i * A + a) * kCrownOverlapFootprints + j),
+                                  from = static_cast<std::size_t>(
+                                      ((kCrownOverlapViews - 1 - i) * A + (a + A / 2) % A) *
+                                          kCrownOverlapFootprints +
+                                      j);
+                table.cones[to] = table.cones[from];
+                table.twigs[to] = table.twigs[from];
+            }
     return table;
 }
 
-double crownOverlapScale(const CrownOverlapLevel& t, double sinElevation, double pixelOverR) {
-    const double elevation = std::asin(std::clamp(sinElevation, -1.0, 1.0));
+double crownOverlapScale(const CrownOverlapLevel& t, glm::dvec3 dirToEyeTree, double pixelOverR) {
+    constexpr int A = kCrownOverlapAzimuthCells;
+    const glm::dvec3 d = glm::normalize(dirToEyeTree);
+    const double elevation = std::asin(std::clamp(d.y, -1.0, 1.0));
     const double x = std::clamp((elevation / kPi + 0.5) * (kCrownOverlapViews - 1), 0.0, kCrownOverlapViews - 1.0);
     const double y = std::clamp(std::log2(std::max(pixelOverR, 1e-30) / kCrownOverlapFootprint0), 0.0,
                                 kCrownOverlapFootprints - 1.0);
+    // The azimuth in cells, periodic.
+    double z = std::atan2(d.z, d.x) / (2.0 * kPi) * A;
+    z -= A * std::floor(z / A);
     const int i = std::min(static_cast<int>(x), kCrownOverlapViews - 2), j = std::min(static_cast<int>(y), kCrownOverlapFootprints - 2);
-    const double fx = x - i, fy = y - j;
-    auto at = [&](int a, int b) { return double(t[static_cast<std::size_t>(a * kCrownOverlapFootprints + b)]); };
-    return (1 - fx) * ((1 - fy) * at(i, j) + fy * at(i, j + 1)) + fx * ((1 - fy) * at(i + 1, j) + fy * at(i + 1, j + 1));
+    const int a0 = std::min(static_cast<int>(z), A - 1), a1 = (a0 + 1) % A;
+    const double fx = x - i, fy = y - j, fz = z - a0;
+    auto at = [&](int e, int a, int b) {
+        return double(t[static_cast<std::size_t>((e * A + a) * kCrownOverlapFootprints + b)]);
+    };
+    auto cell = [&](int e, int b) { return (1 - fz) * at(e, a0, b) + fz * at(e, a1, b); };
+    return (1 - fx) * ((1 - fy) * cell(i, j) + fy * cell(i, j + 1)) +
+           fx * ((1 - fy) * cell(i + 1, j) + fy * cell(i + 1, j + 1));
 }
 
 } // namespace conifer::render

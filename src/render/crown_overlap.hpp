@@ -46,12 +46,26 @@
 namespace conifer::render {
 
 constexpr int kCrownOverlapViews = 13;
+// Azimuth cells of the direction to the eye about the tree's vertical axis (tree space, cell a
+// at 360 a / kCrownOverlapAzimuthCells degrees, read periodically): a young crown is not the
+// same all round (the Scots pine's level 3 at 35 degrees: -2.5 ... +8.9 % with the azimuth
+// against the azimuth-averaged scale). Each cell holds the averaged scale times a smooth
+// azimuth factor (harmonics 1 and 2 of the scale fitted at kCrownOverlapAzimuthSamples evenly
+// spaced azimuths: a whorl's 16-fold ripple aliases into harmonic 0 only, which is dropped).
+constexpr int kCrownOverlapAzimuthCells = 8;
+// The evenly spaced azimuths the factor is fitted at (level 3 only: its strips are cheap; with
+// 8 the single-azimuth sums' noise showed in the cells of a mature, round crown).
+constexpr int kCrownOverlapAzimuthSamples = 16;
 constexpr int kCrownOverlapFootprints = 9;
 constexpr double kCrownOverlapFootprint0 = 0.5; // pixel / R of entry 0; entry 8 is 128 R
 constexpr int kCrownOverlapAzimuths = 6; // golden-angle steps from 10 degrees
 constexpr int kCrownOverlapSamples = 4; // per pixel side
 constexpr double kCrownOverlapUnionCell = 0.25; // the resolved union's cell over R
-using CrownOverlapLevel = std::array<float, kCrownOverlapViews * kCrownOverlapFootprints>;
+// Entry (i * kCrownOverlapAzimuthCells + a) * kCrownOverlapFootprints + j: elevation i,
+// azimuth cell a, footprint j.
+constexpr int kCrownOverlapEntries =
+    kCrownOverlapViews * kCrownOverlapAzimuthCells * kCrownOverlapFootprints;
+using CrownOverlapLevel = std::array<float, kCrownOverlapEntries>;
 // A table that scales nothing.
 inline CrownOverlapLevel onesCrownOverlap() {
     CrownOverlapLevel t;
@@ -96,6 +110,9 @@ struct CrownOverlapSampling {
     double tolerance = 0.0;
     bool mirror = false;    // the elevations below the horizontal copied from those above
     bool shiftGrid = false; // each azimuth's sample grid shifted by its own fraction of a step
+    // Level 3's azimuth factor (kCrownOverlapAzimuthSamples more sums per elevation); false:
+    // every azimuth cell holds the averaged scale.
+    bool azimuthFactor = true;
 };
 
 // What NeedleTableCache::crownOverlap computes the table with on trees of
@@ -105,7 +122,11 @@ struct CrownOverlapSampling {
 // default-forest Scots pine took 87 s dense; the forest's six prototypes take 19.9 s this way
 // (loaded 2 cores), within -2.1 ... +2.2 % of the dense brute-force sums on views not fitted
 // (LodTreeErrorCpu.CoarseCrownOverlapTableOnUnfittedViews).
-constexpr CrownOverlapSampling kCrownOverlapTableSampling{3, 2, 1.0, 4, 0.05, true, true};
+// No azimuth factor there: a crown of a thousand twigs and more is round enough (the default
+// forest's Scots pine and spruce: level 3 within 0.68 / 0.45 % mean on unfitted views with it,
+// 0.70 / 0.48 % without), and the factor's 16 azimuths would double the table's time
+// (docs/overlap.md, "Azimuth cells").
+constexpr CrownOverlapSampling kCrownOverlapTableSampling{3, 2, 1.0, 4, 0.05, true, true, false};
 // Below this many twigs a crown has too little to average the coarse grids' noise out (the
 // 32-twig simple pine: entries 10 % off, its whole tree -5.2 % side on at levels 2 and 3) and
 // the dense table costs under 2 s: those get CrownOverlapSampling{} but mirrored and shifted.
@@ -123,9 +144,13 @@ inline CrownOverlapSampling crownOverlapSamplingFor(const forest::TreeModel& tre
 // for a tree of fewer than two twigs (no crown to overlap).
 CrownOverlapTable crownOverlapTable(const CrownOverlapInputs& in, const CrownOverlapSampling& sampling = {});
 
-// The table read as glsl/lod/crown_overlap.glsl reads it: sinElevation = the direction to the
-// eye's vertical component, pixelOverR = pixel footprint / R.
-double crownOverlapScale(const CrownOverlapLevel& table, double sinElevation, double pixelOverR);
+// The table read as glsl/lod/crown_overlap.glsl reads it: dirToEyeTree = the unit direction to
+// the eye in tree space (its elevation and azimuth atan2(z, x)), pixelOverR = pixel footprint / R.
+double crownOverlapScale(const CrownOverlapLevel& table, glm::dvec3 dirToEyeTree,
+                         double pixelOverR);
+// The direction to the eye at `elevationRad` and tree-space azimuth `azimuthRad` (the table's
+// convention: x = cos e cos az, y = sin e, z = cos e sin az).
+glm::dvec3 crownOverlapDirection(double elevationRad, double azimuthRad);
 
 // One cone's union of projected needles per unit N r l at cos(phi_V), as lod_overlap.glsl's
 // coneUnion() reads render::coneUnionTable.

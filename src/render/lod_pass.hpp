@@ -92,11 +92,12 @@ struct LodPrototypeShadingGpu {
     TwigOverlapTable twigOverlap{};
     StripOverlapTable stripOverlap{};
     CrownOverlapLevel crownCones{}, crownTwigs{}; // render::crownOverlapTable: levels 2 and 3
-    float pad = 0; // std430: the struct's size a multiple of 16
+    std::array<float, 3> pad{};                   // std430: the struct's size a multiple of 16
 };
-static_assert(sizeof(LodPrototypeShadingGpu) == 2688, "LodPrototypeShadingGpu must match glsl/lod/lod_prototype.glsl");
-static_assert(kConeUnionEntries == 33 && std::tuple_size_v<TwigOverlapTable> == 357 && kStripOverlapWidths == 15 &&
-                  std::tuple_size_v<CrownOverlapLevel> == 117,
+static_assert(sizeof(LodPrototypeShadingGpu) == 9248,
+              "LodPrototypeShadingGpu must match glsl/lod/lod_prototype.glsl");
+static_assert(kConeUnionEntries == 33 && std::tuple_size_v<TwigOverlapTable> == 357 &&
+                  kStripOverlapWidths == 15 && std::tuple_size_v<CrownOverlapLevel> == 936,
               "the table sizes of glsl/lod/lod_prototype.glsl");
 
 std::vector<ConeGpu> needleCones(const forest::TreeModel& tree);

@@ -246,9 +246,11 @@ std::vector<double> level3LayeredCoverage(const forest::TreeModel& tree, const s
         const glm::dvec3 e1 = glm::normalize(glm::cross(h, V)), e2 = glm::cross(V, e1);
         std::fill(transmittance.begin(), transmittance.end(), 1.0f);
         // The unresolved twigs' alpha scale of this view and footprint (glsl/lod/strip.vert:
-        // the direction's elevation, the pixel over the twig radius; the same for every twig).
+        // the direction's elevation and azimuth, the pixel over the twig radius; the same for
+        // every twig).
         const double crownScale =
-            crownTwigs ? crownOverlapScale(*crownTwigs, V.y, pixelWorld / std::max(twigRadius, 1e-30)) : 1.0;
+            crownTwigs ? crownOverlapScale(*crownTwigs, V, pixelWorld / std::max(twigRadius, 1e-30))
+                       : 1.0;
         for (std::size_t i = 0; i < elements.size(); ++i) {
             const TreeElementGpu& e = elements[i];
             const bool wood = e.axisKind.w > 0.5f;

@@ -22,8 +22,9 @@ namespace {
 constexpr int kConeRows = 512, kConeRolls = 4, kTwigRows = 128, kTwigRolls = 2;
 // render::stripOverlapTable's defaults; a change to its code must bump kStripOverlapVersion.
 constexpr int kStripViews = 8, kStripRolls = 2, kStripSpp = 4, kStripOverlapVersion = 1;
-// render::crownOverlapTable's code; a change to it must bump this.
-constexpr int kCrownOverlapVersion = 4; // 4: Newton from the previous footprint's scale
+// render::crownOverlapTable's code; a change to it must bump this (4: Newton from the previous
+// footprint's scale; 5: level 3's azimuth cells).
+constexpr int kCrownOverlapVersion = 5;
 
 // `key`, a newline and `bytes` (core/atomic_file.hpp: never a truncated file under the real name).
 void writeFile(const std::filesystem::path& file, const std::string& key, const void* data, std::size_t bytes) {
@@ -148,15 +149,21 @@ const CrownOverlapTable& NeedleTableCache::crownOverlap(const CrownOverlapInputs
     const std::string overlap(reinterpret_cast<const char*>(in.twigOverlap.data()), sizeof in.twigOverlap);
     char buf[768];
     std::snprintf(buf, sizeof buf,
-                  "conifer crown overlap v%d; N %d r %.17g l %.17g phi %.17g; R %.17g reach %.17g; %zu twigs fnv %s; "
-                  "%zu wood fnv %s; cone union fnv %s; twig overlap fnv %s; %d views %d footprints from %.17g, "
-                  "%d azimuths %d spp, union cell %.17g R, newton %d tol %.17g, mirror %d shift %d; float %zu",
-                  kCrownOverlapVersion, np.needlesPerCone, np.needleRadiusWorld, np.needleLengthWorld, np.needleAngleRad,
-                  m.cone.rimRadiusWorld, m.cone.axialReachWorld, m.twigs.size(), scene::fnv1aHex(twigs).c_str(),
+                  "conifer crown overlap v%d; N %d r %.17g l %.17g phi %.17g; R %.17g reach %.17g; "
+                  "%zu twigs fnv %s; "
+                  "%zu wood fnv %s; cone union fnv %s; twig overlap fnv %s; %d views %d azimuth "
+                  "cells (%d samples) %d footprints from %.17g, "
+                  "%d azimuths %d spp, union cell %.17g R, newton %d tol %.17g, mirror %d shift %d "
+                  "azimuth factor %d; float %zu",
+                  kCrownOverlapVersion, np.needlesPerCone, np.needleRadiusWorld,
+                  np.needleLengthWorld, np.needleAngleRad, m.cone.rimRadiusWorld,
+                  m.cone.axialReachWorld, m.twigs.size(), scene::fnv1aHex(twigs).c_str(),
                   m.segments.size(), scene::fnv1aHex(wood).c_str(), scene::fnv1aHex(tables).c_str(),
-                  scene::fnv1aHex(overlap).c_str(), kCrownOverlapViews, kCrownOverlapFootprints, kCrownOverlapFootprint0,
-                  sampling.azimuths, sampling.samplesPerPixel, sampling.unionCellOverR, sampling.newtonIterations,
-                  sampling.tolerance, int(sampling.mirror), int(sampling.shiftGrid), sizeof(float));
+                  scene::fnv1aHex(overlap).c_str(), kCrownOverlapViews, kCrownOverlapAzimuthCells,
+                  kCrownOverlapAzimuthSamples, kCrownOverlapFootprints, kCrownOverlapFootprint0,
+                  sampling.azimuths, sampling.samplesPerPixel, sampling.unionCellOverR,
+                  sampling.newtonIterations, sampling.tolerance, int(sampling.mirror),
+                  int(sampling.shiftGrid), int(sampling.azimuthFactor), sizeof(float));
     const CrownOverlapTable& t = lookup(crowns_, std::string(buf), "crown-overlap", [&] {
         ++crownComputed_;
         return crownOverlapTable(in, sampling);

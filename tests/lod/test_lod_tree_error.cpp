@@ -25,17 +25,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <iterator>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
-#include <ostream>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
-#include <string>
 #include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
 #include <glm/trigonometric.hpp>
+#include <iterator>
+#include <ostream>
+#include <string>
 
 using namespace conifer;
 
@@ -62,31 +63,50 @@ struct LodPrototype {
     // Level1AtLim1MatchesLevel0 below asserts 5 % on every tree.
     // Levels 2 and 3 with the crown overlap table
     // (render/crown_overlap.hpp; before: up to +15 % and +42 %): level 2 within -4.3 … +4.1 % on
-    // all four; level 3 simple -2.4 … +1.7 %, spruce +1.8 … +3.7 %, and two loosened: the
-    // complex pine +8.0 % (front; 3.1 / 4.9 % side / above: its one twig alone is +12 % there at
-    // level 3, the twig table near its axis, which the crown table does not see), the Scots
-    // pine +6.5 % (above35; -0.9 / +2.6 % front / side: its young crown is not the same all round
-    // and the table is azimuth-averaged, +8.9 % at that azimuth in LodTreeErrorCpu's model).
+    // all four; level 3 simple -2.4 … +1.7 %, spruce +1.8 … +3.7 %, the Scots pine -0.2 / +1.6 /
+    // +0.4 % with the table's azimuth cells (+6.5 % above35 azimuth-averaged: its young crown is
+    // not the same all round), and one loosened: the complex pine +5.6 % (front; +3.5 / +2.6 %
+    // side / above). Not its twig table (within 1.1 % of the exact union at that twig's view,
+    // and level 0's own twig over its cones is 0.495 against the table's 0.502): the crown
+    // table's model puts the layered composite within 1 % of its resolved union there, and the
+    // GL image differs from both sums, level 0 ~4 % below the model's union and level 3 ~2 %
+    // above its layered composite (docs/lod-accuracy.md).
     double maxTreeCoverage[4];
     double maxTreeRadiance;    // of the tree's mean radiance, every level (docs/species.md)
 };
 const LodPrototype kLodPrototypes[] = {
-    {"simple_pine", R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
+    {"simple_pine",
+     R"({ "name": "pine", "grammar": "simple_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 40 },
           "needles": { "per_cone": 16, "length": 0.35, "radius": 0.0035, "angle": 45 },
           "needle_material": { "diffuse": [0.10, 0.24, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     4, 1.0, {0, 0.05, 0.05, 0.05}, 0.08},
-    {"complex_pine", R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
+     4,
+     1.0,
+     {0, 0.05, 0.05, 0.05},
+     0.08},
+    {"complex_pine",
+     R"({ "name": "pine", "grammar": "complex_pine.lsys", "defines": { "BRANCHES": 16, "CONES": 24 },
           "needles": { "per_cone": 16, "length": 0.3, "radius": 0.003, "angle": 45 },
           "needle_material": { "diffuse": [0.09, 0.22, 0.06], "specular": [0.06, 0.06, 0.05], "shininess": 24 } })",
-     12, 1.0, {0, 0.10, 0.05, 0.09}, 0.08},
-    {"scots_pine", R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
+     12,
+     1.0,
+     {0, 0.10, 0.05, 0.07},
+     0.08},
+    {"scots_pine",
+     R"({ "name": "pine", "grammar": "scots_pine.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 0.9 },
           "needles": { "per_cone": 16, "length": 0.055, "radius": 0.0009, "angle": 40, "cone_spacing": 0.011 },
           "needle_material": { "diffuse": [0.07, 0.15, 0.07], "specular": [0.05, 0.06, 0.05], "shininess": 20 } })",
-     40, 0.055 * 0.6428 / (0.35 * 0.7071), {0, 0.05, 0.05, 0.075}, 0.08},
-    {"norway_spruce", R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
+     40,
+     0.055 * 0.6428 / (0.35 * 0.7071),
+     {0, 0.05, 0.05, 0.05},
+     0.08},
+    {"norway_spruce",
+     R"({ "name": "pine", "grammar": "norway_spruce.lsys", "seed": 3, "defines": { "AGE": 10, "CROWN_RATIO": 1 },
           "needles": { "per_cone": 16, "length": 0.025, "radius": 0.0006, "angle": 60, "cone_spacing": 0.01 },
           "needle_material": { "diffuse": [0.035, 0.10, 0.045], "specular": [0.05, 0.06, 0.05], "shininess": 24 } })",
-     40, 0.025 * 0.8660 / (0.35 * 0.7071), {0, 0.05, 0.05, 0.05}, 0.08}, // level 1 radiance measured -6.8 %
+     40,
+     0.025 * 0.8660 / (0.35 * 0.7071),
+     {0, 0.05, 0.05, 0.05},
+     0.08}, // level 1 radiance measured -6.8 %
 };
 
 void PrintTo(const LodPrototype& p, std::ostream* os) { *os << p.name; }
@@ -416,40 +436,83 @@ void checkCrownOverlapOnUnfittedViews(const char* name, const forest::TreeModel&
     }
     for (int level = 2; level <= 3; ++level) {
         const render::CrownOverlapLevel& t = level == 2 ? table.cones : table.twigs;
+        const double pixel = (level == 2 ? 0.575 : 1.725) * pixelScale;
+        // Per elevation: the footprints of azimuth cell 0, then the azimuth cells at the test's
+        // footprint (the nearest entry).
+        const int jTest = std::clamp(
+            static_cast<int>(std::lround(std::log2(pixel / R / render::kCrownOverlapFootprint0))),
+            0, render::kCrownOverlapFootprints - 1);
         for (int i = 0; i < render::kCrownOverlapViews; ++i) {
             std::printf("[crown] %s level %d elevation %+5.1f:", name, level,
                         glm::degrees(render::crownOverlapElevation(i)));
             for (int j = 0; j < render::kCrownOverlapFootprints; ++j)
-                std::printf(" %.3f", t[static_cast<std::size_t>(i * render::kCrownOverlapFootprints + j)]);
+                std::printf(" %.3f",
+                            t[static_cast<std::size_t>(i * render::kCrownOverlapAzimuthCells *
+                                                           render::kCrownOverlapFootprints +
+                                                       j)]);
+            std::printf("; azimuths at footprint %d:", jTest);
+            for (int a = 0; a < render::kCrownOverlapAzimuthCells; ++a)
+                std::printf(" %.3f",
+                            t[static_cast<std::size_t>((i * render::kCrownOverlapAzimuthCells + a) *
+                                                           render::kCrownOverlapFootprints +
+                                                       jTest)]);
             std::printf("\n");
         }
-        const double pixel = (level == 2 ? 0.575 : 1.725) * pixelScale;
-        double sumAbs = 0;
+        double sumAbs = 0, sumAbsBlind = 0;
         int views = 0;
         for (double elevation : {0.0, 35.0, -20.0}) {
-            for (double azimuth : {0.0, 90.0, 200.0}) {
+            for (double azimuth : {0.0, 55.0, 90.0, 145.0, 200.0, 290.0}) {
                 const glm::dvec3 d(std::cos(glm::radians(elevation)) * std::cos(glm::radians(azimuth)),
                                    std::sin(glm::radians(elevation)),
                                    std::cos(glm::radians(elevation)) * std::sin(glm::radians(azimuth)));
-                const double scale = render::crownOverlapScale(t, d.y, pixel / R);
+                const double scale = render::crownOverlapScale(t, d, pixel / R);
+                // The table's azimuth cells averaged (what an azimuth-blind table would read).
+                double averaged = 0;
+                for (int a = 0; a < render::kCrownOverlapAzimuthCells; ++a)
+                    averaged +=
+                        render::crownOverlapScale(
+                            t,
+                            render::crownOverlapDirection(glm::radians(elevation),
+                                                          2.0 * glm::pi<double>() * a /
+                                                              render::kCrownOverlapAzimuthCells),
+                            pixel / R) /
+                        render::kCrownOverlapAzimuthCells;
                 const render::CrownOverlapSums before = render::crownOverlapSums(in, level, d, pixel, 1.0);
                 const render::CrownOverlapSums after = render::crownOverlapSums(in, level, d, pixel, scale);
+                const render::CrownOverlapSums blind =
+                    render::crownOverlapSums(in, level, d, pixel, averaged);
                 const double err = after.layeredArea / after.unionArea - 1;
-                std::printf("[crown] %s level %d elevation %+3.0f azimuth %3.0f: layered/union %+.1f %% -> %+.1f %% "
-                            "(scale %.3f)\n", name, level, elevation, azimuth,
-                            100 * (before.layeredArea / before.unionArea - 1), 100 * err, scale);
+                const double errBlind = blind.layeredArea / blind.unionArea - 1;
+                std::printf("[crown] %s level %d elevation %+3.0f azimuth %3.0f: layered/union "
+                            "%+.1f %% -> %+.1f %% "
+                            "(scale %.3f; azimuth cells averaged %.3f: %+.1f %%)\n",
+                            name, level, elevation, azimuth,
+                            100 * (before.layeredArea / before.unionArea - 1), 100 * err, scale,
+                            averaged, 100 * errBlind);
                 sumAbs += std::abs(err);
+                sumAbsBlind += std::abs(errBlind);
                 ++views;
-                // Measured worst +8.9 % (Scots pine, level 3, 35 degrees, azimuth 90: its young
-                // crown is not the same all round and the table is azimuth-averaged) and
-                // -7.8 % (complex pine, level 2, horizontal: its whorls' 16 branches make the
-                // edge-on overlap vary with the azimuth); +35 % before the table.
-                EXPECT_LT(std::abs(err), 0.10) << name << " level " << level << " elevation " << elevation
-                                               << " azimuth " << azimuth;
+                // Measured worst -7.9 % (complex pine, level 2, horizontal: its whorls' 16
+                // branches make the edge-on overlap vary with the azimuth, a ripple the azimuth
+                // cells leave out; level 2 has none) and +7.0 % (Scots pine, level 3, -20 degrees,
+                // azimuth 290; +9.4 % with the cells averaged, +8.9 % at 35 degrees, azimuth 90
+                // before the cells, now +3.3 %); +35 % before the table.
+                EXPECT_LT(std::abs(err), 0.085) << name << " level " << level << " elevation "
+                                                << elevation << " azimuth " << azimuth;
             }
         }
-        // Mean over the nine views: measured <= 3.9 % (complex pine, level 2).
+        std::printf("[crown] %s level %d: mean |layered/union - 1| %.2f %% (azimuth cells averaged "
+                    "%.2f %%)\n",
+                    name, level, 100 * sumAbs / views, 100 * sumAbsBlind / views);
+        // Mean over the views: measured <= 3.8 % (complex pine, level 2).
         EXPECT_LT(sumAbs / views, 0.05) << name << " level " << level;
+        // Level 3's azimuth cells, on azimuths none of their fits sampled, do better than their
+        // average (the Scots pine 2.0 against 2.6 %, the complex pine 1.4 against 1.7 %; the
+        // default forest's coarse tables have none: on their round crowns the factor gave 0.68
+        // against 0.70 %, for twice the table's time).
+        if (level == 3) {
+            EXPECT_LT(sumAbs / views, sumAbsBlind / views + 0.0025) << name;
+        }
     }
 }
 
@@ -484,14 +547,16 @@ TEST(LodTreeErrorCpu, CrownOverlapTableSizesAgreeWithTheShader) {
     std::ifstream in(CONIFER_TEST_SCENES "/../../glsl/lod/crown_overlap.glsl");
     ASSERT_TRUE(in) << "glsl/lod/crown_overlap.glsl";
     std::string line;
-    int views = -1, footprints = -1;
+    int views = -1, azimuths = -1, footprints = -1;
     double footprint0 = -1;
     while (std::getline(in, line)) {
         std::sscanf(line.c_str(), "#define CROWN_OVERLAP_VIEWS %d", &views);
+        std::sscanf(line.c_str(), "#define CROWN_OVERLAP_AZIMUTHS %d", &azimuths);
         std::sscanf(line.c_str(), "#define CROWN_OVERLAP_FOOTPRINTS %d", &footprints);
         std::sscanf(line.c_str(), "#define CROWN_OVERLAP_FOOTPRINT0 %lf", &footprint0);
     }
     EXPECT_EQ(views, render::kCrownOverlapViews);
+    EXPECT_EQ(azimuths, render::kCrownOverlapAzimuthCells);
     EXPECT_EQ(footprints, render::kCrownOverlapFootprints);
     EXPECT_DOUBLE_EQ(footprint0, render::kCrownOverlapFootprint0);
 }
