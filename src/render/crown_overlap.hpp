@@ -10,8 +10,9 @@
 // the product of their pixel alphas: levels 2 / 3 over-covered the complex pine by +14 / +42 %
 // seen horizontally (docs/lod-accuracy.md, item 4).
 //
-// The crown overlap table holds, per view elevation and pixel footprint, the scale of every
-// cone sprite's (level 2) or twig strip's (level 3) alpha for which the crown's layered
+// The crown overlap table holds, per view elevation, azimuth cell (level 3 of trees under
+// kCrownOverlapCoarseTwigs twigs; the averaged scale elsewhere) and pixel footprint, the scale
+// of every cone sprite's (level 2) or twig strip's (level 3) alpha for which the crown's layered
 // composite equals the crown's union resolved below the pixel:
 //   - union: each twig a medium of uniform coverage rho = (its true union, the same tables)
 //     / (its cylinder's silhouette, radius R = l sin(phi), from the first apex to the last
@@ -53,9 +54,9 @@ constexpr int kCrownOverlapViews = 13;
 // azimuth factor (harmonics 1 and 2 of the scale fitted at kCrownOverlapAzimuthSamples evenly
 // spaced azimuths: a whorl's 16-fold ripple aliases into harmonic 0 only, which is dropped).
 constexpr int kCrownOverlapAzimuthCells = 8;
-// The evenly spaced azimuths the factor is fitted at (level 3 only: its strips are cheap; with
-// 8 the single-azimuth sums' noise showed in the cells of a mature, round crown).
-constexpr int kCrownOverlapAzimuthSamples = 16;
+// The evenly spaced azimuths the factor is fitted at (level 3 of the dense-sampled trees only;
+// 16 cost twice as much for the same errors on test_lod_tree_error's trees).
+constexpr int kCrownOverlapAzimuthSamples = 8;
 constexpr int kCrownOverlapFootprints = 9;
 constexpr double kCrownOverlapFootprint0 = 0.5; // pixel / R of entry 0; entry 8 is 128 R
 constexpr int kCrownOverlapAzimuths = 6; // golden-angle steps from 10 degrees
@@ -124,8 +125,8 @@ struct CrownOverlapSampling {
 // (LodTreeErrorCpu.CoarseCrownOverlapTableOnUnfittedViews).
 // No azimuth factor there: a crown of a thousand twigs and more is round enough (the default
 // forest's Scots pine and spruce: level 3 within 0.68 / 0.45 % mean on unfitted views with it,
-// 0.70 / 0.48 % without), and the factor's 16 azimuths would double the table's time
-// (docs/overlap.md, "Azimuth cells").
+// 0.70 / 0.48 % without, with 16 samples; 0.87 / 0.46 % with 8), and the factor would double
+// the table's time (docs/overlap.md, "Azimuth cells").
 constexpr CrownOverlapSampling kCrownOverlapTableSampling{3, 2, 1.0, 4, 0.05, true, true, false};
 // Below this many twigs a crown has too little to average the coarse grids' noise out (the
 // 32-twig simple pine: entries 10 % off, its whole tree -5.2 % side on at levels 2 and 3) and

@@ -494,8 +494,8 @@ void checkCrownOverlapOnUnfittedViews(const char* name, const forest::TreeModel&
                 ++views;
                 // Measured worst -7.9 % (complex pine, level 2, horizontal: its whorls' 16
                 // branches make the edge-on overlap vary with the azimuth, a ripple the azimuth
-                // cells leave out; level 2 has none) and +7.0 % (Scots pine, level 3, -20 degrees,
-                // azimuth 290; +9.4 % with the cells averaged, +8.9 % at 35 degrees, azimuth 90
+                // cells leave out; level 2 has none) and +6.9 % (Scots pine, level 3, -20 degrees,
+                // azimuth 290; +9.5 % with the cells averaged, +8.9 % at 35 degrees, azimuth 90
                 // before the cells, now +3.3 %); +35 % before the table.
                 EXPECT_LT(std::abs(err), 0.085) << name << " level " << level << " elevation "
                                                 << elevation << " azimuth " << azimuth;
@@ -507,7 +507,7 @@ void checkCrownOverlapOnUnfittedViews(const char* name, const forest::TreeModel&
         // Mean over the views: measured <= 3.8 % (complex pine, level 2).
         EXPECT_LT(sumAbs / views, 0.05) << name << " level " << level;
         // Level 3's azimuth cells, on azimuths none of their fits sampled, do better than their
-        // average (the Scots pine 2.0 against 2.6 %, the complex pine 1.4 against 1.7 %; the
+        // average (the Scots pine 2.1 against 2.6 %, the complex pine 1.4 against 1.7 %; the
         // default forest's coarse tables have none: on their round crowns the factor gave 0.68
         // against 0.70 %, for twice the table's time).
         if (level == 3) {
