@@ -139,6 +139,20 @@ double trilinearDensity(const render::TreeVolumeGrid& g, glm::dvec3 u) {
     return sum;
 }
 
+// Lim3's pixel in world units for the tree, and an image that many pixels across holding the
+// tree's largest extent with a 30 % margin: the tree as level 4 first draws it.
+struct Lim3Image {
+    float pixel = 0;
+    int size = 0;
+};
+Lim3Image lim3Image(const forest::TreeModel& tree) {
+    Lim3Image im;
+    im.pixel = static_cast<float>(render::level4PixelWorld(tree));
+    const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
+    im.size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / im.pixel));
+    return im;
+}
+
 } // namespace
 
 // --- CPU ---------------------------------------------------------------------------------
@@ -412,9 +426,7 @@ TEST_F(LodTreeGl, Level4ReproducesLevel3AndLevel0AtLim3) {
         const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 20 })"));
         const world::World w = world::buildWorld(s);
         const forest::TreeModel& tree = w.prototypes[0].model;
-        const float pixel = static_cast<float>(render::level4PixelWorld(tree));
-        const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
-        const int size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / pixel));
+        const auto [pixel, size] = lim3Image(tree);
         // Level 0 at 8 cm pixels, 2 spp: ~10^6 samples over the tree, enough for its coverage
         // (3 cm in tests/lod/test_lod_tree_error made this test 3 times longer for 0.3 %).
         const int refScale = static_cast<int>(std::ceil(pixel / 0.08f));
@@ -826,9 +838,7 @@ TEST_F(LodTreeGl, Level3LayeredCoverageIsLevel3AsDrawn) {
         const scene::Scene s = parse(treeScene(c, R"({ "prototype": "pine", "position": [0, 0], "rotation": 0 })"));
         const world::World w = world::buildWorld(s);
         const forest::TreeModel& tree = w.prototypes[0].model;
-        const float pixel = static_cast<float>(render::level4PixelWorld(tree));
-        const glm::dvec3 extent = tree.bounds.max - tree.bounds.min;
-        const int size = static_cast<int>(std::ceil(1.3 * std::max({extent.x, extent.y, extent.z}) / pixel));
+        const auto [pixel, size] = lim3Image(tree);
         render::NeedleTableCache cache(render::defaultTableCacheDir());
         const render::LodPass pass(*shaders_, w, false, cache, {}, true);
         const render::TreeVolumePrototype& p = pass.treeVolumes().prototype(0);
