@@ -58,12 +58,8 @@ void splatTree(LodDrawRecord d, TreeProxyGpu p) {
     vec3 Vt = worldDirToTree(t, toEye / max(length(toEye), 1e-30));
     TreeVolumeLight l = treeVolumeLight(t, r, centre, Vt);
     float twigShare = texture(uOpacity, vec3(treeDirectionCoord(Vt), float(r.blocks.w))).g;
-    // lod/tree_volume.frag's integrated square, premultiplied.
-    vec3 light = twigShare * l.twig + (1.0 - twigShare) * l.wood;
-#if SKY_OCCLUSION
-    vec2 skyMean = skyVisibilityMean();
-    light += twigShare * skyMean.x * l.twigSky + (1.0 - twigShare) * skyMean.y * l.woodSky;
-#endif
+    // lod/tree_volume.frag's integrated square, premultiplied below.
+    vec3 light = treeIntegratedLight(twigShare, l.twig, l.wood, l.twigSky, l.woodSky, skyVisibilityMean());
     vec4 c = vec4(alpha * min(light, vec3(TREE_SPLAT_MAX_LIGHT)), alpha);
 #if ATMOSPHERE
     vec2 ndc = (vec2(pixel) + 0.5) / frame.viewport.xy * 2.0 - 1.0;

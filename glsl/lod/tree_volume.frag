@@ -14,6 +14,9 @@ flat in int vPrototype; // the tree's prototype (lod/tree_volume.vert)
 #include "lod/tree_volume_sky.glsl"
 flat in vec3 vTwigSky;
 flat in vec3 vWoodSky;
+#else
+const vec3 vTwigSky = vec3(0.0); // the sky's light is in vTwigLight, vWoodLight
+const vec3 vWoodSky = vec3(0.0);
 #endif
 
 flat in vec3 vTwigLight;
@@ -115,14 +118,11 @@ void main() {
     }
     // The march stops where the pixel's transmittance, front · T, is below ε (front >= ε here).
     float stopTransmittance = TREE_LAYER_CULL_TRANSMITTANCE / front;
-    vec4 integrated = vOpacity.x * vec4(vOpacity.y * vTwigLight + (1.0 - vOpacity.y) * vWoodLight, 1.0);
+    // The sky's light occluded: by the prototype's mean S for the integrated square, by S along
+    // the ray for the march (lod/tree_volume_sky.glsl).
+    vec4 integrated = vOpacity.x * vec4(treeIntegratedLight(vOpacity.y, vTwigLight, vWoodLight, vTwigSky, vWoodSky,
+                                                            skyVisibilityMean()), 1.0);
     vec4 marched = vec4(0.0);
-#if SKY_OCCLUSION
-    // The sky's light occluded: by the prototype's mean S for the integrated square, by S
-    // along the ray for the march (lod/tree_volume_sky.glsl).
-    vec2 skyMean = skyVisibilityMean();
-    integrated.rgb += vOpacity.x * (vOpacity.y * skyMean.x * vTwigSky + (1.0 - vOpacity.y) * skyMean.y * vWoodSky);
-#endif
     if (vResolved > 0.0) {
         if (uCountMarches != 0) atomicAdd(treeMarchCounts[0], 1u);
         TreeInstanceGpu t = trees[vTree];

@@ -73,4 +73,13 @@ vec3 worldDirToTree(TreeInstanceGpu t, vec3 d) {
 // can change the pixel by at most 0.1 % of its light (1/4 of an 8-bit step at full white).
 #define TREE_OPAQUE_TRANSMITTANCE 1e-3
 
+// The integrated square's light per covered area (lod/tree_volume.frag, and the splat of the
+// sub-pixel trees in lod/tree_proxy.comp, which must give the same): twigs and wood mixed by the
+// twig share of the coverage, their sky's part (zero without SKY_OCCLUSION) occluded by the
+// prototype's mean sky visibility (skyVisibilityMean(), 1 without SKY_OCCLUSION).
+vec3 treeIntegratedLight(float twigShare, vec3 twig, vec3 wood, vec3 twigSky, vec3 woodSky, vec2 skyMean) {
+    return twigShare * twig + (1.0 - twigShare) * wood +
+           (twigShare * skyMean.x * twigSky + (1.0 - twigShare) * skyMean.y * woodSky);
+}
+
 #endif
