@@ -464,6 +464,14 @@ void LodPass::setVolumeUniforms(bool layerCull, bool reducedLayer) {
     if (countMarches_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kTreeMarchCountBinding, marchCounts_.id());
 }
 
+// The splatted sub-pixel trees over the bound target (TreeVolumePass::compositeSplats): under
+// what is there (a reduced layer's crowns) or over it (the frame, before level 4's draws).
+void LodPass::compositeSplats(bool under) {
+    glBindVertexArray(emptyVao_.id());
+    treeVolumes_->compositeSplats(under);
+    ++frame_.drawCalls;
+}
+
 void LodPass::drawLayerDepth(const TreeLayerTarget& layer) {
     // Written with the colour masked.
     glBindFramebuffer(GL_FRAMEBUFFER, layer.layerFramebuffer);
@@ -530,17 +538,13 @@ void LodPass::drawTreeLayer(const TreeLayerTarget& layer, int firstSlot, int cou
     // along the frame's depth edges (lod/tree_layer_upsample.frag).
     // The splatted trees (both paths' in a reduced layer, fitted in its texels): under its crowns.
     if (reduced && treeVolumes_->splatting()) {
-        treeVolumes_->compositeSplats(true);
-        glBindVertexArray(emptyVao_.id());
-        ++frame_.drawCalls;
+        compositeSplats(true);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, layer.frameFramebuffer);
     // The CPU path's splatted trees at full resolution under the layer (the GPU path laid them
     // after its fit).
     if (!reduced && count >= 0 && treeVolumes_->splatting()) {
-        treeVolumes_->compositeSplats();
-        glBindVertexArray(emptyVao_.id());
-        ++frame_.drawCalls;
+        compositeSplats(false);
     }
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glDisable(GL_DEPTH_TEST);
@@ -684,11 +688,7 @@ void LodPass::draw(const std::vector<LodTreeDraw>& drawsIn, glm::vec3 eye, const
             } else {
                 setVolumeUniforms(false);
                 treeVolumes_->fitProxies(slot, static_cast<int>(j - i));
-                if (splat) {
-                    treeVolumes_->compositeSplats();
-                    glBindVertexArray(emptyVao_.id());
-                    ++frame_.drawCalls;
-                }
+                if (splat) compositeSplats(false);
                 treeVolumes_->drawFitted(slot, static_cast<int>(j - i));
                 ++frame_.drawCalls;
             }
@@ -827,8 +827,7 @@ void LodPass::drawGpu(const GpuLodFrame& f) {
         if (splat && !reducedLayer) {
             // The splatted trees over the frame, under level 4's draws (glsl/lod/tree_splat.frag;
             // in a reduced layer, drawTreeLayer lays them under its crowns).
-            treeVolumes_->compositeSplats();
-            ++frame_.drawCalls;
+            compositeSplats(false);
             lap("level 4 splat composite");
         }
         glBindBuffer(GL_DRAW_INDIRECT_BUFFER, gpu_->volumeCommands());

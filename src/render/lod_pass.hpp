@@ -276,6 +276,7 @@ private:
     bool beginSplats(const TreeLayerTarget* reduced);
     // A reduced layer's own depth: the farthest frame depth under each texel
     // (lod/tree_layer_depth.frag), with the layer's framebuffer and viewport left bound.
+    void compositeSplats(bool under);
     void drawLayerDepth(const TreeLayerTarget& layer);
     // The items `kind` loses to the culled clusters in `mask` (the tree's words from maskOffset).
     std::int64_t culledItems(const Kind& kind, int maskOffset) const;
